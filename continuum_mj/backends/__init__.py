@@ -1,0 +1,49 @@
+"""Models of the robot behind one contract (`Backend`)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from continuum_mj.backends.base import Backend, CommandIntegrator, check_kappa_rate
+from continuum_mj.backends.kinematic import KinematicBackend
+from continuum_mj.spec import RobotSpec
+
+BACKENDS = ("kinematic", "mujoco")
+
+
+def make_backend(name: str | Backend, spec: RobotSpec | None = None, preset: Any = None, *,
+                 batch: int | None = None, threads: int | None = None, **mujoco_overrides: Any):
+    """A backend by name: "kinematic", or "mujoco" with a preset name / MujocoConfig / mapping.
+
+    With ``batch=B`` it is a batch of B robots (`KinematicBatch` / `MujocoBatch`,
+    MuJoCo stepped on ``threads`` threads).  An object that already satisfies
+    the Backend contract is returned as is.
+    """
+    if not isinstance(name, str):
+        if isinstance(name, Backend) and batch is None:
+            return name
+        raise ValueError(f"backend must be one of {BACKENDS} or a Backend, got {name!r}")
+    spec = spec or RobotSpec()
+    if name == "kinematic":
+        if preset is not None or mujoco_overrides:
+            raise ValueError("the kinematic backend takes no MuJoCo preset or MuJoCo options")
+        if batch is None:
+            return KinematicBackend(spec)
+        from continuum_mj.backends.batched import KinematicBatch
+
+        return KinematicBatch(spec, batch)
+    if name == "mujoco":
+        from continuum_mj.backends.mujoco_model import config_from
+
+        config = config_from(preset, **mujoco_overrides)
+        if batch is None:
+            from continuum_mj.backends.mujoco_backend import MujocoBackend
+
+            return MujocoBackend(spec, config)
+        from continuum_mj.backends.batched import MujocoBatch
+
+        return MujocoBatch(spec, batch, config, threads=threads)
+    raise ValueError(f"unknown backend {name!r}; choose one of {BACKENDS}")
+
+
+__all__ = ["Backend", "BACKENDS", "CommandIntegrator", "KinematicBackend", "check_kappa_rate", "make_backend"]

@@ -1,0 +1,68 @@
+"""The exact constant-curvature model: the shape is whatever was commanded."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from continuum_mj import kinematics
+from continuum_mj.backends.base import CommandIntegrator, check_kappa_rate
+from continuum_mj.spec import RobotSpec
+
+
+class KinematicBackend:
+    """Constant-curvature robot that takes the commanded curvature exactly.
+
+    Each step integrates the command (`CommandIntegrator`) and recomputes the
+    exact shape from it with `kinematics.forward`; nothing is Euler-integrated
+    in task space, so the tip never drifts from FK(kappa) (the reference
+    code's tip did).
+    """
+
+    name = "kinematic"
+
+    def __init__(self, spec: RobotSpec | None = None):
+        self.spec = spec or RobotSpec()
+        self._integrator = CommandIntegrator(self.spec)
+        self._lengths = list(self.spec.lengths)
+        self.reset(np.zeros(self.spec.n_sections))
+
+    def reset(self, kappa) -> None:
+        self._set(self.spec.check_kappa(kappa))
+        self._time = 0.0
+
+    def step(self, kappa_rate) -> None:
+        rate = check_kappa_rate(self.spec, kappa_rate)
+        self._set(self._integrator.advance(self._kappa, rate))
+        self._time += self.spec.dt
+
+    def _set(self, kappa: np.ndarray) -> None:
+        self._kappa = kappa
+        self._pose = kinematics.forward_one(kappa.tolist(), self._lengths)
+
+    @property
+    def kappa(self) -> np.ndarray:
+        return self._kappa.copy()
+
+    kappa_cmd = kappa  # the model takes the command exactly
+
+    @property
+    def tip_position(self) -> np.ndarray:
+        return np.array(self._pose[:2])
+
+    @property
+    def tip_angle(self) -> float:
+        return self._pose[2]
+
+    @property
+    def time(self) -> float:
+        return self._time
+
+    @property
+    def failure(self) -> str | None:
+        return None
+
+    def backbone(self, points_per_section: int = 20) -> np.ndarray:
+        return kinematics.backbone(self._kappa, self._lengths, points_per_section)
+
+    def close(self) -> None:
+        pass

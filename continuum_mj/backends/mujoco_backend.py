@@ -1,0 +1,171 @@
+"""The MuJoCo model behind the Backend contract."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from continuum_mj.backends.base import CommandIntegrator, check_kappa_rate
+from continuum_mj.backends.mujoco_model import JointLayout, MujocoConfig, build_model, config_from
+from continuum_mj.spec import RobotSpec
+
+# Warnings that mean the simulation state can no longer be trusted.
+_FATAL_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADCTRL,
+)
+
+
+class PhysicsDiverged(RuntimeError):
+    """The MuJoCo simulation blew up (NaN/inf state or a MuJoCo instability warning)."""
+
+
+class MujocoBackend:
+    """The robot as an MJCF chain of hinged links with a curvature-tracking controller.
+
+    One control period (`step`) sets the actuators' control to the curvature
+    rate that takes the command from its value now to the clipped value at
+    the end of the period (a ramp, so the reference is smooth), runs
+    ``config.substeps(spec)`` physics steps in one MuJoCo call, then snaps the
+    actuator activations to the exactly integrated command.
+
+    Readouts: measured curvature = bending angle of each section (sum of its
+    hinge angles) / length; tip from the ``tip`` site; tip angle = sum of all
+    hinge angles; backbone through the link frames.
+
+    A blow-up sets `failure` (and raises `PhysicsDiverged` from `step` when
+    ``raise_on_failure``); the state is not returned as data silently.
+
+    ``model``/``data`` may be passed to drive a model owned elsewhere (the
+    dm_control Physics); they must come from `build_model(spec, config)`.
+    """
+
+    name = "mujoco"
+
+    def __init__(self, spec: RobotSpec | None = None, config: MujocoConfig | str | None = None,
+                 *, raise_on_failure: bool = False, model: mujoco.MjModel | None = None,
+                 data: mujoco.MjData | None = None):
+        self.spec = spec or RobotSpec()
+        self.config = config_from(config)
+        self.model = model if model is not None else build_model(self.spec, self.config)
+        self.data = data if data is not None else mujoco.MjData(self.model)
+        self.layout = JointLayout.build(self.spec, self.config.links_per_section)
+        if self.model.nq != len(self.layout.names):
+            raise ValueError(f"model has {self.model.nq} hinges, the layout expects {len(self.layout.names)}: "
+                             "pass a model built from the same RobotSpec and MujocoConfig")
+        self.n_substeps = self.config.substeps(self.spec)
+        self.raise_on_failure = raise_on_failure
+        self._integrator = CommandIntegrator(self.spec)
+        self._lengths = self.spec.lengths_array
+        self._tip_site = self.model.site("tip").id
+        n = self.config.links_per_section
+        self._frame_bodies = np.array(
+            [self.model.body(f"s{k}_link{i}").id for k in range(self.spec.n_sections) for i in range(n)]
+            + [self.model.body("tip").id])
+        self._joint_actuation = self.config.actuation == "joint"
+        self._kappa_cmd = np.zeros(self.spec.n_sections)
+        self._failure: str | None = None
+        self._time0 = 0.0
+        self.reset(np.zeros(self.spec.n_sections))
+
+    # -- control ---------------------------------------------------------
+    def _actuator_values(self, kappa: np.ndarray) -> np.ndarray:
+        """Actuator activations (or controls) for section values ``kappa``."""
+        return self.layout.joint_angles(kappa) if self._joint_actuation else kappa
+
+    def reset(self, kappa) -> None:
+        kappa = self.spec.check_kappa(kappa)
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[:] = self.layout.joint_angles(kappa)
+        d.act[:] = self._actuator_values(kappa)
+        self._kappa_cmd = kappa
+        self._failure = None
+        if self.config.settle_time > 0:
+            # Hold the command until the loaded robot comes to rest.
+            mujoco.mj_step(m, d, max(1, round(self.config.settle_time / m.opt.timestep)))
+            d.qvel[:] = 0.0
+            d.act[:] = self._actuator_values(kappa)
+            self._check_health()
+        d.time = 0.0
+        mujoco.mj_forward(m, d)
+
+    def begin_step(self, kappa_rate) -> None:
+        """Set the controls for one period (dm_control's Task.before_step calls this)."""
+        rate = check_kappa_rate(self.spec, kappa_rate)
+        target = self._integrator.advance(self._kappa_cmd, rate)
+        self.data.ctrl[:] = self._actuator_values((target - self._kappa_cmd) / self.spec.dt)
+        self._kappa_cmd_next = target
+
+    def end_step(self) -> None:
+        """Finish the period after the physics steps (dm_control's Task.after_step)."""
+        self._kappa_cmd = self._kappa_cmd_next
+        self.data.act[:] = self._actuator_values(self._kappa_cmd)
+        self.data.ctrl[:] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        self._check_health()
+
+    def step(self, kappa_rate) -> None:
+        if self._failure is not None:
+            raise PhysicsDiverged(f"step() after a physics failure ({self._failure}); call reset()")
+        self.begin_step(kappa_rate)
+        mujoco.mj_step(self.model, self.data, self.n_substeps)
+        self.end_step()
+
+    def _check_health(self) -> None:
+        d = self.data
+        problems = [mujoco.mjtWarning(w).name for w in _FATAL_WARNINGS if d.warning[w].number > 0]
+        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            problems.append("non-finite state")
+        if problems:
+            self._failure = f"MuJoCo simulation diverged at t={d.time:.3f} s: {', '.join(problems)}"
+            if self.raise_on_failure:
+                raise PhysicsDiverged(self._failure)
+
+    # -- readouts --------------------------------------------------------
+    @property
+    def kappa(self) -> np.ndarray:
+        return self.layout.section_curvature(self.data.qpos, self._lengths)
+
+    @property
+    def kappa_cmd(self) -> np.ndarray:
+        return self._kappa_cmd.copy()
+
+    @property
+    def tip_position(self) -> np.ndarray:
+        return self.data.site_xpos[self._tip_site, :2].copy()
+
+    @property
+    def tip_angle(self) -> float:
+        return float(np.sum(self.data.qpos))
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def failure(self) -> str | None:
+        return self._failure
+
+    def frame_points(self) -> np.ndarray:
+        """Link frame origins base to tip, shape (n_sections * links + 1, 2)."""
+        return self.data.xpos[self._frame_bodies, :2].copy()
+
+    def backbone(self, points_per_section: int = 20) -> np.ndarray:
+        """Points at equal arc-length fractions of each section, on the link chords."""
+        if isinstance(points_per_section, bool) or int(points_per_section) != points_per_section \
+                or points_per_section < 1:
+            raise ValueError(f"points_per_section must be a positive integer, got {points_per_section!r}")
+        frames = self.frame_points()
+        n = self.config.links_per_section
+        # Arc length of each link frame along the chain, and the wanted arc lengths.
+        link_s = np.concatenate([[0.0], np.cumsum(np.repeat(self._lengths / n, n))])
+        starts = np.concatenate([[0.0], np.cumsum(self._lengths)[:-1]])
+        frac = np.arange(1, int(points_per_section) + 1) / int(points_per_section)
+        wanted = np.concatenate([[0.0], (starts[:, None] + self._lengths[:, None] * frac).ravel()])
+        return np.stack([np.interp(wanted, link_s, frames[:, 0]), np.interp(wanted, link_s, frames[:, 1])], -1)
+
+    def close(self) -> None:
+        pass

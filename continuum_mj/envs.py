@@ -1,0 +1,194 @@
+"""The Gymnasium environment ``ContinuumReach-v0``."""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from continuum_mj.backends import Backend, make_backend
+from continuum_mj.spec import RobotSpec
+from continuum_mj.task import ReachTask
+
+ENV_ID = "ContinuumReach-v0"
+DEFAULT_MAX_EPISODE_STEPS = 200
+
+
+def robot_from(robot: RobotSpec | Mapping[str, Any] | None) -> RobotSpec:
+    if robot is None:
+        return RobotSpec()
+    if isinstance(robot, RobotSpec):
+        return robot
+    return RobotSpec.from_dict(robot)
+
+
+class ContinuumReachEnv(gym.Env):
+    """Reach a goal point with the tip of a planar multi-section continuum robot.
+
+    ## Description
+    A planar continuum robot of N constant-curvature sections (default 3 x
+    0.1 m, curvature limits -4 ... 16 1/m) is fixed at the origin; the
+    straight robot points along +y and positive curvature bends toward -x
+    (the frame of Kargin & Kolota, "A Reinforcement Learning Approach for
+    Continuum Robot Control").  The agent drives the section curvature rates
+    to bring the tip within the tolerance of a goal point.  The same task
+    runs on two models of the robot, chosen by ``backend``: the exact
+    constant-curvature model ("kinematic") and a MuJoCo chain of hinged
+    links with a curvature-tracking controller ("mujoco").
+
+    ## Action Space
+    ``Box(-1, 1, (N,), float32)``: the curvature rate of each section as a
+    fraction of the rate limit (default 1 1/m/s).  The commanded curvature
+    integrates rate * dt (dt = 0.1 s) and is clipped to the curvature limits.
+    Finite actions outside [-1, 1] are clipped; NaN/inf or a wrong shape raise
+    ``ValueError``.
+
+    ## Observation Space
+    ``observation="default"``: ``Box((6 + N,), float32)`` with tip / L,
+    goal / L, (goal - tip) / L (L = total length, 0.3 m) and the measured
+    curvatures scaled to [-1, 1] by the limits.  ``observation="paper"``:
+    the paper's 4 numbers (x, y, x_goal, y_goal) in metres (not Markov for a
+    redundant robot, kept for reproduction).
+
+    ## Rewards
+    Computed on the state after the action.  ``reward="distance"`` (default):
+    -d / L with d the tip-to-goal distance.  ``reward="paper"``: -d^2 (m^2).
+    The terms are in ``info`` (``reward_distance``).
+
+    ## Starting State
+    Start curvatures ~ U(limits) per section; goal = the tip of another
+    shape with curvatures ~ U(limits) (as in the paper's code), so every goal
+    is reachable.  ``reset(options={"kappa": [...], "goal": [x, y]})`` sets
+    either exactly; curvatures outside the limits or a goal outside the
+    reachable task space raise ``ValueError``.  The robot starts at rest.
+
+    ## Episode End
+    Truncation after ``max_episode_steps`` (200 at registration, the
+    evaluation horizon; the paper used 1000: pass ``max_episode_steps=1000``).
+    With ``terminate_on_success=True`` the episode terminates when the tip is
+    within tolerance; the default is False, so success must be held to the
+    last step (what the evaluation protocol scores).  On the MuJoCo backend a
+    physics blow-up truncates the episode with ``info["physics_failure"]``
+    set to the reason.
+
+    ## Info
+    Always: ``tip`` (m), ``goal`` (m), ``kappa`` (measured, 1/m),
+    ``kappa_cmd`` (1/m), ``distance`` (m), ``is_success`` (distance <
+    tolerance), ``reward_distance``; ``physics_failure`` on a blow-up.
+
+    ## Arguments
+    ``gym.make("ContinuumReach-v0", backend="kinematic" | "mujoco",
+    preset=None | "ideal" | "default" | "gravity" | "payload",
+    mujoco_options=None, robot=None, observation="default",
+    reward="distance", tolerance=0.01, terminate_on_success=False,
+    render_mode=None | "rgb_array", width=640, height=480, camera="overview")``.
+    ``robot`` is a `RobotSpec` or its fields as a dict; ``preset`` and
+    ``mujoco_options`` (fields of `MujocoConfig`) apply to the MuJoCo backend.
+
+    ## Version History
+    * v0: initial release.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(self, backend: str | Backend = "kinematic", *, preset: Any = None,
+                 mujoco_options: Mapping[str, Any] | None = None,
+                 robot: RobotSpec | Mapping[str, Any] | None = None,
+                 observation: str = "default", reward: str = "distance", tolerance: float = 0.01,
+                 terminate_on_success: bool = False, render_mode: str | None = None,
+                 width: int = 640, height: int = 480, camera: str = "overview"):
+        spec = robot_from(robot) if isinstance(backend, str) else backend.spec
+        self.backend = make_backend(backend, spec, preset, **dict(mujoco_options or {}))
+        self.robot = self.backend.spec
+        self.task = ReachTask(self.robot, observation=observation, reward=reward, tolerance=tolerance)
+        self.terminate_on_success = bool(terminate_on_success)
+        n = self.robot.n_sections
+        self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
+        low, high = self.task.observation_bounds()
+        self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                             f"got {render_mode!r}")
+        self.render_mode = render_mode
+        # One frame per control step; the renderer adds in-between frames where it can.
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.robot.dt)}
+        self._render_size = (int(width), int(height))
+        self._camera = camera
+        self._renderer = None
+        self._rate_scale = self.robot.kappa_rate_max
+        self._goal = np.zeros(2)
+        self._failure_reported = False
+
+    # -- gymnasium API ---------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - {"kappa", "goal"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: 'kappa', 'goal'")
+        # Always draw both, so the random stream does not depend on which options are given.
+        kappa = self.task.sample_kappa(self.np_random)
+        goal = self.task.sample_goal(self.np_random)
+        if options.get("kappa") is not None:
+            kappa = self.robot.check_kappa(options["kappa"], "reset option 'kappa'")
+        if options.get("goal") is not None:
+            goal = self.task.check_goal(options["goal"])
+        self._goal = goal
+        self.backend.reset(kappa)
+        self._failure_reported = False
+        if self._renderer is not None:
+            self._renderer.reset()
+        obs, _, info = self._readout()
+        return obs, info
+
+    def step(self, action):
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != self.action_space.shape:
+            raise ValueError(f"action must have shape {self.action_space.shape}, got {action.shape}")
+        if not np.isfinite(action).all():
+            raise ValueError(f"action must be finite, got {action.tolist()}")
+        rate = np.minimum(np.maximum(action, -1.0), 1.0) * self._rate_scale
+        self.backend.step(rate)
+        obs, reward, info = self._readout()
+        truncated = False
+        if self.backend.failure is not None:
+            info["physics_failure"] = self.backend.failure
+            truncated = True
+        terminated = bool(self.terminate_on_success and info["is_success"])
+        if self._renderer is not None:
+            self._renderer.record_step(self)
+        return obs, reward, terminated, truncated, info
+
+    def _readout(self):
+        tip = self.backend.tip_position
+        kappa = self.backend.kappa
+        goal = self._goal
+        distance = float(self.task.distance(tip, goal))
+        reward, terms = self.task.reward_terms(distance)
+        info = {"tip": tip, "goal": goal.copy(), "kappa": kappa, "kappa_cmd": self.backend.kappa_cmd,
+                "distance": distance, "is_success": bool(self.task.is_success(distance)), **terms}
+        return self.task.observe(tip, goal, kappa), float(reward), info
+
+    @property
+    def goal(self) -> np.ndarray:
+        return self._goal.copy()
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        if self._renderer is None:
+            from continuum_mj.rendering import SceneRenderer
+
+            self._renderer = SceneRenderer(self.robot, width=self._render_size[0], height=self._render_size[1],
+                                           camera=self._camera)
+            self._renderer.reset()
+        return self._renderer.frame(self)
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        self.backend.close()

@@ -1,0 +1,127 @@
+"""The reach task: goal sampling, observation, reward and success.
+
+`ReachTask` reads only Backend readouts (tip, curvatures), so the same task
+runs on every backend, single or batched: every method works on arrays with
+any leading batch dimensions.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from typing import Literal
+
+import numpy as np
+
+from continuum_mj import kinematics
+from continuum_mj.spec import RobotSpec
+
+ObservationMode = Literal["default", "paper"]
+RewardMode = Literal["distance", "paper"]
+
+# A goal whose closest reachable tip is farther than this is outside the task space.
+REACHABLE_WITHIN = 1e-5  # m
+
+
+@dataclasses.dataclass(frozen=True)
+class ReachTask:
+    """Reach a goal point with the tip.
+
+    observation:
+        "default": tip / L, goal / L, (goal - tip) / L and the measured
+            curvatures scaled to [-1, 1] by the limits (L = total length);
+            6 + N numbers of about unit scale.  Markov for the redundant robot.
+        "paper": the paper's (x, y, x_goal, y_goal) in metres.
+    reward:
+        "distance": -d / L, d = tip-to-goal distance (m) after the action.
+        "paper": -d^2 in m^2 (the paper's Eq. 17-18), also after the action.
+    tolerance: success when d < tolerance (m); the paper-era code used 0.01.
+    """
+
+    spec: RobotSpec = dataclasses.field(default_factory=RobotSpec)
+    observation: ObservationMode = "default"
+    reward: RewardMode = "distance"
+    tolerance: float = 0.01
+
+    def __post_init__(self) -> None:
+        if self.observation not in ("default", "paper"):
+            raise ValueError(f"observation must be 'default' or 'paper', got {self.observation!r}")
+        if self.reward not in ("distance", "paper"):
+            raise ValueError(f"reward must be 'distance' or 'paper', got {self.reward!r}")
+        if not (np.isfinite(self.tolerance) and self.tolerance > 0):
+            raise ValueError(f"tolerance must be a positive number of metres, got {self.tolerance!r}")
+
+    # -- derived ---------------------------------------------------------
+    @property
+    def observation_size(self) -> int:
+        return 4 if self.observation == "paper" else 6 + self.spec.n_sections
+
+    def observation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        size = self.observation_size
+        if self.observation == "paper":
+            reach = self.spec.total_length
+            return np.full(size, -reach), np.full(size, reach)
+        bound = np.concatenate([np.full(4, 1.0), np.full(2, 2.0), np.full(self.spec.n_sections, 1.0)])
+        return -bound, bound
+
+    # -- episode start ---------------------------------------------------
+    def sample_kappa(self, rng: np.random.Generator, batch: tuple[int, ...] = ()) -> np.ndarray:
+        """Curvatures uniform within the limits, as the paper's code samples them."""
+        spec = self.spec
+        return rng.uniform(spec.kappa_min, spec.kappa_max, batch + (spec.n_sections,))
+
+    def sample_goal(self, rng: np.random.Generator, batch: tuple[int, ...] = ()) -> np.ndarray:
+        """A reachable goal: the tip of another uniformly sampled shape."""
+        return kinematics.forward(self.sample_kappa(rng, batch), self.spec.lengths_array)[..., :2]
+
+    def check_goal(self, goal) -> np.ndarray:
+        """``goal`` as an (x, y) array, or a ValueError if malformed or unreachable."""
+        goal = np.asarray(goal, dtype=np.float64)
+        if goal.shape != (2,):
+            raise ValueError(f"goal must have shape (2,) (x, y in m), got {goal.shape}")
+        if not np.all(np.isfinite(goal)):
+            raise ValueError(f"goal must be finite, got {goal.tolist()}")
+        spec = self.spec
+        if np.hypot(*goal) > spec.total_length:
+            raise ValueError(f"goal {goal.tolist()} is outside the reachable task space "
+                             f"(farther than the robot's length {spec.total_length} m from the base)")
+        _, residual = kinematics.inverse(goal, spec.lengths_array, spec.kappa_min, spec.kappa_max)
+        if residual > REACHABLE_WITHIN:
+            raise ValueError(f"goal {goal.tolist()} is outside the reachable task space "
+                             f"(closest reachable tip is {residual * 1000:.2f} mm away)")
+        return goal
+
+    # -- per step --------------------------------------------------------
+    def observe(self, tip: np.ndarray, goal: np.ndarray, kappa: np.ndarray) -> np.ndarray:
+        """The observation (float32) from readouts; batched over leading dimensions."""
+        if self.observation == "paper":
+            return np.concatenate((tip, goal), axis=-1).astype(np.float32)
+        scale, offset = self._observation_affine
+        raw = np.concatenate((tip, goal, goal - tip, kappa), axis=-1)
+        return (raw * scale + offset).astype(np.float32)
+
+    @functools.cached_property
+    def _observation_affine(self) -> tuple[np.ndarray, np.ndarray]:
+        """obs = raw * scale + offset for raw = (tip, goal, goal - tip, kappa)."""
+        spec = self.spec
+        mid = 0.5 * (spec.kappa_min + spec.kappa_max)
+        half = 0.5 * (spec.kappa_max - spec.kappa_min)
+        n = spec.n_sections
+        scale = np.concatenate([np.full(6, 1.0 / spec.total_length), np.full(n, 1.0 / half)])
+        offset = np.concatenate([np.zeros(6), np.full(n, -mid / half)])
+        return scale, offset
+
+    def distance(self, tip: np.ndarray, goal: np.ndarray):
+        delta = goal - tip
+        return np.hypot(delta[..., 0], delta[..., 1])
+
+    def reward_terms(self, distance):
+        """Reward and its named terms (they add up to the reward)."""
+        if self.reward == "paper":
+            value = -distance * distance
+            return value, {"reward_distance": value}
+        value = -distance / self.spec.total_length
+        return value, {"reward_distance": value}
+
+    def is_success(self, distance):
+        return distance < self.tolerance

@@ -1,0 +1,201 @@
+"""``ContinuumReach-v0`` natively vectorised: N robots per call.
+
+    envs = gym.make_vec("ContinuumReach-v0", num_envs=4096, vectorization_mode="vector_entry_point")
+
+Same observation, reward, ``info`` keys and reset options as the single env
+(`continuum_mj.envs.ContinuumReachEnv`), with Gymnasium 1.x autoreset
+semantics (``next_step`` by default; ``same_step`` and ``disabled`` too) and
+per-sub-env seeding: ``reset(seed=s)`` seeds sub-env i with s + i, so sub-env
+i replays exactly what a single env reset with seed s + i does.
+
+On the kinematic backend every step is a handful of numpy calls over all N
+robots.  On the MuJoCo backend the N robots are stepped on a thread pool;
+evaluation uses this to run many MuJoCo episodes together.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
+
+from continuum_mj.backends import make_backend
+from continuum_mj.envs import DEFAULT_MAX_EPISODE_STEPS, robot_from
+from continuum_mj.task import ReachTask
+
+
+_AUTORESET_NAMES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP,
+                    "disabled": AutoresetMode.DISABLED}
+
+
+def _autoreset_mode(mode: str | AutoresetMode) -> AutoresetMode:
+    if isinstance(mode, AutoresetMode):
+        return mode
+    if mode in _AUTORESET_NAMES:
+        return _AUTORESET_NAMES[mode]
+    try:
+        return AutoresetMode(mode)
+    except ValueError:
+        raise ValueError(f"autoreset_mode must be one of {sorted(_AUTORESET_NAMES)}, got {mode!r}") from None
+
+
+class ContinuumReachVectorEnv(gym.vector.VectorEnv):
+    """N reach tasks stepped together.  Arguments as `ContinuumReachEnv`, plus:
+
+    num_envs: number of sub-envs.
+    max_episode_steps: truncation horizon (200, as at registration).
+    autoreset_mode: "next_step" (Gymnasium's default), "same_step" or "disabled".
+    threads: worker threads for the MuJoCo backend (default: the CPU count).
+
+    Reset options: ``kappa`` of shape (N_sections,) or (num_envs, N_sections)
+    and ``goal`` of shape (2,) or (num_envs, 2), checked as in the single env;
+    ``reset_mask`` (num_envs,) bool resets only those sub-envs (Gymnasium's
+    convention for the disabled autoreset mode).
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, backend: str = "kinematic", *,
+                 max_episode_steps: int = DEFAULT_MAX_EPISODE_STEPS, preset: Any = None,
+                 mujoco_options: Mapping[str, Any] | None = None, robot: Any = None,
+                 observation: str = "default", reward: str = "distance", tolerance: float = 0.01,
+                 terminate_on_success: bool = False, autoreset_mode: str | AutoresetMode = "next_step",
+                 threads: int | None = None, render_mode: str | None = None):
+        if render_mode is not None:
+            raise ValueError("the vectorised env does not render; use the single env with render_mode='rgb_array'")
+        if int(num_envs) < 1:
+            raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+        if int(max_episode_steps) < 1:
+            raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
+        self.num_envs = int(num_envs)
+        self.robot = robot_from(robot)
+        self.backend = make_backend(backend, self.robot, preset, batch=self.num_envs, threads=threads,
+                                    **dict(mujoco_options or {}))
+        self.task = ReachTask(self.robot, observation=observation, reward=reward, tolerance=tolerance)
+        self.terminate_on_success = bool(terminate_on_success)
+        self.max_episode_steps = int(max_episode_steps)
+        self.autoreset_mode = _autoreset_mode(autoreset_mode)
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode,
+                         "render_fps": round(1.0 / self.robot.dt)}
+        n = self.robot.n_sections
+        self.single_action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
+        low, high = self.task.observation_bounds()
+        self.single_observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32),
+                                                   dtype=np.float32)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._rngs = [np.random.default_rng() for _ in range(self.num_envs)]
+        self._goal = np.zeros((self.num_envs, 2))
+        self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
+        self._ended = np.zeros(self.num_envs, dtype=bool)
+
+    # -- reset -----------------------------------------------------------
+    def _seed(self, seed) -> None:
+        if seed is None:
+            return
+        seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, (int, np.integer)) else list(seed)
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"seed must be an int or {self.num_envs} seeds, got {len(seeds)}")
+        from gymnasium.utils import seeding
+
+        for i, s in enumerate(seeds):
+            if s is not None:
+                self._rngs[i], _ = seeding.np_random(int(s))
+
+    def _per_env(self, name: str, value, width: int, indices: np.ndarray) -> np.ndarray:
+        arr = np.asarray(value, dtype=np.float64)
+        if arr.shape == (width,):
+            arr = np.broadcast_to(arr, (len(indices), width))
+        elif arr.shape == (self.num_envs, width):
+            arr = arr[indices]
+        else:
+            raise ValueError(f"reset option {name!r} must have shape ({width},) or ({self.num_envs}, {width}), "
+                             f"got {arr.shape}")
+        return arr
+
+    def _reset_envs(self, indices: np.ndarray, options: Mapping[str, Any]) -> None:
+        # The same draws, in the same order, as ContinuumReachEnv.reset.
+        kappa = np.array([self.task.sample_kappa(self._rngs[i]) for i in indices]).reshape(-1, self.robot.n_sections)
+        goal = np.array([self.task.sample_goal(self._rngs[i]) for i in indices]).reshape(-1, 2)
+        if options.get("kappa") is not None:
+            given = self._per_env("kappa", options["kappa"], self.robot.n_sections, indices)
+            kappa = np.array([self.robot.check_kappa(k, "reset option 'kappa'") for k in given])
+        if options.get("goal") is not None:
+            given = self._per_env("goal", options["goal"], 2, indices)
+            goal = np.array([self.task.check_goal(g) for g in given])
+        self._goal[indices] = goal
+        self._elapsed[indices] = 0
+        self._ended[indices] = False
+        self.backend.reset(indices, kappa)
+
+    def reset(self, *, seed=None, options: Mapping[str, Any] | None = None):
+        options = dict(options or {})
+        unknown = set(options) - {"kappa", "goal", "reset_mask"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: 'kappa', 'goal', 'reset_mask'")
+        self._seed(seed)
+        mask = options.get("reset_mask")
+        indices = np.arange(self.num_envs) if mask is None else np.flatnonzero(np.asarray(mask, dtype=bool))
+        self._reset_envs(indices, options)
+        obs, _, info = self._readout()
+        return obs, info
+
+    # -- step ------------------------------------------------------------
+    def step(self, actions):
+        actions = np.asarray(actions, dtype=np.float64)
+        if actions.shape != self.action_space.shape:
+            raise ValueError(f"actions must have shape {self.action_space.shape}, got {actions.shape}")
+        if not np.isfinite(actions).all():
+            raise ValueError("actions must be finite")
+        rate = np.minimum(np.maximum(actions, -1.0), 1.0) * self.robot.kappa_rate_max
+        restarting = np.flatnonzero(self._ended) if self.autoreset_mode == AutoresetMode.NEXT_STEP else []
+        if len(restarting):
+            rate[restarting] = 0.0
+        self.backend.step(rate)
+        self._elapsed += 1
+        if len(restarting):
+            self._reset_envs(restarting, {})
+        obs, reward, info = self._readout()
+        failed = np.not_equal(self.backend.failures, None)
+        terminated = info["is_success"] & self.terminate_on_success
+        truncated = (self._elapsed >= self.max_episode_steps) | failed
+        if failed.any():
+            info["physics_failure"] = np.where(failed, self.backend.failures, "")
+            info["_physics_failure"] = failed
+        if len(restarting):
+            reward[restarting] = 0.0
+            terminated[restarting] = False
+            truncated[restarting] = False
+        ended = terminated | truncated
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and ended.any():
+            done = np.flatnonzero(ended)
+            info["final_obs"] = np.where(ended[:, None], obs, 0.0).astype(np.float32)
+            info["_final_obs"] = ended.copy()
+            info["final_info"] = {k: v for k, v in info.items() if not k.startswith("final")}
+            self._reset_envs(done, {})
+            fresh, _, _ = self._readout()
+            obs[done] = fresh[done]
+        self._ended = ended if self.autoreset_mode == AutoresetMode.NEXT_STEP else np.zeros_like(ended)
+        return obs, reward, terminated, truncated, info
+
+    def _readout(self):
+        tip = self.backend.tip_position
+        kappa = self.backend.kappa
+        distance = self.task.distance(tip, self._goal)
+        reward, terms = self.task.reward_terms(distance)
+        info = {"tip": tip, "goal": self._goal.copy(), "kappa": kappa, "kappa_cmd": self.backend.kappa_cmd,
+                "distance": distance, "is_success": self.task.is_success(distance), **terms}
+        everyone = np.ones(self.num_envs, dtype=bool)
+        info.update({f"_{key}": everyone for key in list(info)})
+        return self.task.observe(tip, self._goal, kappa), np.asarray(reward, dtype=np.float64), info
+
+    @property
+    def goal(self) -> np.ndarray:
+        return self._goal.copy()
+
+    def close_extras(self, **kwargs) -> None:
+        self.backend.close()

@@ -1,0 +1,52 @@
+"""Kinematic model speed: single-env steps/s and batched forward kinematics robots/s.
+
+    python scripts/bench_kinematics.py
+
+Targets (issue 2): single env step >= 50,000 steps/s; batched forward >= 10 M robots/s.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+import continuum_mj  # noqa: F401  (registers the env)
+from continuum_mj import kinematics
+from continuum_mj.benchmarking import machine_line, print_table, rate
+
+
+def main() -> None:
+    print(f"machine: {machine_line()}")
+    env = gym.make("ContinuumReach-v0")
+    env.reset(seed=0)
+    action = np.array([0.3, -0.2, 0.1], np.float32)
+    steps = 1000
+
+    def run_env():
+        for _ in range(steps):
+            env.step(action)
+
+    raw = env.unwrapped
+
+    def run_raw():
+        for _ in range(steps):
+            raw.step(action)
+
+    print("\nsingle env (gym.make wrappers included / bare env)")
+    print_table(["what", "steps/s"], [["gym.make('ContinuumReach-v0').step", f"{rate(run_env, steps):,.0f}"],
+                                      ["ContinuumReachEnv.step (unwrapped)", f"{rate(run_raw, steps):,.0f}"]])
+
+    rng = np.random.default_rng(0)
+    lengths = np.full(3, 0.1)
+    rows = []
+    for batch in (1, 1_000, 100_000):
+        kappa = rng.uniform(-4, 16, (batch, 3))
+        rows.append([f"{batch:,}", f"{rate(lambda: kinematics.forward(kappa, lengths), batch):,.0f}"])
+    one = rng.uniform(-4, 16, 3)
+    rows.append(["1 (1-D input)", f"{rate(lambda: kinematics.forward(one, lengths), 1):,.0f}"])
+    print("\nbatched kinematics.forward")
+    print_table(["robots per call", "robots/s"], rows)
+
+
+if __name__ == "__main__":
+    main()

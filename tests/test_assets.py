@@ -1,0 +1,43 @@
+import subprocess
+import sys
+
+import mujoco
+
+from continuum_mj.assets_io import assets_dir, default_mjcf_path, export_mjcf
+
+
+def test_shipped_mjcf_equals_regenerated():
+    assert default_mjcf_path().read_text() == export_mjcf()
+
+
+def test_shipped_mjcf_loads_in_mujoco():
+    model = mujoco.MjModel.from_xml_path(str(default_mjcf_path()))
+    assert model.nu == 3 and model.ntendon == 3 and model.nq == 33
+
+
+def test_assets_resolved_from_the_package_not_the_cwd(tmp_path):
+    code = "from continuum_mj.assets_io import default_mjcf_path; print(default_mjcf_path().is_file())"
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "True"
+    assert (assets_dir() / "README.md").is_file()
+
+
+def test_cli_info_lists_env_ids():
+    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "info"], capture_output=True, text=True,
+                         check=True)
+    assert "ContinuumReach-v0" in out.stdout and "mujoco 4." in out.stdout
+
+
+def test_cli_export_mjcf(tmp_path):
+    target = tmp_path / "model.xml"
+    subprocess.run([sys.executable, "-m", "continuum_mj.cli", "export-mjcf", "--out", str(target), "--links", "4"],
+                   check=True, capture_output=True)
+    model = mujoco.MjModel.from_xml_path(str(target))
+    assert model.nq == 3 * 5
+
+
+def test_cli_bad_input_is_one_clear_line(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "export-mjcf", "--out", str(tmp_path / "m.xml"),
+                          "--links", "99"], capture_output=True, text=True)
+    assert out.returncode == 2
+    assert "links_per_section" in out.stderr and "Traceback" not in out.stderr

@@ -1,0 +1,190 @@
+"""ContinuumReach-v0 on every backend: API conformance, determinism, bad input."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+from continuum_mj import kinematics
+
+BACKENDS = [("kinematic", None), ("mujoco", "default"), ("mujoco", "ideal")]
+INFO_KEYS = {"tip", "goal", "kappa", "kappa_cmd", "distance", "is_success", "reward_distance"}
+
+
+def make(backend, preset, **kwargs):
+    if backend == "mujoco":
+        kwargs["preset"] = preset
+    return gym.make("ContinuumReach-v0", backend=backend, **kwargs)
+
+
+@pytest.mark.parametrize("backend, preset", BACKENDS)
+def test_checkers_pass(backend, preset):
+    env = make(backend, preset)
+    gym_check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(env.unwrapped, warn=True)
+    env.close()
+
+
+def test_registration_defaults():
+    env = gym.make("ContinuumReach-v0")
+    assert env.spec.max_episode_steps == 200
+    assert env.unwrapped.backend.name == "kinematic"
+    assert env.unwrapped.metadata["render_fps"] == 10
+    long_env = gym.make("ContinuumReach-v0", max_episode_steps=1000)
+    assert long_env.spec.max_episode_steps == 1000
+
+
+def rollout(env, seed, steps=40):
+    obs, info = env.reset(seed=seed)
+    action_rng = np.random.default_rng(seed)
+    frames = [obs]
+    rewards = []
+    for _ in range(steps):
+        obs, reward, terminated, truncated, info = env.step(action_rng.uniform(-1, 1, 3).astype(np.float32))
+        frames.append(obs)
+        rewards.append(reward)
+    return np.array(frames), np.array(rewards), info
+
+
+@pytest.mark.parametrize("backend, preset", BACKENDS)
+def test_same_seed_same_rollout(backend, preset):
+    a = rollout(make(backend, preset), seed=7)
+    b = rollout(make(backend, preset), seed=7)
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(a[1], b[1])
+    c = rollout(make(backend, preset), seed=8)
+    assert not np.array_equal(a[0], c[0])
+
+
+@pytest.mark.parametrize("backend, preset", BACKENDS)
+def test_info_and_reward(backend, preset):
+    env = make(backend, preset)
+    obs, info = env.reset(seed=3)
+    assert INFO_KEYS <= set(info)
+    obs, reward, terminated, truncated, info = env.step(np.zeros(3, np.float32))
+    assert INFO_KEYS <= set(info)
+    distance = np.linalg.norm(info["goal"] - info["tip"])
+    assert info["distance"] == pytest.approx(distance)
+    # Reward on the state after the action, equal to its terms.
+    assert reward == pytest.approx(-distance / 0.3)
+    assert reward == pytest.approx(info["reward_distance"])
+    assert obs.dtype == np.float32 and obs.shape == (9,)
+    np.testing.assert_allclose(obs[:2], info["tip"] / 0.3, rtol=1e-6)
+    np.testing.assert_allclose(obs[4:6], (info["goal"] - info["tip"]) / 0.3, rtol=1e-5, atol=1e-7)
+
+
+@pytest.mark.parametrize("backend, preset", BACKENDS)
+def test_observations_and_info_are_copies(backend, preset):
+    env = make(backend, preset)
+    obs, info = env.reset(seed=1)
+    keep_obs, keep_tip = obs.copy(), info["tip"].copy()
+    obs[:] = 99.0
+    info["tip"][:] = 99.0
+    info["goal"][:] = 99.0
+    info["kappa"][:] = 99.0
+    obs2, _, _, _, info2 = env.step(np.zeros(3, np.float32))
+    np.testing.assert_allclose(info2["tip"], keep_tip, atol=1e-3)
+    assert np.all(np.abs(obs2) < 5) and not np.allclose(info2["goal"], 99.0)
+    assert np.abs(obs2 - keep_obs).max() < 0.1
+
+
+def test_paper_mode():
+    env = gym.make("ContinuumReach-v0", observation="paper", reward="paper")
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (4,)
+    np.testing.assert_allclose(obs, np.concatenate([info["tip"], info["goal"]]), rtol=1e-6)
+    _, reward, _, _, info = env.step(np.zeros(3, np.float32))
+    assert reward == pytest.approx(-info["distance"] ** 2)
+
+
+def test_kinematic_step_is_exact_integration_and_shape():
+    env = gym.make("ContinuumReach-v0").unwrapped
+    env.reset(seed=0, options={"kappa": [0.0, 5.0, 15.95], "goal": [0.0, 0.3]})
+    _, _, _, _, info = env.step(np.array([1.0, -0.5, 1.0], np.float32))
+    np.testing.assert_allclose(info["kappa"], [0.1, 4.95, 16.0])  # clipped at the limit
+    np.testing.assert_allclose(info["tip"], kinematics.forward(info["kappa"], 0.1)[:2], atol=1e-15)
+    # Out-of-range finite actions are clipped to [-1, 1].
+    _, _, _, _, big = env.step(np.array([5.0, -7.0, 0.0], np.float32))
+    np.testing.assert_allclose(big["kappa"], [0.2, 4.85, 16.0])
+    # No drift over a long episode: the tip is always FK of the curvature.
+    for _ in range(300):
+        _, _, _, _, info = env.step(np.array([0.3, 0.7, -0.2], np.float32))
+    np.testing.assert_allclose(info["tip"], kinematics.forward(info["kappa"], 0.1)[:2], atol=1e-15)
+
+
+def test_reset_options_set_state_exactly():
+    env = gym.make("ContinuumReach-v0").unwrapped
+    obs, info = env.reset(seed=0, options={"kappa": [1.0, 2.0, 3.0], "goal": [-0.1, 0.2]})
+    np.testing.assert_array_equal(info["kappa"], [1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(info["goal"], [-0.1, 0.2])
+
+
+def test_sampled_goals_are_reachable_and_start_within_limits():
+    env = gym.make("ContinuumReach-v0").unwrapped
+    for seed in range(20):
+        _, info = env.reset(seed=seed)
+        assert np.all((info["kappa"] >= -4) & (info["kappa"] <= 16))
+        env.task.check_goal(info["goal"])  # raises if unreachable
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"kappa": [0.0, 0.0, 20.0]}, "outside the curvature limits"),
+    ({"kappa": [0.0, 0.0]}, "shape"),
+    ({"kappa": [0.0, np.nan, 0.0]}, "finite"),
+    ({"goal": [0.25, 0.0]}, "outside the reachable task space"),
+    ({"goal": [1.0, 1.0]}, "outside the reachable task space"),
+    ({"goal": [0.0, np.inf]}, "finite"),
+    ({"goal": [0.1, 0.1, 0.1]}, "shape"),
+    ({"start": [0.0, 0.0, 0.0]}, "unknown reset option"),
+])
+def test_bad_reset_options(options, message):
+    env = gym.make("ContinuumReach-v0")
+    with pytest.raises(ValueError, match=message):
+        env.reset(seed=0, options=options)
+
+
+@pytest.mark.parametrize("backend, preset", BACKENDS[:2])
+@pytest.mark.parametrize("action, message", [
+    (np.array([np.nan, 0.0, 0.0]), "finite"),
+    (np.array([np.inf, 0.0, 0.0]), "finite"),
+    (np.zeros(2), "shape"),
+    (np.zeros((3, 1)), "shape"),
+])
+def test_bad_actions(backend, preset, action, message):
+    env = make(backend, preset).unwrapped
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=message):
+        env.step(action)
+
+
+def test_terminate_on_success_and_truncation():
+    env = gym.make("ContinuumReach-v0", terminate_on_success=True)
+    _, info = env.reset(seed=0, options={"kappa": [1.0, 1.0, 1.0]})
+    goal = info["tip"] + np.array([0.001, 0.0])
+    env.reset(seed=0, options={"kappa": [1.0, 1.0, 1.0], "goal": goal})
+    _, _, terminated, truncated, info = env.step(np.zeros(3, np.float32))
+    assert info["is_success"] and terminated and not truncated
+    env = gym.make("ContinuumReach-v0", max_episode_steps=5)
+    env.reset(seed=0)
+    for i in range(5):
+        _, _, terminated, truncated, _ = env.step(np.zeros(3, np.float32))
+    assert truncated and not terminated
+
+
+def test_other_robot_specs():
+    env = gym.make("ContinuumReach-v0", robot={"n_sections": 5, "lengths": 0.06})
+    obs, _ = env.reset(seed=0)
+    assert env.action_space.shape == (5,) and obs.shape == (11,)
+    gym_check_env(env.unwrapped, skip_render_check=True)
+
+
+def test_unknown_backend_and_misplaced_options():
+    with pytest.raises(ValueError, match="unknown backend"):
+        gym.make("ContinuumReach-v0", backend="bullet")
+    with pytest.raises(ValueError, match="kinematic backend takes no MuJoCo"):
+        gym.make("ContinuumReach-v0", backend="kinematic", preset="gravity")
+    with pytest.raises(ValueError, match="unknown MuJoCo preset"):
+        gym.make("ContinuumReach-v0", backend="mujoco", preset="wobbly")
+    with pytest.raises(ValueError, match="observation"):
+        gym.make("ContinuumReach-v0", observation="pixels")

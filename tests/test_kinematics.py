@@ -1,0 +1,142 @@
+"""Kinematics against closed forms written independently here."""
+
+import numpy as np
+import pytest
+
+from continuum_mj import kinematics
+
+
+def paper_eq3(kappa, lengths):
+    """The paper's Eq. 3 as printed (divides by kappa; not valid at kappa = 0)."""
+    omega = np.concatenate([[0.0], np.cumsum(kappa * lengths)])
+    x = sum((np.cos(omega[k + 1]) - np.cos(omega[k])) / kappa[k] for k in range(len(kappa)))
+    y = sum((np.sin(omega[k + 1]) - np.sin(omega[k])) / kappa[k] for k in range(len(kappa)))
+    return np.array([x, y, omega[-1]])
+
+
+
+@pytest.mark.parametrize("n", [1, 3, 7])
+def test_forward_matches_eq3(rng, n):
+    lengths = rng.uniform(0.05, 0.15, n)
+    kappa = rng.uniform(-4, 16, (50, n))
+    expected = np.array([paper_eq3(k, lengths) for k in kappa])
+    np.testing.assert_allclose(kinematics.forward(kappa, lengths), expected, rtol=0, atol=1e-13)
+    # One robot (1-D input) takes the scalar path: same numbers.
+    np.testing.assert_allclose(kinematics.forward(kappa[0], lengths), expected[0], rtol=0, atol=1e-13)
+
+
+def test_forward_batched_over_any_leading_dims(rng):
+    kappa = rng.uniform(-4, 16, (4, 5, 3))
+    out = kinematics.forward(kappa, 0.1)
+    assert out.shape == (4, 5, 3)
+    np.testing.assert_allclose(out[2, 3], kinematics.forward(kappa[2, 3], 0.1), atol=1e-15)
+
+
+def test_large_batches_use_threads_and_agree(rng):
+    kappa = rng.uniform(-4, 16, (70000, 3))
+    out = kinematics.forward(kappa, 0.1)
+    idx = rng.integers(0, 70000, 20)
+    np.testing.assert_allclose(out[idx], np.array([paper_eq3(k, np.full(3, 0.1)) for k in kappa[idx]]),
+                               atol=1e-13)
+
+
+def test_straight_robot_and_limit_at_zero():
+    lengths = np.array([0.1, 0.2, 0.05])
+    np.testing.assert_allclose(kinematics.forward(np.zeros(3), lengths), [0.0, 0.35, 0.0], atol=1e-16)
+    # Section 2 straight after section 1 bent: the removable singularity's limit
+    # (-l sin Omega, +l cos Omega) for the straight section.
+    k1 = 5.0
+    a = k1 * 0.1
+    x1, y1 = (np.cos(a) - 1) / k1, np.sin(a) / k1
+    expected = [x1 - 0.2 * np.sin(a), y1 + 0.2 * np.cos(a)]
+    np.testing.assert_allclose(kinematics.forward([k1, 0.0], [0.1, 0.2])[:2], expected, atol=1e-15)
+
+
+@pytest.mark.parametrize("tiny", [1e-12, 1e-10, 1e-8, 1e-6, 1e-4])
+def test_tiny_curvature_is_continuous_through_zero(tiny):
+    lengths = np.full(3, 0.1)
+    base = np.array([3.0, 0.0, -2.0])
+    at_zero = kinematics.forward(base, lengths)
+    for sign in (+1, -1):
+        kappa = base + sign * np.array([0.0, tiny, 0.0])
+        # First-order change is J * dkappa: the difference is O(tiny), never a jump.
+        diff = np.abs(kinematics.forward(kappa, lengths) - at_zero)
+        assert diff.max() <= 0.11 * tiny + 1e-16  # |J| < 0.05 m per 1/m, d(theta) = l dkappa
+        # And for tiny != 0 the printed Eq. 3 (fine away from 0) agrees to its own accuracy.
+        if tiny >= 1e-4:
+            np.testing.assert_allclose(kinematics.forward(kappa, lengths), paper_eq3(kappa, lengths),
+                                       atol=1e-12)
+    all_tiny = np.full(3, tiny)
+    np.testing.assert_allclose(kinematics.forward(all_tiny, lengths), [0.0, 0.3, 0.0], atol=tiny)
+
+
+def fd_jacobian(kappa, lengths, eps=1e-6):
+    cols = []
+    for j in range(kappa.shape[-1]):
+        e = np.zeros(kappa.shape[-1])
+        e[j] = eps
+        cols.append((kinematics.forward(kappa + e, lengths)[..., :2]
+                     - kinematics.forward(kappa - e, lengths)[..., :2]) / (2 * eps))
+    return np.stack(cols, axis=-1)
+
+
+@pytest.mark.parametrize("n", [1, 3, 7])
+def test_jacobian_matches_finite_differences(rng, n):
+    lengths = rng.uniform(0.05, 0.15, n)
+    for kappa in list(rng.uniform(-4, 16, (20, n))) + [np.zeros(n), np.full(n, 1e-9)]:
+        jac = kinematics.jacobian(kappa, lengths)
+        fd = fd_jacobian(kappa, lengths)
+        scale = np.abs(fd).max()
+        assert np.abs(jac - fd).max() <= 1e-6 * scale
+
+
+def test_jacobian_at_zero_closed_form():
+    # Straight robot: bending section j moves the tip along -x by l_j (l_j/2 + rest beyond j).
+    lengths = np.array([0.1, 0.2, 0.3])
+    jac = kinematics.jacobian(np.zeros(3), lengths)
+    beyond = np.array([0.5, 0.3, 0.0])
+    np.testing.assert_allclose(jac[0], -lengths * (lengths / 2 + beyond), atol=1e-16)
+    np.testing.assert_allclose(jac[1], 0.0, atol=1e-16)
+
+
+def test_jacobian_batched(rng):
+    kappa = rng.uniform(-4, 16, (6, 2, 3))
+    jac = kinematics.jacobian(kappa, 0.1)
+    assert jac.shape == (6, 2, 2, 3)
+    np.testing.assert_allclose(jac[4, 1], kinematics.jacobian(kappa[4, 1], 0.1))
+
+
+def test_backbone_preserves_arc_length(rng):
+    lengths = np.array([0.1, 0.15, 0.05])
+    kappa = rng.uniform(-4, 16, (10, 3))
+    pts = kinematics.backbone(kappa, lengths, 400)
+    assert pts.shape == (10, 3 * 400 + 1, 2)
+    np.testing.assert_array_equal(pts[:, 0], 0.0)
+    np.testing.assert_allclose(pts[:, -1], kinematics.forward(kappa, lengths)[:, :2], atol=1e-14)
+    polyline = np.linalg.norm(np.diff(pts, axis=-2), axis=-1)
+    # Chords of equal arc pieces: the polyline is shorter than the arc by O(h^2) only.
+    np.testing.assert_allclose(polyline.sum(-1), lengths.sum(), rtol=1e-5)
+    # Equal spacing in arc length: each chord within a section has the same length.
+    per_section = polyline.reshape(10, 3, 400)
+    np.testing.assert_allclose(per_section, np.broadcast_to(per_section[..., :1], per_section.shape), rtol=1e-9)
+    # Straight robot: exactly equally spaced points on the y axis.
+    straight = kinematics.backbone(np.zeros(3), lengths, 4)
+    np.testing.assert_allclose(np.linalg.norm(np.diff(straight, axis=0), axis=-1).sum(), 0.3, atol=1e-15)
+
+
+def test_backbone_rejects_bad_points():
+    with pytest.raises(ValueError, match="points_per_section"):
+        kinematics.backbone(np.zeros(3), 0.1, 0)
+
+
+def test_inverse_finds_reachable_goals(rng):
+    lengths = np.full(3, 0.1)
+    for kappa in rng.uniform(-4, 16, (5, 3)):
+        goal = kinematics.forward(kappa, lengths)[:2]
+        found, residual = kinematics.inverse(goal, lengths, -4, 16)
+        assert residual < 1e-7
+        assert np.all((found >= -4) & (found <= 16))
+        np.testing.assert_allclose(kinematics.forward(found, lengths)[:2], goal, atol=1e-7)
+    # +x beyond what kappa >= -4 can bend to: unreachable.
+    _, residual = kinematics.inverse([0.25, 0.0], lengths, -4, 16)
+    assert residual > 0.01

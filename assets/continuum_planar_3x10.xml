@@ -12,9 +12,9 @@
   </visual>
 
   <worldbody>
-    <geom name="floor" size="0.6 0.6 0.01" pos="0 0 -0.01" type="plane" contype="0" conaffinity="0" rgba="0.93 0.93 0.93 1"/>
+    <geom name="floor" size="0.6 0.6 0.01" pos="0 0 -0.01" type="plane" contype="0" conaffinity="0" rgba="0.97 0.97 0.97 1"/>
     <geom name="base" size="0.015 0.005 0.005" pos="0 -0.005 0" type="box" contype="0" conaffinity="0" rgba="0.2 0.2 0.2 1"/>
-    <camera name="overview" pos="0 0.105 0.96"/>
+    <camera name="overview" pos="-0.075 0.099 0.57"/>
     <light name="key" castshadow="false" pos="0 0.09 0.9" type="directional"/>
     <body name="s0_link0">
       <joint name="s0_start" stiffness="4" armature="1e-06" damping="0.0002"/>

@@ -3,9 +3,13 @@ model and a MuJoCo model behind one Gymnasium interface."""
 
 from __future__ import annotations
 
-import gymnasium as gym
+from continuum_mj.gl import configure_headless_gl
 
-from continuum_mj.spec import RobotSpec
+configure_headless_gl()  # before anything imports mujoco, which reads MUJOCO_GL once
+
+import gymnasium as gym  # noqa: E402
+
+from continuum_mj.spec import RobotSpec  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -1,13 +1,30 @@
-"""The ``continuum-mj`` command line."""
+"""The ``continuum-mj`` command line.
+
+    continuum-mj info
+    continuum-mj train --algo ddpg --preset fast --seed 0 [--steps N] [--set key=value ...] [--resume RUN]
+    continuum-mj evaluate MODEL_OR_RUN --backend kinematic|mujoco [--preset P] [--episodes N]
+    continuum-mj gap MODEL_OR_RUN [MODEL_OR_RUN ...] [--presets ideal default gravity payload]
+    continuum-mj render MODEL_OR_RUN --backend kinematic|mujoco [--episodes N] [--side-by-side]
+    continuum-mj figures RUN             (training curve and task space from a run directory)
+    continuum-mj export-mjcf [--out PATH]
+    continuum-mj main                    (train -> evaluate on both -> gap report -> video)
+
+MODEL_OR_RUN is a run directory, a model .zip, or ``shipped`` (the pretrained policy).
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 from continuum_mj.io import atomic_write_text
+
+
+def _say(message: str) -> None:
+    print(f"[continuum-mj] {message}", flush=True)
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
@@ -48,14 +65,189 @@ def _cmd_export_mjcf(args: argparse.Namespace) -> int:
     from continuum_mj.assets_io import default_mjcf_path, export_mjcf
 
     out = Path(args.out) if args.out else default_mjcf_path()
-    text = export_mjcf(preset=args.preset, links_per_section=args.links)
-    atomic_write_text(out, text)
+    atomic_write_text(out, export_mjcf(preset=args.preset, links_per_section=args.links))
     print(f"wrote {out}")
     return 0
 
 
+def _train_config(args: argparse.Namespace):
+    from continuum_mj.training import TrainConfig, parse_overrides
+
+    return TrainConfig.resolve(args.algo, args.preset, parse_overrides(args.set), seed=args.seed,
+                               backend=args.backend, mujoco_preset=args.mujoco_preset,
+                               total_timesteps=args.steps, eval_freq=args.eval_freq,
+                               eval_episodes=args.eval_episodes, checkpoint_freq=args.checkpoint_freq,
+                               torch_threads=args.torch_threads)
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from continuum_mj.training import train
+
+    config = None if args.resume else _train_config(args)
+    start = time.time()
+    run_dir = train(config, args.runs_dir, resume=args.resume, progress=not args.no_progress,
+                    command=["continuum-mj"] + sys.argv[1:])
+    _say(f"trained in {time.time() - start:.0f} s; run directory {run_dir}")
+    return 0
+
+
+def _protocol(args: argparse.Namespace):
+    from continuum_mj.evaluation import EvalProtocol
+
+    return EvalProtocol(episodes=args.episodes, horizon=args.horizon, tolerance=args.tolerance, seed=args.eval_seed)
+
+
+def _out_dir(args: argparse.Namespace, policy, what: str) -> Path:
+    if args.out:
+        return Path(args.out)
+    in_run = policy.path.name in ("model.zip", "best_model.zip") and "assets" not in policy.path.parts
+    base = policy.path.parent if in_run else Path("results")
+    return base / what
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from continuum_mj.evaluation import evaluate_policy, format_summary_table
+    from continuum_mj.policies import load_policy
+
+    policy = load_policy(args.model)
+    protocol = _protocol(args)
+    start = time.time()
+    result = evaluate_policy(policy.model, protocol, backend=args.backend, preset=args.preset,
+                             **policy.env_kwargs)
+    elapsed = time.time() - start
+    paths = result.save(_out_dir(args, policy, "evaluation"))
+    print(format_summary_table([result.summary()]))
+    _say(f"{protocol.episodes} episodes in {elapsed:.1f} s; wrote {paths['json']} and {paths['csv']}")
+    return 0
+
+
+def _cmd_gap(args: argparse.Namespace) -> int:
+    from continuum_mj.gap import run_gap, write_gap_report
+    from continuum_mj.policies import load_policy
+
+    protocol = _protocol(args)
+    policies = [load_policy(m) for m in args.models]
+    per_run = [run_gap(p.model, args.presets, protocol, p.env_kwargs, progress=_say) for p in policies]
+    out = Path(args.out) if args.out else _out_dir(args, policies[0], "gap")
+    paths = write_gap_report(per_run, out, [p.name for p in policies])
+    print(paths["md"].read_text())
+    _say(f"wrote {paths['md']}, {paths['json']} and figures in {out / 'figures'}")
+    return 0
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    from continuum_mj.policies import load_policy
+
+    policy = load_policy(args.model)
+    written = render_videos(policy, args.backend, args.preset, _protocol(args), args.episodes_to_render,
+                            _out_dir(args, policy, "videos"), args.format, args.side_by_side,
+                            args.frames_per_step, args.width, args.height, progress=not args.no_progress)
+    for path in written:
+        _say(f"wrote {path}")
+    return 0
+
+
+def render_videos(policy, backend, preset, protocol, count, out_dir: Path, fmt="mp4", side_by_side=False,
+                  frames_per_step=4, width=640, height=480, progress=True) -> list[Path]:
+    """One video per held-out episode (episode i of the evaluation protocol = row i of its CSV)."""
+    import numpy as np
+    from tqdm import tqdm
+
+    from continuum_mj.rendering import SceneRenderer, episode_frames, write_video
+    from continuum_mj.spec import RobotSpec
+
+    robot = RobotSpec()
+    starts, goals = protocol.episodes_for(robot)
+    count = min(count, protocol.episodes)
+    renderer = SceneRenderer(robot, width=width, height=height)
+    preset = preset or ("default" if backend == "mujoco" or side_by_side else None)
+    written = []
+    try:
+        for episode in tqdm(range(count), desc="render", unit="episode", disable=not progress):
+            common = dict(horizon=protocol.horizon, frames_per_step=frames_per_step, tolerance=protocol.tolerance,
+                          env_kwargs=policy.env_kwargs)
+            if side_by_side:
+                left = episode_frames(policy.model, renderer, starts[episode], goals[episode], backend="kinematic",
+                                      label="kinematic", **common)
+                right = episode_frames(policy.model, renderer, starts[episode], goals[episode], backend="mujoco",
+                                       preset=preset, label=f"mujoco:{preset}", **common)
+                n = max(len(left), len(right))
+                left += [left[-1]] * (n - len(left))
+                right += [right[-1]] * (n - len(right))
+                frames = [np.concatenate([a, b], axis=1) for a, b in zip(left, right)]
+                name = f"episode{episode:04d}_side_by_side_{preset}"
+            else:
+                frames = episode_frames(policy.model, renderer, starts[episode], goals[episode], backend=backend,
+                                        preset=preset if backend == "mujoco" else None, **common)
+                name = f"episode{episode:04d}_{backend}" + (f"_{preset}" if backend == "mujoco" else "")
+            fps = frames_per_step / robot.dt
+            written.append(write_video(out_dir / f"{name}.{fmt}", frames, fps))
+    finally:
+        renderer.close()
+    return written
+
+
+def _cmd_figures(args: argparse.Namespace) -> int:
+    from continuum_mj import plots
+
+    run = Path(args.run)
+    out = Path(args.out) if args.out else run / "figures"
+    written = plots.training_curve(run / "monitor.csv", out / "training_curve")
+    written += plots.task_space(out / "task_space")
+    for path in written:
+        _say(f"wrote {path}")
+    return 0
+
+
+def _cmd_main(args: argparse.Namespace) -> int:
+    """Train (or use the shipped policy) -> evaluate on kinematic and MuJoCo -> gap report -> a video."""
+    from continuum_mj import plots
+    from continuum_mj.gap import run_gap, write_gap_report
+    from continuum_mj.policies import load_policy
+    from continuum_mj.training import TrainConfig, train
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if args.use_shipped:
+        model = "shipped"
+        _say("using the shipped pretrained policy (assets/policies/ddpg_fast)")
+    else:
+        config = TrainConfig.resolve("ddpg", "fast", seed=args.seed, total_timesteps=args.steps)
+        _say(f"1/4 training DDPG (fast preset, {config.total_timesteps} steps) on the kinematic model")
+        start = time.time()
+        model = train(config, out / "runs", progress=not args.no_progress,
+                      command=["continuum-mj"] + sys.argv[1:])
+        _say(f"trained in {time.time() - start:.0f} s: {model}")
+        plots.training_curve(Path(model) / "monitor.csv", out / "figures" / "training_curve")
+    policy = load_policy(model)
+    protocol = _protocol(args)
+    _say(f"2/4 evaluating on the kinematic model and the MuJoCo presets {', '.join(args.presets)}")
+    results = run_gap(policy.model, args.presets, protocol, policy.env_kwargs, progress=_say)
+    _say("3/4 writing the gap report")
+    paths = write_gap_report([results], out, [policy.name])
+    print(paths["md"].read_text())
+    _say("4/4 rendering a side-by-side video of held-out episode 0 (kinematic | MuJoCo default)")
+    videos = render_videos(policy, "mujoco", "default", protocol, 1, out / "videos", "mp4", side_by_side=True,
+                           progress=not args.no_progress)
+    _say(f"done: report {paths['md']}, figures {out / 'figures'}, video {videos[0]}")
+    return 0
+
+
+def _add_protocol_args(p: argparse.ArgumentParser, episodes: int = 1000) -> None:
+    p.add_argument("--episodes", type=int, default=episodes, help="held-out episodes (default %(default)s)")
+    p.add_argument("--horizon", type=int, default=200, help="control steps per episode (default %(default)s)")
+    p.add_argument("--tolerance", type=float, default=0.01, help="success tolerance in m (default %(default)s)")
+    p.add_argument("--eval-seed", type=int, default=20240901, help="seed of the held-out episode set")
+    p.add_argument("--out", help="output folder")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="continuum-mj", description=__doc__)
+    from continuum_mj.backends.mujoco_model import PRESETS as MJ_PRESETS
+    from continuum_mj.gap import GAP_PRESETS
+    from continuum_mj.training import ALGOS, PRESETS
+
+    parser = argparse.ArgumentParser(prog="continuum-mj", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("info", help="versions, the robot spec and the registered env ids")
@@ -64,9 +256,72 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("export-mjcf", help="regenerate the MJCF model file")
     p.add_argument("--out", help="output path (default: the shipped assets/continuum_planar_3x10.xml)")
-    p.add_argument("--preset", default="default", help="MuJoCo fidelity preset")
+    p.add_argument("--preset", default="default", choices=sorted(MJ_PRESETS), help="MuJoCo fidelity preset")
     p.add_argument("--links", type=int, default=10, help="links per section")
     p.set_defaults(func=_cmd_export_mjcf)
+
+    p = sub.add_parser("train", help="train a policy (stable-baselines3)")
+    p.add_argument("--algo", default="ddpg", choices=ALGOS)
+    p.add_argument("--preset", default="fast", choices=PRESETS, help="hyperparameter preset")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--steps", type=int, default=None, help="environment steps (default: the preset's)")
+    p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
+    p.add_argument("--mujoco-preset", default=None, choices=sorted(MJ_PRESETS))
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a hyperparameter (repeatable)")
+    p.add_argument("--runs-dir", default="runs")
+    p.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run from its last checkpoint")
+    p.add_argument("--eval-freq", type=int, default=50_000)
+    p.add_argument("--eval-episodes", type=int, default=200)
+    p.add_argument("--checkpoint-freq", type=int, default=50_000)
+    p.add_argument("--torch-threads", type=int, default=1)
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_cmd_train)
+
+    p = sub.add_parser("evaluate", help="the evaluation protocol on one backend")
+    p.add_argument("model", help="run directory, model .zip, or 'shipped'")
+    p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
+    p.add_argument("--preset", default=None, choices=sorted(MJ_PRESETS), help="MuJoCo preset (default: default)")
+    _add_protocol_args(p)
+    p.set_defaults(func=_cmd_evaluate)
+
+    p = sub.add_parser("gap", help="sim-to-sim gap report: kinematic vs every MuJoCo preset")
+    p.add_argument("models", nargs="+", help="run directories / model files / 'shipped' (several: seeds)")
+    p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=sorted(MJ_PRESETS))
+    _add_protocol_args(p)
+    p.set_defaults(func=_cmd_gap)
+
+    p = sub.add_parser("render", help="videos of held-out test episodes (headless)")
+    p.add_argument("model", help="run directory, model .zip, or 'shipped'")
+    p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
+    p.add_argument("--preset", default=None, choices=sorted(MJ_PRESETS))
+    p.add_argument("--render-episodes", dest="episodes_to_render", type=int, default=1,
+                   help="how many held-out episodes to render (default %(default)s)")
+    p.add_argument("--format", default="mp4", choices=("mp4", "gif"))
+    p.add_argument("--side-by-side", action="store_true", help="kinematic | MuJoCo in one frame")
+    p.add_argument("--frames-per-step", type=int, default=4)
+    p.add_argument("--width", type=int, default=640)
+    p.add_argument("--height", type=int, default=480)
+    p.add_argument("--no-progress", action="store_true")
+    _add_protocol_args(p)
+    p.set_defaults(func=_cmd_render)
+
+    p = sub.add_parser("figures", help="training curve and task space of a run")
+    p.add_argument("run", help="run directory")
+    p.add_argument("--out", help="output folder (default RUN/figures)")
+    p.set_defaults(func=_cmd_figures)
+
+    p = sub.add_parser("main", help="the whole job: train -> evaluate on both -> gap report -> video")
+    p.add_argument("--out", default="results/main")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--steps", type=int, default=None, help="training steps (default: the fast preset's)")
+    p.add_argument("--use-shipped", action="store_true", help="skip training; use the shipped policy")
+    p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=sorted(MJ_PRESETS))
+    p.add_argument("--episodes", type=int, default=1000)
+    p.add_argument("--horizon", type=int, default=200)
+    p.add_argument("--tolerance", type=float, default=0.01)
+    p.add_argument("--eval-seed", type=int, default=20240901)
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_cmd_main)
     return parser
 
 
@@ -75,9 +330,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, FileNotFoundError, RuntimeError) as error:
         print(f"continuum-mj {args.command}: error: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"continuum-mj {args.command}: interrupted (a training run resumes with --resume RUN_DIR)",
+              file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -119,7 +119,8 @@ class ContinuumReachEnv(gym.Env):
         self._renderer = None
         self._rate_scale = self.robot.kappa_rate_max
         self._goal = np.zeros(2)
-        self._failure_reported = False
+        # (frames, callback): called `frames` times within each control step (video recording).
+        self.frame_hook = None
 
     # -- gymnasium API ---------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
@@ -137,7 +138,6 @@ class ContinuumReachEnv(gym.Env):
             goal = self.task.check_goal(options["goal"])
         self._goal = goal
         self.backend.reset(kappa)
-        self._failure_reported = False
         if self._renderer is not None:
             self._renderer.reset()
         obs, _, info = self._readout()
@@ -150,7 +150,11 @@ class ContinuumReachEnv(gym.Env):
         if not np.isfinite(action).all():
             raise ValueError(f"action must be finite, got {action.tolist()}")
         rate = np.minimum(np.maximum(action, -1.0), 1.0) * self._rate_scale
-        self.backend.step(rate)
+        if self.frame_hook is None:
+            self.backend.step(rate)
+        else:
+            frames, on_frame = self.frame_hook
+            self.backend.step(rate, frames=frames, on_frame=on_frame)
         obs, reward, info = self._readout()
         truncated = False
         if self.backend.failure is not None:

@@ -17,7 +17,13 @@ from continuum_mj import kinematics
 from continuum_mj.spec import RobotSpec
 
 ObservationMode = Literal["default", "paper"]
-RewardMode = Literal["distance", "paper"]
+RewardMode = Literal["distance", "bonus", "paper"]
+
+# The goal-minus-tip observation is scaled by ERROR_GAIN / L: errors of a few
+# millimetres, which decide success, must be visible to the policy.
+ERROR_GAIN = 10.0
+# Reward "bonus": added on every step the tip is within tolerance.
+SUCCESS_BONUS = 0.5
 
 # A goal whose closest reachable tip is farther than this is outside the task space.
 REACHABLE_WITHIN = 1e-5  # m
@@ -28,12 +34,14 @@ class ReachTask:
     """Reach a goal point with the tip.
 
     observation:
-        "default": tip / L, goal / L, (goal - tip) / L and the measured
+        "default": tip / L, goal / L, 10 (goal - tip) / L and the measured
             curvatures scaled to [-1, 1] by the limits (L = total length);
-            6 + N numbers of about unit scale.  Markov for the redundant robot.
+            6 + N numbers of about unit scale (the error gain of 10 makes the
+            last centimetres visible).  Markov for the redundant robot.
         "paper": the paper's (x, y, x_goal, y_goal) in metres.
     reward:
         "distance": -d / L, d = tip-to-goal distance (m) after the action.
+        "bonus": -d / L + 0.5 on every step with d < tolerance.
         "paper": -d^2 in m^2 (the paper's Eq. 17-18), also after the action.
     tolerance: success when d < tolerance (m); the paper-era code used 0.01.
     """
@@ -46,8 +54,8 @@ class ReachTask:
     def __post_init__(self) -> None:
         if self.observation not in ("default", "paper"):
             raise ValueError(f"observation must be 'default' or 'paper', got {self.observation!r}")
-        if self.reward not in ("distance", "paper"):
-            raise ValueError(f"reward must be 'distance' or 'paper', got {self.reward!r}")
+        if self.reward not in ("distance", "bonus", "paper"):
+            raise ValueError(f"reward must be 'distance', 'bonus' or 'paper', got {self.reward!r}")
         if not (np.isfinite(self.tolerance) and self.tolerance > 0):
             raise ValueError(f"tolerance must be a positive number of metres, got {self.tolerance!r}")
 
@@ -61,7 +69,7 @@ class ReachTask:
         if self.observation == "paper":
             reach = self.spec.total_length
             return np.full(size, -reach), np.full(size, reach)
-        bound = np.concatenate([np.full(4, 1.0), np.full(2, 2.0), np.full(self.spec.n_sections, 1.0)])
+        bound = np.concatenate([np.full(4, 1.0), np.full(2, 2.0 * ERROR_GAIN), np.full(self.spec.n_sections, 1.0)])
         return -bound, bound
 
     # -- episode start ---------------------------------------------------
@@ -107,7 +115,8 @@ class ReachTask:
         mid = 0.5 * (spec.kappa_min + spec.kappa_max)
         half = 0.5 * (spec.kappa_max - spec.kappa_min)
         n = spec.n_sections
-        scale = np.concatenate([np.full(6, 1.0 / spec.total_length), np.full(n, 1.0 / half)])
+        scale = np.concatenate([np.full(4, 1.0 / spec.total_length), np.full(2, ERROR_GAIN / spec.total_length),
+                                np.full(n, 1.0 / half)])
         offset = np.concatenate([np.zeros(6), np.full(n, -mid / half)])
         return scale, offset
 
@@ -121,6 +130,9 @@ class ReachTask:
             value = -distance * distance
             return value, {"reward_distance": value}
         value = -distance / self.spec.total_length
+        if self.reward == "bonus":
+            bonus = SUCCESS_BONUS * self.is_success(distance)
+            return value + bonus, {"reward_distance": value, "reward_success": bonus}
         return value, {"reward_distance": value}
 
     def is_success(self, distance):

@@ -191,7 +191,7 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
                 "distance": distance, "is_success": self.task.is_success(distance), **terms}
         everyone = np.ones(self.num_envs, dtype=bool)
         info.update({f"_{key}": everyone for key in list(info)})
-        return self.task.observe(tip, self._goal, kappa), np.asarray(reward, dtype=np.float64), info
+        return self.task.observe(tip, self._goal, kappa), np.array(reward, dtype=np.float64), info  # a copy: info keeps its terms
 
     @property
     def goal(self) -> np.ndarray:

@@ -71,7 +71,8 @@ def test_info_and_reward(backend, preset):
     assert reward == pytest.approx(info["reward_distance"])
     assert obs.dtype == np.float32 and obs.shape == (9,)
     np.testing.assert_allclose(obs[:2], info["tip"] / 0.3, rtol=1e-6)
-    np.testing.assert_allclose(obs[4:6], (info["goal"] - info["tip"]) / 0.3, rtol=1e-5, atol=1e-7)
+    np.testing.assert_allclose(obs[4:6], 10 * (info["goal"] - info["tip"]) / 0.3, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(obs[6:], (info["kappa"] - 6.0) / 10.0, rtol=1e-5, atol=1e-6)
 
 
 @pytest.mark.parametrize("backend, preset", BACKENDS)
@@ -87,6 +88,16 @@ def test_observations_and_info_are_copies(backend, preset):
     np.testing.assert_allclose(info2["tip"], keep_tip, atol=1e-3)
     assert np.all(np.abs(obs2) < 5) and not np.allclose(info2["goal"], 99.0)
     assert np.abs(obs2 - keep_obs).max() < 0.1
+
+
+def test_bonus_reward_terms_add_up():
+    env = gym.make("ContinuumReach-v0", reward="bonus")
+    _, info = env.reset(seed=0, options={"kappa": [1.0, 1.0, 1.0]})
+    env.reset(seed=0, options={"kappa": [1.0, 1.0, 1.0], "goal": info["tip"] + [0.002, 0.0]})
+    _, reward, _, _, info = env.step(np.zeros(3, np.float32))
+    assert info["is_success"] and info["reward_success"] == 0.5
+    assert reward == pytest.approx(info["reward_distance"] + info["reward_success"])
+    assert reward == pytest.approx(0.5 - info["distance"] / 0.3)
 
 
 def test_paper_mode():

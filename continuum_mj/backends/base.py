@@ -28,8 +28,12 @@ class Backend(Protocol):
     def reset(self, kappa) -> None:
         """Put the robot at rest in the constant-curvature shape ``kappa`` (1/m)."""
 
-    def step(self, kappa_rate) -> None:
-        """Advance one control period dt with curvature rates ``kappa_rate`` (1/m/s)."""
+    def step(self, kappa_rate, *, frames: int = 1, on_frame=None) -> None:
+        """Advance one control period dt with curvature rates ``kappa_rate`` (1/m/s).
+
+        ``on_frame()``, if given, is called ``frames`` times within the period, the last
+        at its end, with the readouts showing the state at that moment (for videos).
+        """
 
     @property
     def kappa(self) -> np.ndarray:

@@ -30,10 +30,22 @@ class KinematicBackend:
         self._set(self.spec.check_kappa(kappa))
         self._time = 0.0
 
-    def step(self, kappa_rate) -> None:
+    def step(self, kappa_rate, *, frames: int = 1, on_frame=None) -> None:
+        """One control period.  With ``on_frame``, it is called ``frames`` times along the
+        curvature ramp of the period (the shape the model passes through), the last at its end."""
         rate = check_kappa_rate(self.spec, kappa_rate)
-        self._set(self._integrator.advance(self._kappa, rate))
+        target = self._integrator.advance(self._kappa, rate)
+        if on_frame is not None:
+            start, t0 = self._kappa, self._time
+            for j in range(1, max(1, frames)):
+                self._set(start + (target - start) * (j / frames))
+                self._time = t0 + self.spec.dt * j / frames
+                on_frame()
+            self._time = t0
+        self._set(target)
         self._time += self.spec.dt
+        if on_frame is not None:
+            on_frame()
 
     def _set(self, kappa: np.ndarray) -> None:
         self._kappa = kappa

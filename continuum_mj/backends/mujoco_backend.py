@@ -107,12 +107,27 @@ class MujocoBackend:
         mujoco.mj_forward(self.model, self.data)
         self._check_health()
 
-    def step(self, kappa_rate) -> None:
+    def step(self, kappa_rate, *, frames: int = 1, on_frame=None) -> None:
+        """One control period.  With ``on_frame``, it is called ``frames`` times: after
+        equal shares of the physics steps, the last one at the end of the period
+        (smooth videos)."""
         if self._failure is not None:
             raise PhysicsDiverged(f"step() after a physics failure ({self._failure}); call reset()")
         self.begin_step(kappa_rate)
-        mujoco.mj_step(self.model, self.data, self.n_substeps)
+        if on_frame is None:
+            mujoco.mj_step(self.model, self.data, self.n_substeps)
+        else:
+            shares = np.diff(np.linspace(0, self.n_substeps, max(1, frames) + 1).round().astype(int))
+            for count in shares[:-1]:
+                if count:
+                    mujoco.mj_step(self.model, self.data, int(count))
+                mujoco.mj_kinematics(self.model, self.data)
+                on_frame()
+            if shares[-1]:
+                mujoco.mj_step(self.model, self.data, int(shares[-1]))
         self.end_step()
+        if on_frame is not None:
+            on_frame()
 
     def _check_health(self) -> None:
         d = self.data

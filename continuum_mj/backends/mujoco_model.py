@@ -239,12 +239,13 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
     world = spec.worldbody
     world.add_light(name="key", pos=[0.0, 0.3 * reach, 3 * reach], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=0)
     world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2 * reach, 2 * reach, 0.01],
-                   pos=[0, 0, -2 * config.radius], rgba=[0.93, 0.93, 0.93, 1], contype=0, conaffinity=0)
+                   pos=[0, 0, -2 * config.radius], rgba=[0.97, 0.97, 0.97, 1], contype=0, conaffinity=0)
     world.add_geom(name="base", type=mujoco.mjtGeom.mjGEOM_BOX, size=[3 * config.radius, config.radius, config.radius],
                    pos=[0, -config.radius, 0], rgba=[0.2, 0.2, 0.2, 1], contype=0, conaffinity=0)
     # A fixed camera looking down -z at the whole task space; the renderer adds a
     # tracking camera on the tip body below.
-    world.add_camera(name="overview", pos=[0.0, 0.35 * reach, 3.2 * reach], quat=[1, 0, 0, 0], fovy=45)
+    # Framed on the task space of the default limits: x in about [-L, 0.35 L], y in [-0.4 L, L].
+    world.add_camera(name="overview", pos=[-0.25 * reach, 0.33 * reach, 1.9 * reach], quat=[1, 0, 0, 0], fovy=45)
 
     parent = world
     for k, length in enumerate(robot.lengths):

@@ -1,0 +1,259 @@
+"""The evaluation protocol, used everywhere a number is reported.
+
+* A fixed, seeded set of held-out (start curvature, goal) pairs: `EvalProtocol`
+  (default 1,000 episodes, seed 20240901, drawn as the env draws them but from
+  a generator no training run uses).
+* Episodes of T = 200 control steps, tolerance delta = 1 cm, deterministic
+  policy actions.
+* Reported, each with a 95% confidence interval: success at the final step
+  (distance < delta at step T), reached at any step, final distance (mean,
+  median, p95, in mm) and steps to first reach (over the episodes that
+  reach).  Proportions use the Wilson interval; the others a seeded
+  percentile bootstrap over episodes.
+
+All episodes of one evaluation step together through the vectorised env (the
+MuJoCo backend on a thread pool); the result is identical to running them one
+by one (`tests/test_evaluation.py`).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import json
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from continuum_mj.io import atomic_write_json, atomic_write_text
+from continuum_mj.spec import RobotSpec
+from continuum_mj.task import ReachTask
+from continuum_mj.vector_env import ContinuumReachVectorEnv
+
+Z95 = 1.959963984540054
+BOOTSTRAP_SAMPLES = 2000
+
+
+@dataclasses.dataclass(frozen=True)
+class EvalProtocol:
+    episodes: int = 1000
+    horizon: int = 200
+    tolerance: float = 0.01
+    seed: int = 20240901
+
+    def __post_init__(self) -> None:
+        if self.episodes < 1 or self.horizon < 1:
+            raise ValueError(f"episodes and horizon must be positive, got {self.episodes}, {self.horizon}")
+
+    def episodes_for(self, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
+        """(start curvatures (E, N), goals (E, 2)): the same for every backend and policy."""
+        task = ReachTask(robot, tolerance=self.tolerance)
+        rng = np.random.default_rng(self.seed)
+        return task.sample_kappa(rng, (self.episodes,)), task.sample_goal(rng, (self.episodes,))
+
+
+def wilson_interval(successes: int, n: int) -> tuple[float, float]:
+    if n == 0:
+        return float("nan"), float("nan")
+    p = successes / n
+    denom = 1 + Z95**2 / n
+    centre = (p + Z95**2 / (2 * n)) / denom
+    half = Z95 * np.sqrt(p * (1 - p) / n + Z95**2 / (4 * n * n)) / denom
+    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+
+
+def bootstrap_interval(values: np.ndarray, statistic, seed: int = 0) -> tuple[float, float]:
+    values = np.asarray(values, dtype=np.float64)
+    if len(values) == 0:
+        return float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, len(values), (BOOTSTRAP_SAMPLES, len(values)))
+    stats = statistic(values[idx], axis=1)
+    return float(np.percentile(stats, 2.5)), float(np.percentile(stats, 97.5))
+
+
+def _p95(values, axis=None):
+    return np.percentile(values, 95, axis=axis)
+
+
+@dataclasses.dataclass
+class EvaluationResult:
+    """Per-episode trajectories and metrics of one policy on one backend."""
+
+    backend: str
+    preset: str | None
+    protocol: EvalProtocol
+    distance: np.ndarray      # (E, T + 1) m, step 0 is the start
+    tip: np.ndarray           # (E, T + 1, 2) m
+    goal: np.ndarray          # (E, 2) m
+    kappa: np.ndarray         # (E, T + 1, N) measured, 1/m
+    kappa_cmd: np.ndarray     # (E, T + 1, N) 1/m
+    failures: np.ndarray      # (E,) "" or the physics failure
+
+    @property
+    def label(self) -> str:
+        return self.backend if self.preset is None else f"{self.backend}:{self.preset}"
+
+    @property
+    def final_distance(self) -> np.ndarray:
+        return self.distance[:, -1]
+
+    @property
+    def success_final(self) -> np.ndarray:
+        return (self.final_distance < self.protocol.tolerance) & (self.failures == "")
+
+    @property
+    def reached(self) -> np.ndarray:
+        return (self.distance[:, 1:] < self.protocol.tolerance).any(axis=1)
+
+    @property
+    def first_reach_step(self) -> np.ndarray:
+        """Step (1 ... T) of the first reach, or -1."""
+        inside = self.distance[:, 1:] < self.protocol.tolerance
+        return np.where(inside.any(axis=1), inside.argmax(axis=1) + 1, -1)
+
+    def summary(self) -> dict[str, Any]:
+        n = len(self.final_distance)
+        success, reached = self.success_final, self.reached
+        mm = self.final_distance * 1000
+        steps = self.first_reach_step[self.first_reach_step > 0].astype(float)
+        return {
+            "backend": self.backend, "preset": self.preset, "episodes": n,
+            "horizon": self.protocol.horizon, "tolerance_m": self.protocol.tolerance,
+            "protocol_seed": self.protocol.seed,
+            "success_final": {"value": float(success.mean()), "ci95": wilson_interval(int(success.sum()), n)},
+            "reached_any": {"value": float(reached.mean()), "ci95": wilson_interval(int(reached.sum()), n)},
+            "final_distance_mm": {
+                "mean": float(mm.mean()), "mean_ci95": bootstrap_interval(mm, np.mean),
+                "median": float(np.median(mm)), "median_ci95": bootstrap_interval(mm, np.median),
+                "p95": float(_p95(mm)), "p95_ci95": bootstrap_interval(mm, _p95)},
+            "steps_to_first_reach": {
+                "mean": float(steps.mean()) if len(steps) else float("nan"),
+                "mean_ci95": bootstrap_interval(steps, np.mean),
+                "median": float(np.median(steps)) if len(steps) else float("nan")},
+            "physics_failures": int((self.failures != "").sum()),
+        }
+
+    def per_episode_rows(self) -> list[dict[str, Any]]:
+        rows = []
+        for i in range(len(self.final_distance)):
+            rows.append({"episode": i, "start_kappa": " ".join(f"{k:.6f}" for k in self.kappa_cmd[i, 0]),
+                         "goal_x": f"{self.goal[i, 0]:.6f}", "goal_y": f"{self.goal[i, 1]:.6f}",
+                         "final_distance_mm": f"{self.final_distance[i] * 1000:.4f}",
+                         "success_final": int(self.success_final[i]), "reached_any": int(self.reached[i]),
+                         "first_reach_step": int(self.first_reach_step[i]), "physics_failure": self.failures[i]})
+        return rows
+
+    def save(self, folder: str | Path, name: str | None = None) -> dict[str, Path]:
+        """``{name}.json`` (summary), ``{name}.csv`` (per episode), ``{name}.npz`` (trajectories)."""
+        folder = Path(folder)
+        name = name or self.label.replace(":", "_")
+        rows = self.per_episode_rows()
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+        paths = {"json": folder / f"{name}.json", "csv": folder / f"{name}.csv", "npz": folder / f"{name}.npz"}
+        atomic_write_json(paths["json"], self.summary())
+        atomic_write_text(paths["csv"], buffer.getvalue())
+        npz = io.BytesIO()
+        np.savez_compressed(npz, distance=self.distance, tip=self.tip, goal=self.goal, kappa=self.kappa,
+                            kappa_cmd=self.kappa_cmd, failures=self.failures.astype(str),
+                            backend=self.backend, preset=self.preset or "",
+                            protocol=json.dumps(dataclasses.asdict(self.protocol)))
+        from continuum_mj.io import atomic_write_bytes
+
+        atomic_write_bytes(paths["npz"], npz.getvalue())
+        return paths
+
+    @classmethod
+    def load(cls, path: str | Path) -> "EvaluationResult":
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"no evaluation results at {path}")
+        try:
+            data = np.load(path, allow_pickle=False)
+            return cls(backend=str(data["backend"]), preset=str(data["preset"]) or None,
+                       protocol=EvalProtocol(**json.loads(str(data["protocol"]))), distance=data["distance"],
+                       tip=data["tip"], goal=data["goal"], kappa=data["kappa"], kappa_cmd=data["kappa_cmd"],
+                       failures=data["failures"].astype(object))
+        except (KeyError, ValueError, OSError) as error:
+            raise ValueError(f"{path} is not a continuum_mj evaluation file (corrupt or incomplete): {error}") from None
+
+
+def check_policy_matches(policy, env) -> None:
+    """A clear error when the policy's spaces do not fit the env's."""
+    obs_shape = getattr(getattr(policy, "observation_space", None), "shape", None)
+    act_shape = getattr(getattr(policy, "action_space", None), "shape", None)
+    env_obs, env_act = env.single_observation_space.shape, env.single_action_space.shape
+    if obs_shape is not None and tuple(obs_shape) != tuple(env_obs):
+        raise ValueError(f"policy/env mismatch: the policy takes observations of shape {tuple(obs_shape)} but this "
+                         f"env gives {tuple(env_obs)} (trained with another observation mode or number of sections?)")
+    if act_shape is not None and tuple(act_shape) != tuple(env_act):
+        raise ValueError(f"policy/env mismatch: the policy outputs actions of shape {tuple(act_shape)} but this env "
+                         f"takes {tuple(env_act)} (a robot with another number of sections?)")
+
+
+def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: str = "kinematic",
+                    preset: str | None = None, robot: RobotSpec | None = None, batch_size: int | None = None,
+                    threads: int | None = None, **env_kwargs: Any) -> EvaluationResult:
+    """Run ``policy`` (anything with SB3's ``predict``) on the protocol's episodes.
+
+    Episodes run in batches of ``batch_size`` (default: all at once).
+    """
+    protocol = protocol or EvalProtocol()
+    robot = robot or RobotSpec()
+    starts, goals = protocol.episodes_for(robot)
+    batch = min(batch_size or protocol.episodes, protocol.episodes)
+    if backend == "kinematic":
+        preset = None
+    elif preset is None:
+        preset = "default"
+    chunks = []
+    for begin in range(0, protocol.episodes, batch):
+        end = min(begin + batch, protocol.episodes)
+        env = ContinuumReachVectorEnv(end - begin, backend, preset=preset, robot=robot,
+                                      tolerance=protocol.tolerance, autoreset_mode="disabled",
+                                      max_episode_steps=protocol.horizon, threads=threads, **env_kwargs)
+        check_policy_matches(policy, env)
+        chunks.append(_run_batch(policy, env, starts[begin:end], goals[begin:end], protocol.horizon))
+        env.close()
+    stacked = {key: np.concatenate([c[key] for c in chunks]) for key in chunks[0]}
+    return EvaluationResult(backend=backend, preset=preset, protocol=protocol, goal=goals, **stacked)
+
+
+def _run_batch(policy, env: ContinuumReachVectorEnv, starts, goals, horizon: int) -> dict[str, np.ndarray]:
+    obs, info = env.reset(options={"kappa": starts, "goal": goals})
+    record = {"distance": [info["distance"]], "tip": [info["tip"]], "kappa": [info["kappa"]],
+              "kappa_cmd": [info["kappa_cmd"]]}
+    failures = np.full(env.num_envs, "", dtype=object)
+    for _ in range(horizon):
+        action, _ = policy.predict(obs, deterministic=True)
+        obs, _, _, truncated, info = env.step(action)
+        for key in record:
+            record[key].append(info[key])
+        if "physics_failure" in info:
+            failures = np.where((failures == "") & info["_physics_failure"], info["physics_failure"], failures)
+    out = {key: np.stack(values, axis=1) for key, values in record.items()}
+    out["failures"] = failures
+    return out
+
+
+def format_summary_table(summaries: list[Mapping[str, Any]]) -> str:
+    """A markdown table of evaluation summaries (one row each)."""
+    def pct(entry):
+        lo, hi = entry["ci95"]
+        return f"{entry['value'] * 100:.1f}% [{lo * 100:.1f}, {hi * 100:.1f}]"
+
+    lines = ["| model | episodes | success (final) | reached (any) | final dist. mean mm | median mm | p95 mm | steps to reach |",
+             "|---|---|---|---|---|---|---|---|"]
+    for s in summaries:
+        d = s["final_distance_mm"]
+        label = s["backend"] if s["preset"] is None else f"{s['backend']}:{s['preset']}"
+        lo, hi = d["mean_ci95"]
+        lines.append(f"| {label} | {s['episodes']} | {pct(s['success_final'])} | {pct(s['reached_any'])} | "
+                     f"{d['mean']:.2f} [{lo:.2f}, {hi:.2f}] | {d['median']:.2f} | {d['p95']:.2f} | "
+                     f"{s['steps_to_first_reach']['mean']:.1f} |")
+    return "\n".join(lines)

@@ -1,0 +1,43 @@
+# TD3 hyperparameters, one block per env id (rl-zoo3 style), one entry per preset.
+# Every value can be overridden on the command line: --set learning_rate=3e-4.
+ContinuumReach-v0:
+  # Exactly the paper's Tables 1-2 (Kargin & Kolota): 4 hidden layers 128-256-256-128, ReLU,
+  # tanh actor output, Adam 1e-4 / 3e-4, gamma 0.99, batch 128, buffer 1e6, tau 0.001,
+  # Ornstein-Uhlenbeck noise (mu 0, theta 0.15, sigma 0.2), the paper's observation and -d^2 reward.
+  paper:
+    env_kwargs: {observation: paper, reward: paper}
+    n_envs: 1
+    n_timesteps: 5000000
+    policy: MlpPolicy
+    actor_learning_rate: 1.0e-4
+    critic_learning_rate: 3.0e-4
+    gamma: 0.99
+    batch_size: 128
+    buffer_size: 1000000
+    tau: 0.001
+    learning_starts: 128
+    train_freq: 1
+    gradient_steps: 1
+    noise_type: ornstein-uhlenbeck
+    noise_std: 0.2
+    noise_theta: 0.15
+    net_arch: [128, 256, 256, 128]
+    activation_fn: relu
+  # Ours: tuned to learn the task on a 2-core CPU in minutes.
+  fast:
+    env_kwargs: {observation: default, reward: bonus}
+    n_envs: 16
+    n_timesteps: 400000
+    policy: MlpPolicy
+    learning_rate: 1.0e-3
+    gamma: 0.98
+    batch_size: 256
+    buffer_size: 300000
+    tau: 0.005
+    learning_starts: 5000
+    train_freq: 1
+    gradient_steps: 4
+    noise_type: normal
+    noise_std: 0.2
+    net_arch: [256, 256]
+    activation_fn: relu

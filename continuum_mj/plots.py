@@ -1,0 +1,197 @@
+"""The paper's figures, each drawn from saved results (never from typed-in numbers).
+
+Every figure is written as PNG and PDF, atomically.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from continuum_mj import kinematics  # noqa: E402
+from continuum_mj.backends.mujoco_model import SECTION_RGBA  # noqa: E402
+from continuum_mj.evaluation import Z95, EvaluationResult  # noqa: E402
+from continuum_mj.io import atomic_write_bytes  # noqa: E402
+from continuum_mj.spec import RobotSpec  # noqa: E402
+from continuum_mj.task import ReachTask  # noqa: E402
+
+BACKEND_COLOURS = {"kinematic": "black", "mujoco:ideal": "tab:green", "mujoco:default": "tab:blue",
+                   "mujoco:gravity": "tab:orange", "mujoco:payload": "tab:red"}
+
+
+def _colour(label: str) -> str:
+    return BACKEND_COLOURS.get(label, "tab:purple")
+
+
+def save_figure(fig, path_without_suffix: str | Path) -> list[Path]:
+    """PNG (150 dpi) and PDF next to each other."""
+    base = Path(path_without_suffix)
+    written = []
+    for suffix, kwargs in ((".png", {"dpi": 150}), (".pdf", {})):
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format=suffix[1:], bbox_inches="tight", **kwargs)
+        written.append(atomic_write_bytes(base.with_suffix(suffix), buffer.getvalue()))
+    plt.close(fig)
+    return written
+
+
+def task_space(out: str | Path, robot: RobotSpec | None = None, samples: int = 20000, seed: int = 0) -> list[Path]:
+    """Paper Fig. 7: reachable tip positions of uniformly sampled curvatures, with example shapes."""
+    robot = robot or RobotSpec()
+    task = ReachTask(robot)
+    rng = np.random.default_rng(seed)
+    kappa = task.sample_kappa(rng, (samples,))
+    tips = kinematics.forward(kappa, robot.lengths_array)
+    fig, ax = plt.subplots(figsize=(5.5, 5))
+    ax.scatter(tips[:, 0], tips[:, 1], s=1, c=tips[:, 2], cmap="viridis", alpha=0.5, rasterized=True)
+    for k in kappa[:5]:
+        _draw_robot(ax, k, robot, alpha=0.9)
+    ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal",
+           title=f"Task space: {samples} tips, κ ~ U({robot.kappa_min:g}, {robot.kappa_max:g}) 1/m")
+    ax.grid(alpha=0.3)
+    return save_figure(fig, out)
+
+
+def _draw_robot(ax, kappa, robot: RobotSpec, alpha=1.0, linestyle="-", label=None, points=None) -> None:
+    pts = points if points is not None else kinematics.backbone(kappa, robot.lengths_array, 20)
+    per = (len(pts) - 1) // robot.n_sections
+    for k in range(robot.n_sections):
+        seg = pts[k * per:(k + 1) * per + 1]
+        ax.plot(seg[:, 0], seg[:, 1], color=SECTION_RGBA[k % len(SECTION_RGBA)][:3], lw=3, alpha=alpha,
+                linestyle=linestyle, label=label if k == 0 else None, solid_capstyle="round")
+
+
+def training_curve(monitor_csv: str | Path, out: str | Path, window: int = 250) -> list[Path]:
+    """Paper Fig. 8: episode reward with the 250-episode moving average, and success rate."""
+    path = Path(monitor_csv)
+    if not path.is_file():
+        raise FileNotFoundError(f"no monitor log at {path}")
+    data = np.genfromtxt(path, delimiter=",", names=True, skip_header=1)
+    data = np.atleast_1d(data)
+    if data.size == 0:
+        raise ValueError(f"{path} has no finished episodes yet")
+    rewards = data["r"]
+    steps = np.cumsum(data["l"])
+    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    axes[0].plot(steps, rewards, color="0.75", lw=0.5, label="episode")
+    w = min(window, len(rewards))
+    moving = np.convolve(rewards, np.ones(w) / w, mode="valid")
+    axes[0].plot(steps[w - 1:], moving, color="tab:blue", lw=2, label=f"{w}-episode moving average")
+    axes[0].set(ylabel="episode reward")
+    axes[0].legend()
+    if "is_success" in data.dtype.names:
+        success = np.convolve(data["is_success"], np.ones(w) / w, mode="valid")
+        axes[1].plot(steps[w - 1:], 100 * success, color="tab:green", lw=2)
+    axes[1].set(xlabel="environment steps", ylabel=f"success (%), {w}-episode avg.", ylim=(0, 100))
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return save_figure(fig, out)
+
+
+def trajectories(results: Sequence[EvaluationResult], out: str | Path, episodes: Sequence[int] = (0, 1, 2, 3),
+                 robot: RobotSpec | None = None) -> list[Path]:
+    """Paper Fig. 10: test trajectories in the x-y plane with the robot's start and end shapes,
+    kinematic and MuJoCo rollouts of the same episode overlaid."""
+    robot = robot or RobotSpec()
+    episodes = [e for e in episodes if e < len(results[0].goal)] or [0]
+    fig, axes = plt.subplots(1, len(episodes), figsize=(4 * len(episodes), 4.2), squeeze=False)
+    for ax, ep in zip(axes[0], episodes):
+        reference = results[0]
+        _draw_robot(ax, reference.kappa[ep, 0], robot, alpha=0.35)
+        for result in results:
+            colour = _colour(result.label)
+            ax.plot(result.tip[ep, :, 0], result.tip[ep, :, 1], color=colour, lw=1.5, label=result.label)
+        _draw_robot(ax, reference.kappa[ep, -1], robot, alpha=0.9)
+        goal = reference.goal[ep]
+        ax.add_patch(plt.Circle(goal, reference.protocol.tolerance, color="tab:red", fill=False, lw=1))
+        ax.plot(*goal, marker="*", color="tab:red", ms=10)
+        ax.set(title=f"episode {ep}", xlabel="x (m)", ylabel="y (m)", aspect="equal")
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7, loc="best")
+    return save_figure(fig, out)
+
+
+def error_vs_step(results: Sequence[EvaluationResult], out: str | Path) -> list[Path]:
+    """Paper Fig. 11a: distance to goal vs step, mean with 95% confidence band over episodes."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for result in results:
+        mm = result.distance * 1000
+        mean = mm.mean(axis=0)
+        half = Z95 * mm.std(axis=0, ddof=1) / np.sqrt(len(mm)) if len(mm) > 1 else np.zeros_like(mean)
+        steps = np.arange(mm.shape[1])
+        ax.plot(steps, mean, color=_colour(result.label), label=result.label)
+        ax.fill_between(steps, mean - half, mean + half, color=_colour(result.label), alpha=0.25)
+    tol = results[0].protocol.tolerance * 1000
+    ax.axhline(tol, color="tab:red", ls="--", lw=1, label=f"tolerance {tol:g} mm")
+    ax.set(xlabel="step", ylabel="distance to goal (mm)", yscale="log",
+           title=f"Error vs step, mean and 95% CI over {results[0].distance.shape[0]} episodes")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    return save_figure(fig, out)
+
+
+def episode_detail(results: Sequence[EvaluationResult], out: str | Path, episode: int = 0) -> list[Path]:
+    """Paper Fig. 11b-d for one episode: x/y error, x/y position and curvatures vs step,
+    each overlaying the backends."""
+    fig, axes = plt.subplots(3, 2, figsize=(10, 8), sharex=True)
+    for result in results:
+        colour = _colour(result.label)
+        tip, goal = result.tip[episode], result.goal[episode]
+        steps = np.arange(tip.shape[0])
+        for j, axis in enumerate("xy"):
+            axes[0][j].plot(steps, (goal[j] - tip[:, j]) * 1000, color=colour, label=result.label)
+            axes[1][j].plot(steps, tip[:, j], color=colour, label=result.label)
+        for k in range(result.kappa.shape[2]):
+            ax = axes[2][0] if k < 2 else axes[2][1]
+            ax.plot(steps, result.kappa[episode, :, k], color=colour, ls=["-", "--", ":"][k % 3],
+                    label=f"{result.label} κ{k + 1}")
+    for j, axis in enumerate("xy"):
+        axes[0][j].set(ylabel=f"{axis} error (mm)")
+        axes[1][j].axhline(results[0].goal[episode][j], color="tab:red", ls="--", lw=1)
+        axes[1][j].set(ylabel=f"{axis} (m)")
+    axes[2][0].set(ylabel="κ1, κ2 (1/m)", xlabel="step")
+    axes[2][1].set(ylabel="κ3… (1/m)", xlabel="step")
+    for ax in axes.ravel():
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7)
+    axes[2][0].legend(fontsize=6, ncol=2)
+    fig.suptitle(f"Episode {episode}")
+    return save_figure(fig, out)
+
+
+def gap_bars(results: Sequence[EvaluationResult], out: str | Path) -> list[Path]:
+    """Final-step success per backend with Wilson 95% intervals, and final-distance distributions."""
+    summaries = [r.summary() for r in results]
+    labels = [r.label for r in results]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    values = np.array([s["success_final"]["value"] for s in summaries]) * 100
+    ci = np.array([s["success_final"]["ci95"] for s in summaries]) * 100
+    axes[0].bar(labels, values, color=[_colour(l) for l in labels],
+                yerr=np.clip([values - ci[:, 0], ci[:, 1] - values], 0, None), capsize=4)
+    axes[0].set(ylabel="success at final step (%)", ylim=(0, 100))
+    axes[1].boxplot([r.final_distance * 1000 for r in results], tick_labels=labels, showfliers=False)
+    axes[1].axhline(results[0].protocol.tolerance * 1000, color="tab:red", ls="--", lw=1)
+    axes[1].set(ylabel="final distance (mm)", yscale="log")
+    for ax in axes:
+        ax.tick_params(axis="x", rotation=30)
+        ax.grid(alpha=0.3, axis="y")
+    return save_figure(fig, out)
+
+
+def gap_figures(results: Sequence[EvaluationResult], folder: str | Path) -> dict[str, Path]:
+    folder = Path(folder)
+    written = {
+        "gap": gap_bars(results, folder / "gap")[0],
+        "error_vs_step": error_vs_step(results, folder / "error_vs_step")[0],
+        "trajectories": trajectories(results, folder / "trajectories")[0],
+        "episode_detail": episode_detail(results, folder / "episode_detail")[0],
+        "task_space": task_space(folder / "task_space")[0],
+    }
+    return written

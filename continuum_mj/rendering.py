@@ -1,0 +1,241 @@
+"""Off-screen rendering of the robot, on both backends, in one MuJoCo scene.
+
+`SceneRenderer` owns a render-only copy of the MJCF chain.  Every frame poses
+that chain from a backend's readouts: the MuJoCo backend's hinge angles, or,
+for the kinematic backend, the hinge angles of the analytic shape (`mj_kinematics`
+only, no physics).  So both backends look alike and differ only where the
+physics differs.  Drawn on top: the goal and its tolerance circle, the tip's
+trail, on the MuJoCo backend a translucent ghost of the analytic
+constant-curvature shape of the commanded curvatures, and a text overlay
+(step, distance in mm, success).
+
+Headless by default (`continuum_mj.gl`): EGL through Mesa, OSMesa as the
+fallback, overridable with MUJOCO_GL.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Sequence
+
+from continuum_mj.gl import INSTALL_HINT, RenderingUnavailable, configure_headless_gl
+
+configure_headless_gl()
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from continuum_mj import kinematics  # noqa: E402
+from continuum_mj.backends.mujoco_model import (JointLayout, build_model_spec, preset_config)  # noqa: E402
+from continuum_mj.spec import RobotSpec  # noqa: E402
+
+GOAL_RGBA = (0.85, 0.1, 0.1, 1.0)
+TOLERANCE_RGBA = (0.85, 0.1, 0.1, 0.25)
+GHOST_RGBA = (0.55, 0.2, 0.85, 0.35)
+TRAIL_RGBA = (0.1, 0.1, 0.1, 0.8)
+CAMERAS = ("overview", "tip_follow")
+
+
+class SceneRenderer:
+    """RGB frames of the robot, the goal, the trail and the ghost."""
+
+    def __init__(self, robot: RobotSpec | None = None, *, width: int = 640, height: int = 480,
+                 camera: str = "overview", links_per_section: int = 10):
+        self.robot = robot or RobotSpec()
+        if camera not in CAMERAS:
+            raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
+        self.camera = camera
+        self.width, self.height = int(width), int(height)
+        self._links = links_per_section
+        self.model = self._build_scene()
+        self.data = mujoco.MjData(self.model)
+        self.layout = JointLayout.build(self.robot, links_per_section)
+        try:
+            self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+        except Exception as error:  # PyOpenGL/EGL raise several kinds when no GL is there
+            raise RenderingUnavailable(INSTALL_HINT.format(gl=os.environ.get("MUJOCO_GL"), error=error)) from None
+        self._goal_body = self.model.body("goal").mocapid[0]
+        self.trail: list[np.ndarray] = []
+
+    def _build_scene(self) -> mujoco.MjModel:
+        spec = build_model_spec(self.robot, preset_config("default", links_per_section=self._links))
+        scale = self.robot.total_length
+        spec.visual.global_.offwidth = max(self.width, 640)
+        spec.visual.global_.offheight = max(self.height, 480)
+        goal = spec.worldbody.add_body(name="goal", mocap=True, pos=[0, 0, 0])
+        goal.add_geom(name="goal_marker", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012 * scale, 0, 0],
+                      rgba=list(GOAL_RGBA), contype=0, conaffinity=0, group=2)
+        goal.add_geom(name="goal_tolerance", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.01, 0.0005, 0],
+                      pos=[0, 0, -0.006], rgba=list(TOLERANCE_RGBA), contype=0, conaffinity=0, group=2)
+        return spec.compile()
+
+    def reset(self) -> None:
+        self.trail = []
+
+    def set_tolerance(self, tolerance: float) -> None:
+        self.model.geom("goal_tolerance").size[0] = tolerance
+
+    # -- drawing ---------------------------------------------------------
+    def pose(self, joint_angles: np.ndarray) -> None:
+        self.data.qpos[:] = joint_angles
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_camlight(self.model, self.data)  # camera and light poses: not part of mj_kinematics
+
+    def joint_angles_of(self, backend) -> np.ndarray:
+        """Hinge angles that show ``backend``'s current shape in this scene: the MuJoCo
+        chain's own angles when it has this scene's links, else the analytic shape of
+        its (measured) curvatures."""
+        layout = getattr(backend, "layout", None)
+        if layout is not None and len(layout.names) == self.model.nq:
+            return np.asarray(backend.data.qpos).copy()
+        return self.layout.joint_angles(backend.kappa)
+
+    def draw(self, joint_angles: np.ndarray, goal: np.ndarray, *, ghost_kappa: np.ndarray | None = None,
+             text: Sequence[str] = (), record_trail: bool = False) -> np.ndarray:
+        self.data.mocap_pos[self._goal_body] = [goal[0], goal[1], 0.0]
+        self.pose(joint_angles)
+        tip = self.data.site("tip").xpos.copy()
+        if record_trail:
+            self.trail.append(tip)
+        renderer = self._renderer
+        renderer.update_scene(self.data, camera=self.camera)
+        scene = renderer.scene
+        scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        self._add_trail(scene)
+        if ghost_kappa is not None:
+            self._add_ghost(scene, ghost_kappa)
+        image = renderer.render().copy()
+        if text:
+            image = _overlay_text(image, text)
+        return image
+
+    def _add_segment(self, scene, a, b, radius, rgba) -> None:
+        if scene.ngeom >= scene.maxgeom:
+            return
+        geom = scene.geoms[scene.ngeom]
+        mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
+                            np.asarray(rgba, dtype=np.float32))
+        mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_CAPSULE, radius, np.asarray(a, float), np.asarray(b, float))
+        scene.ngeom += 1
+
+    def _add_trail(self, scene) -> None:
+        points = self.trail[-400:]
+        for a, b in zip(points[:-1], points[1:]):
+            if np.linalg.norm(b - a) > 1e-6:
+                self._add_segment(scene, a + [0, 0, 0.004], b + [0, 0, 0.004], 0.0008, TRAIL_RGBA)
+
+    def _add_ghost(self, scene, kappa: np.ndarray) -> None:
+        pts = kinematics.backbone(kappa, self.robot.lengths_array, 12)
+        pts3 = np.concatenate([pts, np.full((len(pts), 1), 0.008)], axis=1)
+        for a, b in zip(pts3[:-1], pts3[1:]):
+            self._add_segment(scene, a, b, 0.0045, GHOST_RGBA)
+
+    def frame(self, env, record_trail: bool = False) -> np.ndarray:
+        """The current frame of a `ContinuumReachEnv` (its ``render()``)."""
+        backend = env.backend
+        distance = float(np.linalg.norm(env.goal - backend.tip_position))
+        self.set_tolerance(env.task.tolerance)
+        ghost = backend.kappa_cmd if backend.name == "mujoco" else None
+        step = int(round(backend.time / env.robot.dt))
+        return self.draw(self.joint_angles_of(backend), env.goal, ghost_kappa=ghost, record_trail=record_trail,
+                         text=self.caption(backend.name, step, distance, distance < env.task.tolerance))
+
+    @staticmethod
+    def caption(label: str, step: int, distance: float, success: bool) -> list[str]:
+        return [label, f"step {step}", f"distance {distance * 1000:.1f} mm", "SUCCESS" if success else ""]
+
+    def record_step(self, env) -> None:
+        """Called by the env after each step so the trail has every control step."""
+        self.trail.append(np.array([*env.backend.tip_position, 0.0]))
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+def _overlay_text(image: np.ndarray, lines: Sequence[str]) -> np.ndarray:
+    from PIL import Image, ImageDraw, ImageFont
+
+    pil = Image.fromarray(image)
+    draw = ImageDraw.Draw(pil)
+    size = max(12, image.shape[0] // 30)
+    try:
+        font = ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1 has one fixed-size default font
+        font = ImageFont.load_default()
+    y = 6
+    for line in lines:
+        if line:
+            draw.text((8, y), line, fill=(20, 20, 20), font=font)
+        y += size + 4
+    return np.asarray(pil)
+
+
+def write_video(path: str | Path, frames: Sequence[np.ndarray], fps: float) -> Path:
+    """mp4 (H.264 through imageio-ffmpeg) or gif, by suffix; written atomically."""
+    import tempfile
+
+    import imageio.v2 as imageio
+
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".mp4", ".gif"):
+        raise ValueError(f"video format must be .mp4 or .gif, got {path.name!r}")
+    if not len(frames):
+        raise ValueError("no frames to write")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        if suffix == ".mp4":
+            imageio.mimwrite(tmp, list(frames), fps=fps, codec="libx264", quality=7, macro_block_size=8,
+                             ffmpeg_log_level="error")
+        else:
+            imageio.mimwrite(tmp, list(frames), duration=1000.0 / fps, loop=0)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def episode_frames(policy, renderer: SceneRenderer, start: np.ndarray, goal: np.ndarray, *,
+                   backend: str = "kinematic", preset: str | None = None, horizon: int = 200,
+                   frames_per_step: int = 4, tolerance: float = 0.01, env_kwargs: dict | None = None,
+                   label: str | None = None) -> list[np.ndarray]:
+    """Frames of one deterministic episode from (start, goal): ``frames_per_step`` per control step."""
+    from continuum_mj.envs import ContinuumReachEnv
+
+    env = ContinuumReachEnv(backend, preset=preset if backend == "mujoco" else None, robot=renderer.robot,
+                            tolerance=tolerance, **dict(env_kwargs or {}))
+    try:
+        obs, _ = env.reset(options={"kappa": start, "goal": goal})
+        renderer.reset()
+        renderer.set_tolerance(tolerance)
+        frames = [renderer.frame(env, record_trail=True)]
+
+        def grab() -> None:
+            frame = renderer.frame(env, record_trail=True)
+            if label:
+                frame = _overlay_text(frame, ["", "", "", "", label])
+            frames.append(frame)
+
+        env.frame_hook = (frames_per_step, grab)
+        for _ in range(horizon):
+            action, _ = policy.predict(obs, deterministic=True)
+            obs, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                break
+        return frames
+    finally:
+        env.close()

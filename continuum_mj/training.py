@@ -1,0 +1,354 @@
+"""Training with stable-baselines3: hyperparameter files, run directories, resume.
+
+Hyperparameters live in ``continuum_mj/hyperparams/{algo}.yml``, keyed by env
+id then preset (rl-zoo3 style); any value is overridden with
+``--set key=value``.  A run directory ``runs/{env}__{algo}__{seed}__{time}/``
+holds ``config.yaml`` (the resolved config), ``command.txt``,
+``monitor.csv`` (episode reward, length, success), ``tb/`` (TensorBoard, when
+installed), ``evaluations.csv`` (periodic held-out evaluation),
+``checkpoints/`` (model + replay buffer), ``model.zip`` (the last) and
+``best_model.zip`` (best success on the validation episodes, never the test set).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import shlex
+import sys
+import time
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import yaml
+from stable_baselines3 import DDPG, SAC, TD3
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise, VectorizedActionNoise
+from stable_baselines3.common.vec_env import VecMonitor
+
+from continuum_mj.envs import ENV_ID
+from continuum_mj.io import atomic_write_text
+from continuum_mj.sb3_vec import Sb3VecEnv
+
+ALGOS = ("ddpg", "td3", "sac")
+# Periodic evaluation during training (and the choice of best_model.zip) uses
+# episodes from this seed, distinct from the held-out test protocol's.
+VALIDATION_SEED = 7
+PRESETS = ("paper", "fast")
+# Keys of a config that are ours; everything else goes to the SB3 algorithm.
+_OWN_KEYS = {"env_kwargs", "n_envs", "n_timesteps", "policy", "noise_type", "noise_std", "noise_theta",
+             "net_arch", "activation_fn", "actor_learning_rate", "critic_learning_rate"}
+
+
+class _SplitLearningRate:
+    """DDPG/TD3 with separate actor and critic learning rates (the paper's 1e-4 / 3e-4).
+
+    SB3 sets one rate on both optimisers each update; this keeps the critic on
+    ``learning_rate`` and puts the actor on ``actor_learning_rate``.
+    """
+
+    actor_learning_rate: float | None = None
+
+    def _update_learning_rate(self, optimizers) -> None:
+        super()._update_learning_rate(optimizers)
+        if self.actor_learning_rate is not None:
+            for group in self.actor.optimizer.param_groups:
+                group["lr"] = self.actor_learning_rate
+
+
+class SplitDDPG(_SplitLearningRate, DDPG):
+    pass
+
+
+class SplitTD3(_SplitLearningRate, TD3):
+    pass
+
+
+ALGO_CLASSES = {"ddpg": SplitDDPG, "td3": SplitTD3, "sac": SAC}
+
+
+def load_hyperparams(algo: str, preset: str, env_id: str = ENV_ID) -> dict[str, Any]:
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r}; choose one of {ALGOS}")
+    text = resources.files("continuum_mj.hyperparams").joinpath(f"{algo}.yml").read_text()
+    table = yaml.safe_load(text)
+    if env_id not in table:
+        raise ValueError(f"no {algo} hyperparameters for {env_id!r} (have {sorted(table)})")
+    if preset not in table[env_id]:
+        raise ValueError(f"unknown training preset {preset!r} for {algo}; choose one of {sorted(table[env_id])}")
+    return dict(table[env_id][preset])
+
+
+def parse_overrides(pairs: list[str] | None) -> dict[str, Any]:
+    """``key=value`` strings (values parsed as YAML: numbers, lists, dicts) into a dict."""
+    out: dict[str, Any] = {}
+    for pair in pairs or []:
+        if "=" not in pair:
+            raise ValueError(f"--set takes key=value, got {pair!r}")
+        key, value = pair.split("=", 1)
+        out[key.strip()] = yaml.safe_load(value)
+    return out
+
+
+@dataclasses.dataclass
+class TrainConfig:
+    algo: str = "ddpg"
+    preset: str = "fast"
+    seed: int = 0
+    backend: str = "kinematic"
+    mujoco_preset: str | None = None
+    total_timesteps: int | None = None
+    eval_freq: int = 50_000
+    eval_episodes: int = 200
+    checkpoint_freq: int = 50_000
+    torch_threads: int = 1
+    hyperparams: dict[str, Any] = dataclasses.field(default_factory=dict)
+
+    @classmethod
+    def resolve(cls, algo: str = "ddpg", preset: str = "fast", overrides: dict[str, Any] | None = None,
+                **fields: Any) -> "TrainConfig":
+        hyper = load_hyperparams(algo, preset)
+        for key, value in (overrides or {}).items():
+            if key == "env_kwargs" and isinstance(value, dict):
+                hyper["env_kwargs"] = {**hyper.get("env_kwargs", {}), **value}
+            else:
+                hyper[key] = value
+        config = cls(algo=algo, preset=preset, hyperparams=hyper, **fields)
+        if config.total_timesteps is None:
+            config.total_timesteps = int(hyper["n_timesteps"])
+        if config.total_timesteps < 1:
+            raise ValueError(f"--steps must be positive, got {config.total_timesteps}")
+        return config
+
+    def env_kwargs(self) -> dict[str, Any]:
+        kwargs = dict(self.hyperparams.get("env_kwargs", {}))
+        kwargs["backend"] = self.backend
+        if self.backend == "mujoco":
+            kwargs["preset"] = self.mujoco_preset or "default"
+        return kwargs
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "TrainConfig":
+        return cls(**data)
+
+
+def run_name(config: TrainConfig) -> str:
+    """CleanRL-style: {env}__{algo}__{seed}__{time}."""
+    return f"{ENV_ID}__{config.algo}__{config.seed}__{time.strftime('%Y%m%d-%H%M%S')}"
+
+
+def _action_noise(hyper: dict[str, Any], n_actions: int, n_envs: int):
+    kind = hyper.get("noise_type")
+    if kind is None:
+        return None
+    std = float(hyper.get("noise_std", 0.1)) * np.ones(n_actions)
+    if kind == "normal":
+        noise = NormalActionNoise(np.zeros(n_actions), std)
+    elif kind == "ornstein-uhlenbeck":
+        # The paper's OU process: theta 0.15, sigma 0.2, unit time step (one control step).
+        noise = OrnsteinUhlenbeckActionNoise(np.zeros(n_actions), std, theta=float(hyper.get("noise_theta", 0.15)),
+                                             dt=1.0)
+    else:
+        raise ValueError(f"unknown noise_type {kind!r}; choose 'normal' or 'ornstein-uhlenbeck'")
+    return VectorizedActionNoise(noise, n_envs) if n_envs > 1 else noise
+
+
+def make_vec_env(config: TrainConfig, run_dir: Path | None, resume: bool = False):
+    n_envs = int(config.hyperparams.get("n_envs", 1))
+    env = Sb3VecEnv(n_envs, **config.env_kwargs())
+    env.seed(config.seed)
+    monitor = VecMonitor(env, info_keywords=("is_success",))
+    if run_dir is not None:
+        from stable_baselines3.common.monitor import ResultsWriter
+
+        # Appends on resume, so monitor.csv holds the whole run.
+        monitor.results_writer = ResultsWriter(str(run_dir / "monitor.csv"),
+                                               header={"t_start": monitor.t_start, "env_id": ENV_ID},
+                                               extra_keys=("is_success",), override_existing=not resume)
+    return monitor
+
+
+def make_model(config: TrainConfig, env, run_dir: Path | None):
+    hyper = config.hyperparams
+    algo_kwargs = {k: v for k, v in hyper.items() if k not in _OWN_KEYS}
+    activation = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh}[hyper.get("activation_fn", "relu")]
+    policy_kwargs = {"net_arch": list(hyper.get("net_arch", [256, 256])), "activation_fn": activation}
+    if config.algo != "sac":
+        algo_kwargs["action_noise"] = _action_noise(hyper, env.action_space.shape[0], env.num_envs)
+        if "critic_learning_rate" in hyper:
+            algo_kwargs["learning_rate"] = float(hyper["critic_learning_rate"])
+    tb = None
+    if run_dir is not None:
+        try:
+            import tensorboard  # noqa: F401
+
+            tb = str(run_dir / "tb")
+        except ImportError:
+            tb = None
+    model = ALGO_CLASSES[config.algo](hyper.get("policy", "MlpPolicy"), env, seed=config.seed,
+                                      policy_kwargs=policy_kwargs, tensorboard_log=tb, verbose=0,
+                                      **algo_kwargs)
+    if config.algo != "sac" and "actor_learning_rate" in hyper:
+        model.actor_learning_rate = float(hyper["actor_learning_rate"])
+    return model
+
+
+class ProgressCallback(BaseCallback):
+    """A tqdm bar: steps, recent episode reward and success rate, ETA."""
+
+    def __init__(self, total: int, enabled: bool = True):
+        super().__init__()
+        self.total, self.enabled, self.bar = total, enabled, None
+
+    def _on_training_start(self) -> None:
+        if self.enabled:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=self.total, initial=self.num_timesteps, unit="step", dynamic_ncols=True,
+                            desc="train")
+
+    def _on_step(self) -> bool:
+        if self.bar is not None:
+            self.bar.update(self.model.num_timesteps - self.bar.n)
+            if self.n_calls % 50 == 0 and len(self.model.ep_info_buffer):
+                rewards = [e["r"] for e in self.model.ep_info_buffer]
+                success = [e.get("is_success", 0.0) for e in self.model.ep_info_buffer]
+                self.bar.set_postfix(ep_reward=f"{np.mean(rewards):.1f}", success=f"{np.mean(success):.0%}")
+        return True
+
+    def _on_training_end(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+class PeriodicEvaluation(BaseCallback):
+    """Every ``freq`` steps: the evaluation protocol on a held-out subset, appended to evaluations.csv."""
+
+    def __init__(self, config: TrainConfig, run_dir: Path):
+        super().__init__()
+        self.config, self.run_dir = config, run_dir
+        self.last = 0
+        self.started = time.time()
+        self.best: tuple[float, float] | None = None
+
+    def _on_training_start(self) -> None:
+        self.started = time.time()
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps - self.last >= self.config.eval_freq:
+            self.last = self.num_timesteps
+            self.evaluate_now()
+        return True
+
+    def evaluate_now(self) -> None:
+        from continuum_mj.evaluation import EvalProtocol, evaluate_policy
+
+        # Validation episodes from their own seed: never the held-out test set.
+        protocol = EvalProtocol(episodes=self.config.eval_episodes, seed=VALIDATION_SEED)
+        kwargs = self.config.env_kwargs()
+        result = evaluate_policy(self.model, protocol, backend=kwargs.pop("backend"), **kwargs)
+        summary = result.summary()
+        path = self.run_dir / "evaluations.csv"
+        header = "timesteps,wall_time_s,success_final,reached_any,final_distance_mean_mm,final_distance_median_mm\n"
+        line = (f"{self.num_timesteps},{time.time() - self.started:.1f},{summary['success_final']['value']:.4f},"
+                f"{summary['reached_any']['value']:.4f},{summary['final_distance_mm']['mean']:.3f},"
+                f"{summary['final_distance_mm']['median']:.3f}\n")
+        old = path.read_text() if path.exists() else header
+        atomic_write_text(path, old + line)
+        score = (summary["success_final"]["value"], -summary["final_distance_mm"]["mean"])
+        if self.best is None or score > self.best:
+            self.best = score
+            tmp = self.run_dir / ".best_model.tmp.zip"
+            self.model.save(tmp)
+            tmp.replace(self.run_dir / "best_model.zip")
+
+
+class Checkpoint(BaseCallback):
+    """Model and replay buffer every ``freq`` steps, written atomically (for --resume)."""
+
+    def __init__(self, freq: int, folder: Path):
+        super().__init__()
+        self.freq, self.folder, self.last = freq, folder, 0
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps - self.last >= self.freq:
+            self.last = self.num_timesteps
+            save_checkpoint(self.model, self.folder)
+        return True
+
+
+def save_checkpoint(model, folder: Path) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    steps = model.num_timesteps
+    tmp_model, tmp_buffer = folder / f".model_{steps}.tmp.zip", folder / f".buffer_{steps}.tmp.pkl"
+    model.save(tmp_model)
+    model.save_replay_buffer(tmp_buffer)
+    tmp_buffer.replace(folder / f"buffer_{steps}.pkl")
+    tmp_model.replace(folder / f"model_{steps}.zip")  # the model last: it marks the checkpoint complete
+    for old in sorted(folder.glob("model_*.zip"), key=_steps_of)[:-2]:
+        old.unlink()
+        (folder / f"buffer_{_steps_of(old)}.pkl").unlink(missing_ok=True)
+
+
+def _steps_of(path: Path) -> int:
+    return int(path.stem.split("_")[-1])
+
+
+def latest_checkpoint(run_dir: Path) -> Path | None:
+    models = sorted((run_dir / "checkpoints").glob("model_*.zip"), key=_steps_of)
+    return models[-1] if models else None
+
+
+def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: str | Path | None = None,
+          progress: bool = True, command: list[str] | None = None,
+          callbacks: list[BaseCallback] | None = None) -> Path:
+    """Train, writing a run directory; returns its path.
+
+    ``resume`` continues the run in that directory from its last checkpoint
+    (``config`` is then read from the run).  ``callbacks`` are extra SB3 callbacks.
+    """
+    if resume is not None:
+        run_dir = Path(resume)
+        config_file = run_dir / "config.yaml"
+        if not config_file.is_file():
+            raise FileNotFoundError(f"cannot resume: {config_file} does not exist (not a run directory?)")
+        config = TrainConfig.from_dict(yaml.safe_load(config_file.read_text()))
+    elif config is None:
+        raise ValueError("train() needs a config, or resume= a run directory")
+    else:
+        run_dir = Path(runs_dir) / run_name(config)
+        run_dir.mkdir(parents=True, exist_ok=False)
+        atomic_write_text(run_dir / "config.yaml", yaml.safe_dump(config.to_dict(), sort_keys=False))
+    torch.set_num_threads(max(1, int(config.torch_threads)))
+    cmd = " ".join(shlex.quote(a) for a in (command or sys.argv))
+    with open(run_dir / "command.txt", "a") as handle:
+        handle.write(cmd + "\n")
+
+    env = make_vec_env(config, run_dir, resume=resume is not None)
+    checkpoint = latest_checkpoint(run_dir) if resume is not None else None
+    if checkpoint is not None:
+        model = ALGO_CLASSES[config.algo].load(checkpoint, env=env, device="cpu")
+        model.load_replay_buffer(run_dir / "checkpoints" / f"buffer_{_steps_of(checkpoint)}.pkl")
+    else:
+        model = make_model(config, env, run_dir)
+    remaining = config.total_timesteps - model.num_timesteps
+    evaluation = PeriodicEvaluation(config, run_dir)
+    evaluation.last = model.num_timesteps
+    checkpoints = Checkpoint(config.checkpoint_freq, run_dir / "checkpoints")
+    checkpoints.last = model.num_timesteps
+    everything = CallbackList([ProgressCallback(config.total_timesteps, progress), evaluation, checkpoints,
+                               *(callbacks or [])])
+    if remaining > 0:
+        model.learn(remaining, callback=everything, reset_num_timesteps=False, tb_log_name="tb",
+                    progress_bar=False)
+        evaluation.evaluate_now()  # the final model is a candidate for best_model.zip too
+    tmp = run_dir / ".model.tmp.zip"
+    model.save(tmp)
+    tmp.replace(run_dir / "model.zip")
+    env.close()
+    return run_dir

@@ -1,0 +1,195 @@
+"""train -> evaluate -> gap -> figures, end to end on tiny budgets."""
+
+import json
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+import yaml
+from stable_baselines3.common.callbacks import BaseCallback
+
+from continuum_mj.baselines import JacobianController
+from continuum_mj.evaluation import EvalProtocol, EvaluationResult, evaluate_policy
+from continuum_mj.gap import run_gap, write_gap_report
+from continuum_mj.policies import load_policy
+from continuum_mj.training import TrainConfig, latest_checkpoint, train
+
+TINY = {"n_envs": 4, "learning_starts": 100, "net_arch": [32, 32], "buffer_size": 5000, "batch_size": 32,
+        "gradient_steps": 1}
+PROTOCOL = EvalProtocol(episodes=6, horizon=15)
+
+
+def tiny_config(steps=600, **fields):
+    return TrainConfig.resolve("ddpg", "fast", TINY, seed=0, total_timesteps=steps, eval_freq=300,
+                               eval_episodes=4, checkpoint_freq=200, **fields)
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    # 1000 steps over 4 envs: 4 finished episodes of 200 steps in monitor.csv.
+    return train(tiny_config(1000), tmp_path_factory.mktemp("runs"), progress=False)
+
+
+def test_run_directory_contents(run_dir):
+    assert run_dir.name.startswith("ContinuumReach-v0__ddpg__0__")
+    for name in ("config.yaml", "command.txt", "monitor.csv", "evaluations.csv", "model.zip"):
+        assert (run_dir / name).is_file(), name
+    config = yaml.safe_load((run_dir / "config.yaml").read_text())
+    assert config["algo"] == "ddpg" and config["hyperparams"]["net_arch"] == [32, 32]
+    assert latest_checkpoint(run_dir) is not None
+    lines = (run_dir / "evaluations.csv").read_text().strip().splitlines()
+    assert lines[0].startswith("timesteps,") and len(lines) >= 2
+
+
+def test_training_is_reproducible(tmp_path):
+    a = load_policy(train(tiny_config(300), tmp_path / "a", progress=False)).model
+    b = load_policy(train(tiny_config(300), tmp_path / "b", progress=False)).model
+    for pa, pb in zip(a.policy.parameters(), b.policy.parameters()):
+        assert np.array_equal(pa.detach().numpy(), pb.detach().numpy())
+
+
+class StopAt(BaseCallback):
+    def __init__(self, steps):
+        super().__init__()
+        self.steps = steps
+
+    def _on_step(self):
+        if self.num_timesteps >= self.steps:
+            raise KeyboardInterrupt
+        return True
+
+
+def test_resume_after_interruption(tmp_path):
+    with pytest.raises(KeyboardInterrupt):
+        train(tiny_config(800), tmp_path, progress=False, callbacks=[StopAt(500)])
+    (run,) = tmp_path.iterdir()
+    assert not (run / "model.zip").exists()
+    checkpoint = latest_checkpoint(run)
+    assert checkpoint is not None and 200 <= int(checkpoint.stem.split("_")[1]) <= 500
+    train(None, resume=run, progress=False)
+    model = load_policy(run).model
+    assert model.num_timesteps >= 800
+    assert len((run / "command.txt").read_text().strip().splitlines()) == 2
+
+
+def test_resume_needs_a_run_directory(tmp_path):
+    with pytest.raises(FileNotFoundError, match="config.yaml"):
+        train(None, resume=tmp_path, progress=False)
+
+
+@pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
+def test_batched_evaluation_equals_one_by_one(backend):
+    # A policy whose arithmetic does not depend on the batch size, so any difference
+    # would come from stepping the robots together.
+    policy = JacobianController()
+    batched = evaluate_policy(policy, PROTOCOL, backend=backend)
+    serial = evaluate_policy(policy, PROTOCOL, backend=backend, batch_size=1, threads=1)
+    for key in ("distance", "tip", "kappa", "kappa_cmd"):
+        np.testing.assert_array_equal(getattr(batched, key), getattr(serial, key))
+
+
+def test_evaluation_is_deterministic(run_dir):
+    policy = load_policy(run_dir)
+    a = evaluate_policy(policy.model, PROTOCOL, backend="mujoco")
+    b = evaluate_policy(policy.model, PROTOCOL, backend="mujoco")
+    np.testing.assert_array_equal(a.distance, b.distance)
+    # torch's matrix products differ in the last bits between batch sizes, nothing more.
+    c = evaluate_policy(policy.model, PROTOCOL, backend="mujoco", batch_size=1)
+    np.testing.assert_allclose(a.distance, c.distance, atol=1e-6)
+    summary = a.summary()
+    assert summary["episodes"] == 6 and 0.0 <= summary["success_final"]["value"] <= 1.0
+    lo, hi = summary["final_distance_mm"]["mean_ci95"]
+    assert lo <= summary["final_distance_mm"]["mean"] <= hi
+
+
+def test_jacobian_baseline_reaches_most_goals():
+    result = evaluate_policy(JacobianController(), EvalProtocol(episodes=200))
+    assert result.summary()["success_final"]["value"] > 0.7
+
+
+def test_protocol_episodes_are_fixed_and_held_out():
+    starts, goals = EvalProtocol(episodes=5).episodes_for(__import__("continuum_mj").RobotSpec())
+    again = EvalProtocol(episodes=5).episodes_for(__import__("continuum_mj").RobotSpec())
+    np.testing.assert_array_equal(starts, again[0])
+    np.testing.assert_array_equal(goals, again[1])
+
+
+def test_evaluation_files_round_trip(run_dir, tmp_path):
+    result = evaluate_policy(load_policy(run_dir).model, PROTOCOL)
+    paths = result.save(tmp_path)
+    loaded = EvaluationResult.load(paths["npz"])
+    np.testing.assert_array_equal(loaded.distance, result.distance)
+    assert json.loads(paths["json"].read_text())["episodes"] == 6
+    assert len(paths["csv"].read_text().strip().splitlines()) == 7
+    paths["npz"].write_bytes(b"garbage")
+    with pytest.raises(ValueError, match="not a continuum_mj evaluation file"):
+        EvaluationResult.load(paths["npz"])
+
+
+def test_gap_report_and_figures(run_dir, tmp_path):
+    policy = load_policy(run_dir)
+    results = run_gap(policy.model, ("ideal", "default"), PROTOCOL, policy.env_kwargs)
+    assert [r.label for r in results] == ["kinematic", "mujoco:ideal", "mujoco:default"]
+    paths = write_gap_report([results, results], tmp_path, ["seed0", "seed1"])
+    report = json.loads(paths["json"].read_text())
+    diff = report["reports"][0]["differences"][0]
+    assert diff["model"] == "mujoco:ideal"
+    assert sum(diff["pairs"].values()) == 6
+    assert report["aggregate"]["runs"] == 2
+    assert "Sim-to-sim gap" in paths["md"].read_text()
+    for name in ("gap", "error_vs_step", "trajectories", "episode_detail", "task_space"):
+        for suffix in (".png", ".pdf"):
+            figure = tmp_path / "figures" / f"{name}{suffix}"
+            assert figure.stat().st_size > 5000, figure
+
+
+def test_training_curve_figure(run_dir, tmp_path):
+    from continuum_mj import plots
+
+    written = plots.training_curve(run_dir / "monitor.csv", tmp_path / "curve")
+    assert all(p.stat().st_size > 5000 for p in written)
+
+
+def test_mismatched_policy_is_a_clear_error(tmp_path):
+    from stable_baselines3 import DDPG
+
+    from continuum_mj.sb3_vec import Sb3VecEnv
+
+    paper_policy = DDPG("MlpPolicy", Sb3VecEnv(1, observation="paper"), policy_kwargs={"net_arch": [8]})
+    paper_policy.save(tmp_path / "paper.zip")
+    loaded = load_policy(tmp_path / "paper.zip")
+    with pytest.raises(ValueError, match=r"policy/env mismatch.*\(4,\).*\(9,\)"):
+        evaluate_policy(loaded.model, PROTOCOL)
+    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "evaluate", str(tmp_path / "paper.zip"),
+                          "--episodes", "2"], capture_output=True, text=True)
+    assert out.returncode == 2 and "policy/env mismatch" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_missing_and_corrupt_policy_files(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no policy at"):
+        load_policy(tmp_path / "nothing.zip")
+    (tmp_path / "bad.zip").write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="not a stable-baselines3 model file"):
+        load_policy(tmp_path / "bad.zip")
+    with zipfile.ZipFile(tmp_path / "empty.zip", "w") as archive:
+        archive.writestr("x.txt", "x")
+    with pytest.raises(ValueError, match="could not load"):
+        load_policy(tmp_path / "empty.zip")
+
+
+def test_cli_train_evaluate_gap(tmp_path):
+    def cli(*args):
+        out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", *args], capture_output=True, text=True,
+                             cwd=tmp_path)
+        assert out.returncode == 0, out.stderr
+        return out.stdout
+
+    cli("train", "--steps", "300", "--set", "n_envs=4", "--set", "learning_starts=100", "--set", "net_arch=[16]",
+        "--runs-dir", "runs", "--no-progress", "--eval-episodes", "2")
+    (run,) = (tmp_path / "runs").iterdir()
+    text = cli("evaluate", str(run), "--backend", "kinematic", "--episodes", "3", "--horizon", "5")
+    assert "| kinematic | 3 |" in text
+    text = cli("gap", str(run), "--presets", "default", "--episodes", "3", "--horizon", "5")
+    assert "mujoco:default" in text and (run / "gap" / "gap.md").is_file()

@@ -1,0 +1,110 @@
+"""The natively vectorised env against N single envs, and the SB3 adapter."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from continuum_mj.sb3_vec import Sb3VecEnv
+from continuum_mj.vector_env import ContinuumReachVectorEnv
+
+KEYS = ("tip", "goal", "kappa", "kappa_cmd", "distance", "is_success", "reward_distance")
+
+
+def test_make_vec_returns_the_native_env():
+    envs = gym.make_vec("ContinuumReach-v0", num_envs=8, vectorization_mode="vector_entry_point")
+    assert isinstance(envs.unwrapped, ContinuumReachVectorEnv)
+    assert envs.unwrapped.max_episode_steps == 200
+    obs, info = envs.reset(seed=0)
+    assert obs.shape == (8, 9) and obs.dtype == np.float32
+    assert envs.observation_space.shape == (8, 9) and envs.action_space.shape == (8, 3)
+
+
+@pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
+def test_matches_single_envs_step_by_step_with_autoreset(backend):
+    n, horizon = 3, 4
+    kwargs = dict(backend=backend, terminate_on_success=False)
+    if backend == "mujoco":
+        kwargs["preset"] = "default"
+    vec = ContinuumReachVectorEnv(n, max_episode_steps=horizon, **kwargs)
+    singles = [gym.make("ContinuumReach-v0", max_episode_steps=horizon, **kwargs) for _ in range(n)]
+    obs, info = vec.reset(seed=100)
+    for i, env in enumerate(singles):
+        single_obs, single_info = env.reset(seed=100 + i)
+        np.testing.assert_array_equal(obs[i], single_obs)
+        np.testing.assert_array_equal(info["goal"][i], single_info["goal"])
+    rng = np.random.default_rng(0)
+    ended = [False] * n
+    for _ in range(3 * horizon + 2):  # crosses two autoresets
+        actions = rng.uniform(-1.5, 1.5, (n, 3)).astype(np.float32)
+        obs, reward, terminated, truncated, info = vec.step(actions)
+        for i, env in enumerate(singles):
+            if ended[i]:  # next-step autoreset: the sub-env resets, its action is ignored
+                expected_obs, expected_info = env.reset()
+                expected = (expected_obs, 0.0, False, False)
+                ended[i] = False
+            else:
+                o, r, te, tr, expected_info = env.step(actions[i])
+                expected = (o, r, te, tr)
+                ended[i] = te or tr
+            np.testing.assert_array_equal(obs[i], expected[0])
+            assert reward[i] == expected[1] and terminated[i] == expected[2] and truncated[i] == expected[3]
+            for key in KEYS:
+                np.testing.assert_array_equal(info[key][i], expected_info[key])
+
+
+def test_same_step_autoreset_and_final_obs():
+    vec = ContinuumReachVectorEnv(2, max_episode_steps=3, autoreset_mode="same_step")
+    vec.reset(seed=0)
+    for _ in range(2):
+        vec.step(np.zeros((2, 3), np.float32))
+    obs, _, _, truncated, info = vec.step(np.zeros((2, 3), np.float32))
+    assert truncated.all() and info["_final_obs"].all()
+    assert not np.array_equal(obs, info["final_obs"])  # obs is already the next episode's first
+    obs2, _, _, truncated2, _ = vec.step(np.zeros((2, 3), np.float32))
+    assert not truncated2.any()
+
+
+def test_reset_options_broadcast_and_mask():
+    vec = ContinuumReachVectorEnv(3, autoreset_mode="disabled")
+    _, info = vec.reset(seed=0, options={"kappa": [1.0, 2.0, 3.0], "goal": np.tile([-0.1, 0.2], (3, 1))})
+    np.testing.assert_array_equal(info["kappa"], np.tile([1.0, 2.0, 3.0], (3, 1)))
+    before = info["goal"].copy()
+    _, info = vec.reset(options={"reset_mask": np.array([False, True, False])})
+    assert np.array_equal(info["goal"][0], before[0]) and not np.array_equal(info["goal"][1], before[1])
+    with pytest.raises(ValueError, match="outside the curvature limits"):
+        vec.reset(options={"kappa": [0.0, 0.0, 99.0]})
+    with pytest.raises(ValueError, match="shape"):
+        vec.reset(options={"goal": np.zeros((2, 2))})
+
+
+def test_bad_actions_raise():
+    vec = ContinuumReachVectorEnv(2)
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match="shape"):
+        vec.step(np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="finite"):
+        vec.step(np.full((2, 3), np.nan))
+
+
+def test_sb3_adapter_semantics():
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    env = VecMonitor(Sb3VecEnv(4, max_episode_steps=5), info_keywords=("is_success",))
+    env.seed(3)
+    obs = env.reset()
+    assert obs.shape == (4, 9)
+    for step in range(5):
+        obs, reward, dones, infos = env.step(np.zeros((4, 3), np.float32))
+    assert dones.all()
+    assert all(info["TimeLimit.truncated"] for info in infos)
+    assert all(info["terminal_observation"].shape == (9,) for info in infos)
+    assert all("episode" in info and info["episode"]["l"] == 5 for info in infos)
+
+
+def test_sb3_trains_on_the_adapter():
+    from stable_baselines3 import DDPG
+
+    model = DDPG("MlpPolicy", Sb3VecEnv(4), learning_starts=50, seed=0, verbose=0,
+                 policy_kwargs={"net_arch": [16, 16]})
+    model.learn(200)
+    assert model.num_timesteps >= 200

@@ -127,7 +127,7 @@ def _cmd_gap(args: argparse.Namespace) -> int:
 
     protocol = _protocol(args)
     policies = [load_policy(m) for m in args.models]
-    per_run = [run_gap(p.model, args.presets, protocol, p.env_kwargs, progress=_say) for p in policies]
+    per_run = [run_gap(p.model, args.presets, protocol, p.env_kwargs, progress=_say, bars=True) for p in policies]
     out = Path(args.out) if args.out else _out_dir(args, policies[0], "gap")
     paths = write_gap_report(per_run, out, [p.name for p in policies])
     print(paths["md"].read_text())
@@ -222,7 +222,8 @@ def _cmd_main(args: argparse.Namespace) -> int:
     policy = load_policy(model)
     protocol = _protocol(args)
     _say(f"2/4 evaluating on the kinematic model and the MuJoCo presets {', '.join(args.presets)}")
-    results = run_gap(policy.model, args.presets, protocol, policy.env_kwargs, progress=_say)
+    results = run_gap(policy.model, args.presets, protocol, policy.env_kwargs, progress=_say,
+                      bars=not args.no_progress)
     _say("3/4 writing the gap report")
     paths = write_gap_report([results], out, [policy.name])
     print(paths["md"].read_text())
@@ -270,9 +271,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a hyperparameter (repeatable)")
     p.add_argument("--runs-dir", default="runs")
     p.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run from its last checkpoint")
-    p.add_argument("--eval-freq", type=int, default=50_000)
+    p.add_argument("--eval-freq", type=int, default=25_000)
     p.add_argument("--eval-episodes", type=int, default=200)
-    p.add_argument("--checkpoint-freq", type=int, default=50_000)
+    p.add_argument("--checkpoint-freq", type=int, default=25_000)
     p.add_argument("--torch-threads", type=int, default=1)
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_cmd_train)

@@ -10,6 +10,9 @@
   median, p95, in mm) and steps to first reach (over the episodes that
   reach).  Proportions use the Wilson interval; the others a seeded
   percentile bootstrap over episodes.
+* Also reported: the model error, the tip's distance from the analytic tip of
+  the commanded curvatures (mean over all steps): how far a MuJoCo preset is
+  from constant curvature under this policy (0 on the kinematic model).
 
 All episodes of one evaluation step together through the vectorised env (the
 MuJoCo backend on a thread pool); the result is identical to running them one
@@ -91,6 +94,7 @@ class EvaluationResult:
     kappa: np.ndarray         # (E, T + 1, N) measured, 1/m
     kappa_cmd: np.ndarray     # (E, T + 1, N) 1/m
     failures: np.ndarray      # (E,) "" or the physics failure
+    lengths: np.ndarray       # (N,) section lengths of the robot, m
 
     @property
     def label(self) -> str:
@@ -114,6 +118,15 @@ class EvaluationResult:
         inside = self.distance[:, 1:] < self.protocol.tolerance
         return np.where(inside.any(axis=1), inside.argmax(axis=1) + 1, -1)
 
+    @property
+    def model_error(self) -> np.ndarray:
+        """(E, T + 1) m: tip distance from the analytic tip of the commanded curvatures,
+        i.e. how far the model is from constant curvature (0 on the kinematic model)."""
+        from continuum_mj import kinematics
+
+        analytic = kinematics.forward(self.kappa_cmd, self.lengths)[..., :2]
+        return np.linalg.norm(self.tip - analytic, axis=-1)
+
     def summary(self) -> dict[str, Any]:
         n = len(self.final_distance)
         success, reached = self.success_final, self.reached
@@ -134,6 +147,8 @@ class EvaluationResult:
                 "mean_ci95": bootstrap_interval(steps, np.mean),
                 "median": float(np.median(steps)) if len(steps) else float("nan")},
             "physics_failures": int((self.failures != "").sum()),
+            "model_error_mm": {"mean": float(self.model_error.mean() * 1000),
+                               "p95": float(_p95(self.model_error) * 1000)},
         }
 
     def per_episode_rows(self) -> list[dict[str, Any]]:
@@ -160,7 +175,7 @@ class EvaluationResult:
         atomic_write_text(paths["csv"], buffer.getvalue())
         npz = io.BytesIO()
         np.savez_compressed(npz, distance=self.distance, tip=self.tip, goal=self.goal, kappa=self.kappa,
-                            kappa_cmd=self.kappa_cmd, failures=self.failures.astype(str),
+                            kappa_cmd=self.kappa_cmd, failures=self.failures.astype(str), lengths=self.lengths,
                             backend=self.backend, preset=self.preset or "",
                             protocol=json.dumps(dataclasses.asdict(self.protocol)))
         from continuum_mj.io import atomic_write_bytes
@@ -178,7 +193,7 @@ class EvaluationResult:
             return cls(backend=str(data["backend"]), preset=str(data["preset"]) or None,
                        protocol=EvalProtocol(**json.loads(str(data["protocol"]))), distance=data["distance"],
                        tip=data["tip"], goal=data["goal"], kappa=data["kappa"], kappa_cmd=data["kappa_cmd"],
-                       failures=data["failures"].astype(object))
+                       failures=data["failures"].astype(object), lengths=data["lengths"])
         except (KeyError, ValueError, OSError) as error:
             raise ValueError(f"{path} is not a continuum_mj evaluation file (corrupt or incomplete): {error}") from None
 
@@ -198,10 +213,11 @@ def check_policy_matches(policy, env) -> None:
 
 def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: str = "kinematic",
                     preset: str | None = None, robot: RobotSpec | None = None, batch_size: int | None = None,
-                    threads: int | None = None, **env_kwargs: Any) -> EvaluationResult:
+                    threads: int | None = None, progress: bool = False, **env_kwargs: Any) -> EvaluationResult:
     """Run ``policy`` (anything with SB3's ``predict``) on the protocol's episodes.
 
-    Episodes run in batches of ``batch_size`` (default: all at once).
+    Episodes run in batches of ``batch_size`` (default: all at once); ``progress``
+    shows a bar over the control steps.
     """
     protocol = protocol or EvalProtocol()
     robot = robot or RobotSpec()
@@ -218,18 +234,26 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
                                       tolerance=protocol.tolerance, autoreset_mode="disabled",
                                       max_episode_steps=protocol.horizon, threads=threads, **env_kwargs)
         check_policy_matches(policy, env)
-        chunks.append(_run_batch(policy, env, starts[begin:end], goals[begin:end], protocol.horizon))
+        chunks.append(_run_batch(policy, env, starts[begin:end], goals[begin:end], protocol.horizon,
+                                 f"{backend}{':' + preset if preset else ''}" if progress else None))
         env.close()
     stacked = {key: np.concatenate([c[key] for c in chunks]) for key in chunks[0]}
-    return EvaluationResult(backend=backend, preset=preset, protocol=protocol, goal=goals, **stacked)
+    return EvaluationResult(backend=backend, preset=preset, protocol=protocol, goal=goals,
+                            lengths=robot.lengths_array, **stacked)
 
 
-def _run_batch(policy, env: ContinuumReachVectorEnv, starts, goals, horizon: int) -> dict[str, np.ndarray]:
+def _run_batch(policy, env: ContinuumReachVectorEnv, starts, goals, horizon: int,
+               progress_label: str | None = None) -> dict[str, np.ndarray]:
     obs, info = env.reset(options={"kappa": starts, "goal": goals})
     record = {"distance": [info["distance"]], "tip": [info["tip"]], "kappa": [info["kappa"]],
               "kappa_cmd": [info["kappa_cmd"]]}
     failures = np.full(env.num_envs, "", dtype=object)
-    for _ in range(horizon):
+    steps = range(horizon)
+    if progress_label:
+        from tqdm import tqdm
+
+        steps = tqdm(steps, desc=f"evaluate {progress_label}", unit="step", leave=False)
+    for _ in steps:
         action, _ = policy.predict(obs, deterministic=True)
         obs, _, _, truncated, info = env.step(action)
         for key in record:
@@ -247,13 +271,14 @@ def format_summary_table(summaries: list[Mapping[str, Any]]) -> str:
         lo, hi = entry["ci95"]
         return f"{entry['value'] * 100:.1f}% [{lo * 100:.1f}, {hi * 100:.1f}]"
 
-    lines = ["| model | episodes | success (final) | reached (any) | final dist. mean mm | median mm | p95 mm | steps to reach |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| model | episodes | success (final) | reached (any) | final dist. mean mm | median mm | p95 mm "
+             "| steps to reach | model error mm |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for s in summaries:
         d = s["final_distance_mm"]
         label = s["backend"] if s["preset"] is None else f"{s['backend']}:{s['preset']}"
         lo, hi = d["mean_ci95"]
         lines.append(f"| {label} | {s['episodes']} | {pct(s['success_final'])} | {pct(s['reached_any'])} | "
                      f"{d['mean']:.2f} [{lo:.2f}, {hi:.2f}] | {d['median']:.2f} | {d['p95']:.2f} | "
-                     f"{s['steps_to_first_reach']['mean']:.1f} |")
+                     f"{s['steps_to_first_reach']['mean']:.1f} | {s['model_error_mm']['mean']:.2f} |")
     return "\n".join(lines)

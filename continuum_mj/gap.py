@@ -45,15 +45,18 @@ def compare(reference: EvaluationResult, other: EvaluationResult) -> dict[str, A
 
 
 def run_gap(policy, presets: Sequence[str] = GAP_PRESETS, protocol: EvalProtocol | None = None,
-            env_kwargs: dict[str, Any] | None = None, progress=None) -> list[EvaluationResult]:
-    """Evaluate ``policy`` on the kinematic model then on every MuJoCo preset."""
+            env_kwargs: dict[str, Any] | None = None, progress=None, bars: bool = False) -> list[EvaluationResult]:
+    """Evaluate ``policy`` on the kinematic model then on every MuJoCo preset.
+
+    ``progress(message)`` is told which backend runs; ``bars`` shows progress bars."""
     protocol = protocol or EvalProtocol()
     env_kwargs = dict(env_kwargs or {})
     results = []
     for backend, preset in [("kinematic", None)] + [("mujoco", p) for p in presets]:
         if progress:
             progress(f"evaluating on {backend}{':' + preset if preset else ''} ({protocol.episodes} episodes)")
-        results.append(evaluate_policy(policy, protocol, backend=backend, preset=preset, **env_kwargs))
+        results.append(evaluate_policy(policy, protocol, backend=backend, preset=preset, progress=bars,
+                                       **env_kwargs))
     return results
 
 
@@ -94,7 +97,8 @@ def markdown_report(report: dict[str, Any], title: str, aggregate: dict[str, Any
     s0 = report["summaries"][0]
     lines += [f"Protocol: {s0['episodes']} held-out episodes (seed {s0['protocol_seed']}), "
               f"T = {s0['horizon']} steps, tolerance {s0['tolerance_m'] * 100:g} cm; "
-              "95% intervals: Wilson (rates), bootstrap (distances).", "",
+              "95% intervals: Wilson (rates), bootstrap (distances); model error = tip distance from the "
+              "analytic tip of the commanded curvatures, mean over steps.", "",
               format_summary_table(report["summaries"]), "",
               "## Differences against the kinematic model (paired by episode)", "",
               "| model | success diff (points) | final distance diff (mm) | both succeed | only kinematic | only this | both fail |",

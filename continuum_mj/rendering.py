@@ -19,7 +19,7 @@ import os
 from pathlib import Path
 from typing import Sequence
 
-from continuum_mj.gl import INSTALL_HINT, RenderingUnavailable, configure_headless_gl
+from continuum_mj.gl import INSTALL_HINT, RenderingUnavailable, configure_headless_gl, require_rendering
 
 configure_headless_gl()
 
@@ -32,7 +32,7 @@ from continuum_mj.spec import RobotSpec  # noqa: E402
 
 GOAL_RGBA = (0.85, 0.1, 0.1, 1.0)
 TOLERANCE_RGBA = (0.85, 0.1, 0.1, 0.25)
-GHOST_RGBA = (0.55, 0.2, 0.85, 0.35)
+GHOST_RGBA = (0.55, 0.2, 0.85, 0.3)
 TRAIL_RGBA = (0.1, 0.1, 0.1, 0.8)
 CAMERAS = ("overview", "tip_follow")
 
@@ -42,6 +42,7 @@ class SceneRenderer:
 
     def __init__(self, robot: RobotSpec | None = None, *, width: int = 640, height: int = 480,
                  camera: str = "overview", links_per_section: int = 10):
+        require_rendering()
         self.robot = robot or RobotSpec()
         if camera not in CAMERAS:
             raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
@@ -127,20 +128,22 @@ class SceneRenderer:
                 self._add_segment(scene, a + [0, 0, 0.004], b + [0, 0, 0.004], 0.0008, TRAIL_RGBA)
 
     def _add_ghost(self, scene, kappa: np.ndarray) -> None:
+        # Under the robot and wider than it: a halo where the shapes agree, the whole
+        # ghost where the physics has moved the robot away from constant curvature.
         pts = kinematics.backbone(kappa, self.robot.lengths_array, 12)
-        pts3 = np.concatenate([pts, np.full((len(pts), 1), 0.008)], axis=1)
+        pts3 = np.concatenate([pts, np.full((len(pts), 1), -0.004)], axis=1)
         for a, b in zip(pts3[:-1], pts3[1:]):
-            self._add_segment(scene, a, b, 0.0045, GHOST_RGBA)
+            self._add_segment(scene, a, b, 0.0075, GHOST_RGBA)
 
-    def frame(self, env, record_trail: bool = False) -> np.ndarray:
-        """The current frame of a `ContinuumReachEnv` (its ``render()``)."""
+    def frame(self, env, record_trail: bool = False, label: str | None = None) -> np.ndarray:
+        """The current frame of a `ContinuumReachEnv` (its ``render()``); ``label`` heads the caption."""
         backend = env.backend
         distance = float(np.linalg.norm(env.goal - backend.tip_position))
         self.set_tolerance(env.task.tolerance)
         ghost = backend.kappa_cmd if backend.name == "mujoco" else None
         step = int(round(backend.time / env.robot.dt))
         return self.draw(self.joint_angles_of(backend), env.goal, ghost_kappa=ghost, record_trail=record_trail,
-                         text=self.caption(backend.name, step, distance, distance < env.task.tolerance))
+                         text=self.caption(label or backend.name, step, distance, distance < env.task.tolerance))
 
     @staticmethod
     def caption(label: str, step: int, distance: float, success: bool) -> list[str]:
@@ -222,13 +225,10 @@ def episode_frames(policy, renderer: SceneRenderer, start: np.ndarray, goal: np.
         obs, _ = env.reset(options={"kappa": start, "goal": goal})
         renderer.reset()
         renderer.set_tolerance(tolerance)
-        frames = [renderer.frame(env, record_trail=True)]
+        frames = [renderer.frame(env, record_trail=True, label=label)]
 
         def grab() -> None:
-            frame = renderer.frame(env, record_trail=True)
-            if label:
-                frame = _overlay_text(frame, ["", "", "", "", label])
-            frames.append(frame)
+            frames.append(renderer.frame(env, record_trail=True, label=label))
 
         env.frame_hook = (frames_per_step, grab)
         for _ in range(horizon):

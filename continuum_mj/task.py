@@ -80,7 +80,11 @@ class ReachTask:
 
     def sample_goal(self, rng: np.random.Generator, batch: tuple[int, ...] = ()) -> np.ndarray:
         """A reachable goal: the tip of another uniformly sampled shape."""
-        return kinematics.forward(self.sample_kappa(rng, batch), self.spec.lengths_array)[..., :2]
+        return self.goal_of(self.sample_kappa(rng, batch))
+
+    def goal_of(self, kappa: np.ndarray) -> np.ndarray:
+        """The goal point a sampled shape stands for: its tip."""
+        return kinematics.forward(kappa, self.spec.lengths_array)[..., :2]
 
     def check_goal(self, goal) -> np.ndarray:
         """``goal`` as an (x, y) array, or a ValueError if malformed or unreachable."""
@@ -105,8 +109,15 @@ class ReachTask:
         if self.observation == "paper":
             return np.concatenate((tip, goal), axis=-1).astype(np.float32)
         scale, offset = self._observation_affine
-        raw = np.concatenate((tip, goal, goal - tip, kappa), axis=-1)
-        return (raw * scale + offset).astype(np.float32)
+        # Filled in place: about twice as fast as concatenating on large batches.
+        raw = np.empty(tip.shape[:-1] + (len(scale),))
+        raw[..., 0:2] = tip
+        raw[..., 2:4] = goal
+        np.subtract(goal, tip, out=raw[..., 4:6])
+        raw[..., 6:] = kappa
+        raw *= scale
+        raw += offset
+        return raw.astype(np.float32)
 
     @functools.cached_property
     def _observation_affine(self) -> tuple[np.ndarray, np.ndarray]:

@@ -100,9 +100,9 @@ class TrainConfig:
     backend: str = "kinematic"
     mujoco_preset: str | None = None
     total_timesteps: int | None = None
-    eval_freq: int = 50_000
+    eval_freq: int = 25_000
     eval_episodes: int = 200
-    checkpoint_freq: int = 50_000
+    checkpoint_freq: int = 25_000
     torch_threads: int = 1
     hyperparams: dict[str, Any] = dataclasses.field(default_factory=dict)
 

@@ -92,6 +92,8 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         self._goal = np.zeros((self.num_envs, 2))
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._ended = np.zeros(self.num_envs, dtype=bool)
+        self._everyone = np.ones(self.num_envs, dtype=bool)  # the info masks: every sub-env has every key
+        self._everyone.flags.writeable = False
 
     # -- reset -----------------------------------------------------------
     def _seed(self, seed) -> None:
@@ -118,9 +120,13 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         return arr
 
     def _reset_envs(self, indices: np.ndarray, options: Mapping[str, Any]) -> None:
-        # The same draws, in the same order, as ContinuumReachEnv.reset.
-        kappa = np.array([self.task.sample_kappa(self._rngs[i]) for i in indices]).reshape(-1, self.robot.n_sections)
-        goal = np.array([self.task.sample_goal(self._rngs[i]) for i in indices]).reshape(-1, 2)
+        # The same draws, in the same order, as ContinuumReachEnv.reset (start shape, then
+        # the goal's shape), with the goals' kinematics done for all sub-envs in one call.
+        n = self.robot.n_sections
+        draws = np.array([[self.task.sample_kappa(self._rngs[i]) for _ in range(2)] for i in indices])
+        draws = draws.reshape(len(indices), 2, n)
+        kappa = draws[:, 0]
+        goal = self.task.goal_of(draws[:, 1])
         if options.get("kappa") is not None:
             given = self._per_env("kappa", options["kappa"], self.robot.n_sections, indices)
             kappa = np.array([self.robot.check_kappa(k, "reset option 'kappa'") for k in given])
@@ -160,7 +166,7 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         if len(restarting):
             self._reset_envs(restarting, {})
         obs, reward, info = self._readout()
-        failed = np.not_equal(self.backend.failures, None)
+        failed = self.backend.failed
         terminated = info["is_success"] & self.terminate_on_success
         truncated = (self._elapsed >= self.max_episode_steps) | failed
         if failed.any():
@@ -189,8 +195,7 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         reward, terms = self.task.reward_terms(distance)
         info = {"tip": tip, "goal": self._goal.copy(), "kappa": kappa, "kappa_cmd": self.backend.kappa_cmd,
                 "distance": distance, "is_success": self.task.is_success(distance), **terms}
-        everyone = np.ones(self.num_envs, dtype=bool)
-        info.update({f"_{key}": everyone for key in list(info)})
+        info.update({f"_{key}": self._everyone for key in list(info)})
         return self.task.observe(tip, self._goal, kappa), np.array(reward, dtype=np.float64), info  # a copy: info keeps its terms
 
     @property

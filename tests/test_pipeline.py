@@ -193,3 +193,13 @@ def test_cli_train_evaluate_gap(tmp_path):
     assert "| kinematic | 3 |" in text
     text = cli("gap", str(run), "--presets", "default", "--episodes", "3", "--horizon", "5")
     assert "mujoco:default" in text and (run / "gap" / "gap.md").is_file()
+
+
+def test_model_error_is_zero_on_kinematic_and_grows_with_gravity():
+    policy = JacobianController()
+    errors = {}
+    for backend, preset in (("kinematic", None), ("mujoco", "default"), ("mujoco", "gravity")):
+        summary = evaluate_policy(policy, PROTOCOL, backend=backend, preset=preset).summary()
+        errors[preset] = summary["model_error_mm"]["mean"]
+    assert errors[None] < 1e-9
+    assert errors["default"] < errors["gravity"]

@@ -7,7 +7,7 @@ is how evaluation runs many MuJoCo episodes together.
 
 Both offer: ``reset(indices, kappa)``, ``step(kappa_rate)`` for all robots, and
 the readouts ``tip_position`` (B, 2), ``kappa`` (B, N), ``kappa_cmd`` (B, N),
-``failures`` (B,) (None or the reason).
+``failed`` (B,) bool and ``failures`` (B,) (None or the reason).
 """
 
 from __future__ import annotations
@@ -46,6 +46,8 @@ class KinematicBatch:
         self._kappa = np.zeros((self.num_robots, spec.n_sections))
         self._tip = kinematics.forward(self._kappa, self._lengths)[:, :2]
         self.failures = np.full(self.num_robots, None, dtype=object)
+        self.failed = np.zeros(self.num_robots, dtype=bool)  # the exact model never fails
+        self.failed.flags.writeable = False
 
     def reset(self, indices: np.ndarray, kappa: np.ndarray) -> None:
         self._kappa[indices] = kappa
@@ -119,6 +121,10 @@ class MujocoBatch:
             self.failures[i] = robot.failure
 
         self._map(step_one, range(self.num_robots))
+
+    @property
+    def failed(self) -> np.ndarray:
+        return np.not_equal(self.failures, None)
 
     @property
     def tip_position(self) -> np.ndarray:

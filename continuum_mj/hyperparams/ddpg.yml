@@ -27,7 +27,7 @@ ContinuumReach-v0:
   fast:
     env_kwargs: {observation: default, reward: bonus}
     n_envs: 16
-    n_timesteps: 400000
+    n_timesteps: 150000
     policy: MlpPolicy
     learning_rate: 1.0e-3
     gamma: 0.98

@@ -1,0 +1,73 @@
+"""MuJoCo model speed: control steps/s vs links per section, and batched vs serial evaluation.
+
+    python scripts/bench_mujoco.py [--quick]
+
+One control step = dt = 0.1 s of physics (25 physics steps at 4 ms).
+Targets (issues 3, 6): >= 1,000 control steps/s on one core for 3 x 10 links
+(>= 100x real time); 1,000 held-out episodes x 200 steps on `default` in <= 2 min.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from continuum_mj import RobotSpec
+from continuum_mj.backends.mujoco_backend import MujocoBackend
+from continuum_mj.backends.mujoco_model import preset_config
+from continuum_mj.baselines import JacobianController
+from continuum_mj.benchmarking import machine_line, print_table, rate
+from continuum_mj.evaluation import EvalProtocol, evaluate_policy
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--quick", action="store_true", help="fewer episodes in the evaluation comparison")
+    args = parser.parse_args()
+    print(f"machine: {machine_line()}")
+    robot = RobotSpec()
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, (1000, 3))
+    rows = []
+    for links in (2, 5, 10, 20, 30, 50):
+        backend = MujocoBackend(robot, preset_config("default", links_per_section=links))
+        backend.reset(np.full(3, 4.0))
+        steps = max(5, 400 // links)
+        counter = iter(range(10**9))
+
+        def run():
+            for _ in range(steps):
+                backend.step(actions[next(counter) % 1000])
+
+        per_s = rate(run, steps, min_seconds=0.5, repeats=2)
+        rows.append([f"3 x {links}", backend.model.nv, backend.n_substeps, f"{per_s:,.0f}",
+                     f"{per_s * robot.dt:,.0f}x"])
+    print("\nMuJoCo `default` preset, one core, random actions")
+    print_table(["links", "dofs", "physics steps / control step", "control steps/s", "real-time factor"], rows)
+
+    episodes = 100 if args.quick else 1000
+    protocol = EvalProtocol(episodes=episodes)
+    policy = JacobianController(robot)
+    timings = {}
+    for label, kwargs in (("batched, 2 threads", {"threads": 2}), ("batched, 1 thread", {"threads": 1}),
+                          ("one by one", {"batch_size": 1, "threads": 1})):
+        if label == "one by one" and episodes > 100:
+            sub = EvalProtocol(episodes=100)
+            start = time.perf_counter()
+            evaluate_policy(policy, sub, backend="mujoco", preset="default", **kwargs)
+            timings[label] = (time.perf_counter() - start) * episodes / 100
+            continue
+        start = time.perf_counter()
+        evaluate_policy(policy, protocol, backend="mujoco", preset="default", **kwargs)
+        timings[label] = time.perf_counter() - start
+    serial = timings["one by one"]
+    print(f"\nheld-out evaluation, {episodes} episodes x 200 steps on `default` (Jacobian baseline policy)"
+          + ("; one by one timed on 100 episodes and scaled" if episodes > 100 else ""))
+    print_table(["mode", "wall time (s)", "speed-up over one by one"],
+                [[k, f"{v:.1f}", f"{serial / v:.2f}x"] for k, v in timings.items()])
+
+
+if __name__ == "__main__":
+    main()

@@ -141,14 +141,15 @@ def _cmd_render(args: argparse.Namespace) -> int:
     policy = load_policy(args.model)
     written = render_videos(policy, args.backend, args.preset, _protocol(args), args.episodes_to_render,
                             _out_dir(args, policy, "videos"), args.format, args.side_by_side,
-                            args.frames_per_step, args.width, args.height, progress=not args.no_progress)
+                            args.frames_per_step, args.width, args.height, progress=not args.no_progress,
+                            camera=args.camera)
     for path in written:
         _say(f"wrote {path}")
     return 0
 
 
 def render_videos(policy, backend, preset, protocol, count, out_dir: Path, fmt="mp4", side_by_side=False,
-                  frames_per_step=4, width=640, height=480, progress=True) -> list[Path]:
+                  frames_per_step=4, width=640, height=480, progress=True, camera="overview") -> list[Path]:
     """One video per held-out episode (episode i of the evaluation protocol = row i of its CSV)."""
     import numpy as np
     from tqdm import tqdm
@@ -159,7 +160,7 @@ def render_videos(policy, backend, preset, protocol, count, out_dir: Path, fmt="
     robot = RobotSpec()
     starts, goals = protocol.episodes_for(robot)
     count = min(count, protocol.episodes)
-    renderer = SceneRenderer(robot, width=width, height=height)
+    renderer = SceneRenderer(robot, width=width, height=height, camera=camera)
     preset = preset or ("default" if backend == "mujoco" or side_by_side else None)
     written = []
     try:
@@ -299,7 +300,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="how many held-out episodes to render (default %(default)s)")
     p.add_argument("--format", default="mp4", choices=("mp4", "gif"))
     p.add_argument("--side-by-side", action="store_true", help="kinematic | MuJoCo in one frame")
-    p.add_argument("--frames-per-step", type=int, default=4)
+    p.add_argument("--frames-per-step", type=int, default=4, help="frames per control step (smooth motion)")
+    p.add_argument("--camera", default="overview", choices=("overview", "tip_follow"), help="a camera of the model")
     p.add_argument("--width", type=int, default=640)
     p.add_argument("--height", type=int, default=480)
     p.add_argument("--no-progress", action="store_true")

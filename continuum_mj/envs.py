@@ -24,6 +24,16 @@ def robot_from(robot: RobotSpec | Mapping[str, Any] | None) -> RobotSpec:
     return RobotSpec.from_dict(robot)
 
 
+def action_to_rate(action, shape: tuple[int, ...], rate_max: float, name: str = "action") -> np.ndarray:
+    """Curvature rates (1/m/s) from actions in [-1, 1]: checked (shape, finite), clipped, scaled."""
+    action = np.asarray(action, dtype=np.float64)
+    if action.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {action.shape}")
+    if not np.isfinite(action).all():
+        raise ValueError(f"{name} must be finite, got {action.tolist() if action.size <= 16 else 'NaN/inf values'}")
+    return np.minimum(np.maximum(action, -1.0), 1.0) * rate_max
+
+
 class ContinuumReachEnv(gym.Env):
     """Reach a goal point with the tip of a planar multi-section continuum robot.
 
@@ -144,12 +154,7 @@ class ContinuumReachEnv(gym.Env):
         return obs, info
 
     def step(self, action):
-        action = np.asarray(action, dtype=np.float64)
-        if action.shape != self.action_space.shape:
-            raise ValueError(f"action must have shape {self.action_space.shape}, got {action.shape}")
-        if not np.isfinite(action).all():
-            raise ValueError(f"action must be finite, got {action.tolist()}")
-        rate = np.minimum(np.maximum(action, -1.0), 1.0) * self._rate_scale
+        rate = action_to_rate(action, self.action_space.shape, self._rate_scale)
         if self.frame_hook is None:
             self.backend.step(rate)
         else:

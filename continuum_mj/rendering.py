@@ -35,6 +35,9 @@ TOLERANCE_RGBA = (0.85, 0.1, 0.1, 0.25)
 GHOST_RGBA = (0.55, 0.2, 0.85, 0.3)
 TRAIL_RGBA = (0.1, 0.1, 0.1, 0.8)
 CAMERAS = ("overview", "tip_follow")
+# Software GL pays for every geom, translucent ones most: keep the overlays lean.
+TRAIL_SEGMENTS = 60
+GHOST_POINTS_PER_SECTION = 4
 
 
 class SceneRenderer:
@@ -64,6 +67,7 @@ class SceneRenderer:
         scale = self.robot.total_length
         spec.visual.global_.offwidth = max(self.width, 640)
         spec.visual.global_.offheight = max(self.height, 480)
+        spec.visual.quality.offsamples = 0  # no multisampling: it multiplies the cost of software GL
         goal = spec.worldbody.add_body(name="goal", mocap=True, pos=[0, 0, 0])
         goal.add_geom(name="goal_marker", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012 * scale, 0, 0],
                       rgba=list(GOAL_RGBA), contype=0, conaffinity=0, group=2)
@@ -81,7 +85,10 @@ class SceneRenderer:
     def pose(self, joint_angles: np.ndarray) -> None:
         self.data.qpos[:] = joint_angles
         mujoco.mj_kinematics(self.model, self.data)
-        mujoco.mj_camlight(self.model, self.data)  # camera and light poses: not part of mj_kinematics
+        # Camera and light poses are not part of mj_kinematics; the tracking camera needs
+        # the subtree centres of mass from mj_comPos.
+        mujoco.mj_comPos(self.model, self.data)
+        mujoco.mj_camlight(self.model, self.data)
 
     def joint_angles_of(self, backend) -> np.ndarray:
         """Hinge angles that show ``backend``'s current shape in this scene: the MuJoCo
@@ -112,25 +119,31 @@ class SceneRenderer:
             image = _overlay_text(image, text)
         return image
 
-    def _add_segment(self, scene, a, b, radius, rgba) -> None:
+    def _add_segment(self, scene, a, b, width, rgba, kind=mujoco.mjtGeom.mjGEOM_CAPSULE) -> None:
+        """A capsule (``width`` = radius, m) or a line (``width`` in pixels) from a to b."""
         if scene.ngeom >= scene.maxgeom:
             return
         geom = scene.geoms[scene.ngeom]
-        mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
-                            np.asarray(rgba, dtype=np.float32))
-        mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_CAPSULE, radius, np.asarray(a, float), np.asarray(b, float))
+        mujoco.mjv_initGeom(geom, kind, np.zeros(3), np.zeros(3), np.eye(3).ravel(), np.asarray(rgba, dtype=np.float32))
+        mujoco.mjv_connector(geom, kind, width, np.asarray(a, float), np.asarray(b, float))
         scene.ngeom += 1
 
     def _add_trail(self, scene) -> None:
-        points = self.trail[-400:]
+        # At most TRAIL_SEGMENTS line segments (software GL pays per geom): the trail is
+        # decimated evenly, always ending at the newest point.
+        points = self.trail
+        if len(points) > TRAIL_SEGMENTS + 1:
+            keep = np.linspace(0, len(points) - 1, TRAIL_SEGMENTS + 1).round().astype(int)
+            points = [points[i] for i in keep]
         for a, b in zip(points[:-1], points[1:]):
             if np.linalg.norm(b - a) > 1e-6:
-                self._add_segment(scene, a + [0, 0, 0.004], b + [0, 0, 0.004], 0.0008, TRAIL_RGBA)
+                self._add_segment(scene, a + [0, 0, 0.004], b + [0, 0, 0.004], 2.0, TRAIL_RGBA,
+                                  kind=mujoco.mjtGeom.mjGEOM_LINE)
 
     def _add_ghost(self, scene, kappa: np.ndarray) -> None:
         # Under the robot and wider than it: a halo where the shapes agree, the whole
         # ghost where the physics has moved the robot away from constant curvature.
-        pts = kinematics.backbone(kappa, self.robot.lengths_array, 12)
+        pts = kinematics.backbone(kappa, self.robot.lengths_array, GHOST_POINTS_PER_SECTION)
         pts3 = np.concatenate([pts, np.full((len(pts), 1), -0.004)], axis=1)
         for a, b in zip(pts3[:-1], pts3[1:]):
             self._add_segment(scene, a, b, 0.0075, GHOST_RGBA)
@@ -185,9 +198,9 @@ def _overlay_text(image: np.ndarray, lines: Sequence[str]) -> np.ndarray:
 
 def write_video(path: str | Path, frames: Sequence[np.ndarray], fps: float) -> Path:
     """mp4 (H.264 through imageio-ffmpeg) or gif, by suffix; written atomically."""
-    import tempfile
-
     import imageio.v2 as imageio
+
+    from continuum_mj.io import atomic_output
 
     path = Path(path)
     suffix = path.suffix.lower()
@@ -195,20 +208,12 @@ def write_video(path: str | Path, frames: Sequence[np.ndarray], fps: float) -> P
         raise ValueError(f"video format must be .mp4 or .gif, got {path.name!r}")
     if not len(frames):
         raise ValueError("no frames to write")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=suffix, dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_output(path) as tmp:
         if suffix == ".mp4":
             imageio.mimwrite(tmp, list(frames), fps=fps, codec="libx264", quality=7, macro_block_size=8,
                              ffmpeg_log_level="error")
         else:
             imageio.mimwrite(tmp, list(frames), duration=1000.0 / fps, loop=0)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
     return path
 
 

@@ -29,7 +29,7 @@ from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckA
 from stable_baselines3.common.vec_env import VecMonitor
 
 from continuum_mj.envs import ENV_ID
-from continuum_mj.io import atomic_write_text
+from continuum_mj.io import atomic_output, atomic_write_text
 from continuum_mj.sb3_vec import Sb3VecEnv
 
 ALGOS = ("ddpg", "td3", "sac")
@@ -263,9 +263,8 @@ class PeriodicEvaluation(BaseCallback):
         score = (summary["success_final"]["value"], -summary["final_distance_mm"]["mean"])
         if self.best is None or score > self.best:
             self.best = score
-            tmp = self.run_dir / ".best_model.tmp.zip"
-            self.model.save(tmp)
-            tmp.replace(self.run_dir / "best_model.zip")
+            with atomic_output(self.run_dir / "best_model.zip") as tmp:
+                self.model.save(tmp)
 
 
 class Checkpoint(BaseCallback):
@@ -283,13 +282,11 @@ class Checkpoint(BaseCallback):
 
 
 def save_checkpoint(model, folder: Path) -> None:
-    folder.mkdir(parents=True, exist_ok=True)
     steps = model.num_timesteps
-    tmp_model, tmp_buffer = folder / f".model_{steps}.tmp.zip", folder / f".buffer_{steps}.tmp.pkl"
-    model.save(tmp_model)
-    model.save_replay_buffer(tmp_buffer)
-    tmp_buffer.replace(folder / f"buffer_{steps}.pkl")
-    tmp_model.replace(folder / f"model_{steps}.zip")  # the model last: it marks the checkpoint complete
+    with atomic_output(folder / f"buffer_{steps}.pkl") as tmp:
+        model.save_replay_buffer(tmp)
+    with atomic_output(folder / f"model_{steps}.zip") as tmp:  # the model last: it marks the checkpoint complete
+        model.save(tmp)
     for old in sorted(folder.glob("model_*.zip"), key=_steps_of)[:-2]:
         old.unlink()
         (folder / f"buffer_{_steps_of(old)}.pkl").unlink(missing_ok=True)
@@ -347,8 +344,7 @@ def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: 
         model.learn(remaining, callback=everything, reset_num_timesteps=False, tb_log_name="tb",
                     progress_bar=False)
         evaluation.evaluate_now()  # the final model is a candidate for best_model.zip too
-    tmp = run_dir / ".model.tmp.zip"
-    model.save(tmp)
-    tmp.replace(run_dir / "model.zip")
+    with atomic_output(run_dir / "model.zip") as tmp:
+        model.save(tmp)
     env.close()
     return run_dir

@@ -24,7 +24,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from continuum_mj.backends import make_backend
-from continuum_mj.envs import DEFAULT_MAX_EPISODE_STEPS, robot_from
+from continuum_mj.envs import DEFAULT_MAX_EPISODE_STEPS, action_to_rate, robot_from
 from continuum_mj.task import ReachTask
 
 
@@ -152,12 +152,7 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
 
     # -- step ------------------------------------------------------------
     def step(self, actions):
-        actions = np.asarray(actions, dtype=np.float64)
-        if actions.shape != self.action_space.shape:
-            raise ValueError(f"actions must have shape {self.action_space.shape}, got {actions.shape}")
-        if not np.isfinite(actions).all():
-            raise ValueError("actions must be finite")
-        rate = np.minimum(np.maximum(actions, -1.0), 1.0) * self.robot.kappa_rate_max
+        rate = action_to_rate(actions, self.action_space.shape, self.robot.kappa_rate_max, "actions")
         restarting = np.flatnonzero(self._ended) if self.autoreset_mode == AutoresetMode.NEXT_STEP else []
         if len(restarting):
             rate[restarting] = 0.0

@@ -38,7 +38,7 @@ import numpy as np
 # switch, so the result is continuous to machine precision.
 _SERIES_BELOW = 0.1
 # Batches at least this large are split across threads (numpy releases the GIL).
-_THREADED_FROM = 4096
+_THREADED_FROM = 65536
 _executor: ThreadPoolExecutor | None = None
 
 

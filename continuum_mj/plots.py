@@ -145,7 +145,7 @@ def episode_detail(results: Sequence[EvaluationResult], out: str | Path, episode
         colour = _colour(result.label)
         tip, goal = result.tip[episode], result.goal[episode]
         steps = np.arange(tip.shape[0])
-        for j, axis in enumerate("xy"):
+        for j in range(2):
             axes[0][j].plot(steps, (goal[j] - tip[:, j]) * 1000, color=colour, label=result.label)
             axes[1][j].plot(steps, tip[:, j], color=colour, label=result.label)
         for k in range(result.kappa.shape[2]):

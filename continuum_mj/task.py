@@ -109,7 +109,10 @@ class ReachTask:
         if self.observation == "paper":
             return np.concatenate((tip, goal), axis=-1).astype(np.float32)
         scale, offset = self._observation_affine
-        # Filled in place: about twice as fast as concatenating on large batches.
+        if tip.ndim == 1:  # one robot: concatenating is the cheaper way for tiny arrays
+            raw = np.concatenate((tip, goal, goal - tip, kappa))
+            return (raw * scale + offset).astype(np.float32)
+        # A batch: filled in place, about twice as fast as concatenating.
         raw = np.empty(tip.shape[:-1] + (len(scale),))
         raw[..., 0:2] = tip
         raw[..., 2:4] = goal

@@ -178,7 +178,7 @@ def test_terminate_on_success_and_truncation():
     assert info["is_success"] and terminated and not truncated
     env = gym.make("ContinuumReach-v0", max_episode_steps=5)
     env.reset(seed=0)
-    for i in range(5):
+    for _ in range(5):
         _, _, terminated, truncated, _ = env.step(np.zeros(3, np.float32))
     assert truncated and not terminated
 

@@ -110,7 +110,7 @@ def test_ten_thousand_random_steps_are_stable(preset, links):
     backend = MujocoBackend(ROBOT, preset_config(preset, links_per_section=links), raise_on_failure=True)
     rng = np.random.default_rng(0)
     backend.reset(rng.uniform(-4, 16, 3))
-    for i in range(10_000):
+    for _ in range(10_000):
         backend.step(rng.uniform(-1, 1, 3))
     assert backend.failure is None
     assert np.all(np.isfinite(backend.data.qpos))

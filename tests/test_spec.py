@@ -20,7 +20,9 @@ def test_scalar_length_broadcasts_and_lists_are_kept():
 
 
 def test_frozen():
-    with pytest.raises(Exception):
+    import dataclasses
+
+    with pytest.raises(dataclasses.FrozenInstanceError):
         RobotSpec().dt = 0.2
 
 

@@ -93,7 +93,7 @@ def test_sb3_adapter_semantics():
     env.seed(3)
     obs = env.reset()
     assert obs.shape == (4, 9)
-    for step in range(5):
+    for _ in range(5):
         obs, reward, dones, infos = env.step(np.zeros((4, 3), np.float32))
     assert dones.all()
     assert all(info["TimeLimit.truncated"] for info in infos)

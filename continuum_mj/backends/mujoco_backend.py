@@ -104,7 +104,8 @@ class MujocoBackend:
         self._kappa_cmd = self._kappa_cmd_next
         self.data.act[:] = self._actuator_values(self._kappa_cmd)
         self.data.ctrl[:] = 0.0
-        mujoco.mj_forward(self.model, self.data)
+        # Positions of bodies and sites for the readouts; the full mj_forward is not needed.
+        mujoco.mj_kinematics(self.model, self.data)
         self._check_health()
 
     def step(self, kappa_rate, *, frames: int = 1, on_frame=None) -> None:

@@ -235,12 +235,12 @@ def _cmd_main(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_protocol_args(p: argparse.ArgumentParser, episodes: int = 1000) -> None:
-    p.add_argument("--episodes", type=int, default=episodes, help="held-out episodes (default %(default)s)")
+def _add_protocol_args(p: argparse.ArgumentParser, out_default: str | None = None) -> None:
+    p.add_argument("--episodes", type=int, default=1000, help="held-out episodes (default %(default)s)")
     p.add_argument("--horizon", type=int, default=200, help="control steps per episode (default %(default)s)")
     p.add_argument("--tolerance", type=float, default=0.01, help="success tolerance in m (default %(default)s)")
     p.add_argument("--eval-seed", type=int, default=20240901, help="seed of the held-out episode set")
-    p.add_argument("--out", help="output folder")
+    p.add_argument("--out", default=out_default, help="output folder" + (" (default %(default)s)" if out_default else ""))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -314,16 +314,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_figures)
 
     p = sub.add_parser("main", help="the whole job: train -> evaluate on both -> gap report -> video")
-    p.add_argument("--out", default="results/main")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=None, help="training steps (default: the fast preset's)")
     p.add_argument("--use-shipped", action="store_true", help="skip training; use the shipped policy")
     p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=sorted(MJ_PRESETS))
-    p.add_argument("--episodes", type=int, default=1000)
-    p.add_argument("--horizon", type=int, default=200)
-    p.add_argument("--tolerance", type=float, default=0.01)
-    p.add_argument("--eval-seed", type=int, default=20240901)
     p.add_argument("--no-progress", action="store_true")
+    _add_protocol_args(p, out_default="results/main")
     p.set_defaults(func=_cmd_main)
     return parser
 

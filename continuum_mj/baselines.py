@@ -14,24 +14,22 @@ from gymnasium import spaces
 
 from continuum_mj import kinematics
 from continuum_mj.spec import RobotSpec
-from continuum_mj.task import ERROR_GAIN
+from continuum_mj.task import ReachTask
 
 
 class JacobianController:
     def __init__(self, robot: RobotSpec | None = None, damping: float = 1e-6, gain: float = 1.0):
         self.robot = robot or RobotSpec()
+        self._task = ReachTask(self.robot)  # decodes the env's default observation
         self.damping, self.gain = damping, gain
         n = self.robot.n_sections
         self.observation_space = spaces.Box(-np.inf, np.inf, (6 + n,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
-        obs = np.asarray(observation, dtype=np.float64)
         robot = self.robot
-        error = obs[..., 4:6] * robot.total_length / ERROR_GAIN
-        mid = 0.5 * (robot.kappa_min + robot.kappa_max)
-        half = 0.5 * (robot.kappa_max - robot.kappa_min)
-        kappa = obs[..., 6:] * half + mid
+        readouts = self._task.decode(observation)
+        error, kappa = readouts["error"], readouts["kappa"]
         jac = kinematics.jacobian(kappa, robot.lengths_array)               # (..., 2, N)
         jjt = jac @ np.swapaxes(jac, -1, -2) + self.damping * np.eye(2)
         step = (np.swapaxes(jac, -1, -2) @ np.linalg.solve(jjt, error[..., None]))[..., 0]

@@ -171,14 +171,8 @@ class ContinuumReachEnv(gym.Env):
         return obs, reward, terminated, truncated, info
 
     def _readout(self):
-        tip = self.backend.tip_position
-        kappa = self.backend.kappa
-        goal = self._goal
-        distance = float(self.task.distance(tip, goal))
-        reward, terms = self.task.reward_terms(distance)
-        info = {"tip": tip, "goal": goal.copy(), "kappa": kappa, "kappa_cmd": self.backend.kappa_cmd,
-                "distance": distance, "is_success": bool(self.task.is_success(distance)), **terms}
-        return self.task.observe(tip, goal, kappa), float(reward), info
+        backend = self.backend
+        return self.task.readout(backend.tip_position, self._goal, backend.kappa, backend.kappa_cmd)
 
     @property
     def goal(self) -> np.ndarray:

@@ -134,6 +134,29 @@ class ReachTask:
         offset = np.concatenate([np.zeros(6), np.full(n, -mid / half)])
         return scale, offset
 
+    def decode(self, observation) -> dict[str, np.ndarray]:
+        """The readouts behind a default-mode observation: tip, goal, goal - tip (m), kappa (1/m)."""
+        if self.observation != "default":
+            raise ValueError("decode() reads the 'default' observation only")
+        scale, offset = self._observation_affine
+        raw = (np.asarray(observation, dtype=np.float64) - offset) / scale
+        return {"tip": raw[..., 0:2], "goal": raw[..., 2:4], "error": raw[..., 4:6], "kappa": raw[..., 6:]}
+
+    def readout(self, tip: np.ndarray, goal: np.ndarray, kappa: np.ndarray, kappa_cmd: np.ndarray):
+        """(observation, reward, info) from a backend's readouts; batched over leading dimensions.
+
+        The one place that defines what every env puts in ``info``.
+        """
+        distance = self.distance(tip, goal)
+        if tip.ndim == 1:  # one robot: Python scalars, as Gymnasium envs report them (and cheaper)
+            distance = float(distance)
+        reward, terms = self.reward_terms(distance)
+        info = {"tip": tip, "goal": goal.copy(), "kappa": kappa, "kappa_cmd": kappa_cmd, "distance": distance,
+                "is_success": self.is_success(distance),
+                # copies: a batched env zeroes rewards of restarting sub-envs in place
+                **{key: value.copy() if isinstance(value, np.ndarray) else value for key, value in terms.items()}}
+        return self.observe(tip, goal, kappa), reward, info
+
     def distance(self, tip: np.ndarray, goal: np.ndarray):
         delta = goal - tip
         return np.hypot(delta[..., 0], delta[..., 1])

@@ -184,14 +184,10 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         return obs, reward, terminated, truncated, info
 
     def _readout(self):
-        tip = self.backend.tip_position
-        kappa = self.backend.kappa
-        distance = self.task.distance(tip, self._goal)
-        reward, terms = self.task.reward_terms(distance)
-        info = {"tip": tip, "goal": self._goal.copy(), "kappa": kappa, "kappa_cmd": self.backend.kappa_cmd,
-                "distance": distance, "is_success": self.task.is_success(distance), **terms}
+        backend = self.backend
+        obs, reward, info = self.task.readout(backend.tip_position, self._goal, backend.kappa, backend.kappa_cmd)
         info.update({f"_{key}": self._everyone for key in list(info)})
-        return self.task.observe(tip, self._goal, kappa), np.array(reward, dtype=np.float64), info  # a copy: info keeps its terms
+        return obs, reward, info
 
     @property
     def goal(self) -> np.ndarray:

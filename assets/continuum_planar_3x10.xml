@@ -1,7 +1,7 @@
 <mujoco model="continuum_planar_3x10">
   <compiler angle="radian"/>
 
-  <option timestep="0.004" gravity="0 0 0" integrator="discrete">
+  <option timestep="0.01" gravity="0 0 0" integrator="discrete">
     <flag contact="disable"/>
   </option>
 

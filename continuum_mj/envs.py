@@ -31,7 +31,10 @@ def action_to_rate(action, shape: tuple[int, ...], rate_max: float, name: str = 
         raise ValueError(f"{name} must have shape {shape}, got {action.shape}")
     if not np.isfinite(action).all():
         raise ValueError(f"{name} must be finite, got {action.tolist() if action.size <= 16 else 'NaN/inf values'}")
-    return np.minimum(np.maximum(action, -1.0), 1.0) * rate_max
+    rate = np.maximum(action, -1.0)
+    np.minimum(rate, 1.0, out=rate)
+    rate *= rate_max
+    return rate
 
 
 class ContinuumReachEnv(gym.Env):
@@ -146,7 +149,7 @@ class ContinuumReachEnv(gym.Env):
             kappa = self.robot.check_kappa(options["kappa"], "reset option 'kappa'")
         if options.get("goal") is not None:
             goal = self.task.check_goal(options["goal"])
-        self._goal = goal
+        self._goal = np.array(goal, dtype=np.float64)  # our own copy: the caller may reuse theirs
         self.backend.reset(kappa)
         if self._renderer is not None:
             self._renderer.reset()

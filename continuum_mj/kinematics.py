@@ -17,82 +17,100 @@ no division by kappa, so it is exact and smooth through kappa = 0.
 Every function is batched over any leading dimensions of ``kappa``
 (shape (..., N)); ``lengths`` broadcasts against the last axis.
 
-Speed: the sections are walked in a short Python loop over contiguous
-(batch,) arrays, composing the tangent angle by rotations so that only the
-sin/cos of the half angles are evaluated.  One robot (a 1-D ``kappa``) takes
-the same walk on Python floats with ``math``, which avoids numpy's per-call
-overhead; both go through the one function `_walk`.
+Two implementations of that one formula, cross-checked by the tests:
+`forward_one` walks one robot's sections on Python floats with ``math`` (no
+numpy per-call overhead: the single environment's hot path); the batched
+functions evaluate all sections of all robots at once on arrays with the
+sections on axis 0 (`_sections`), with sin/cos on SIMD lanes
+(`continuum_mj.fastmath`).  Both add up the same terms in the same order, so
+they differ only by the 1 ulp between the two sin/cos implementations.
 """
 
 from __future__ import annotations
 
 import math
 import os
-from typing import Any, NamedTuple
+from typing import NamedTuple
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+
+from continuum_mj import fastmath
 
 # Below this |h| the sinc derivative is evaluated by its Taylor series; the
 # closed form loses digits to cancellation there.  Both agree to ~1e-16 at the
 # switch, so the result is continuous to machine precision.
 _SERIES_BELOW = 0.1
-# Batches at least this large are split across threads (numpy releases the GIL).
+# Robots per block: bounds the temporaries; measured best of 1024, 4096, 16384 at 10^5 robots.
+_BLOCK = 16384
+# Batches at least this large are split across threads (numpy and torch release the GIL).
 _THREADED_FROM = 65536
 _executor: ThreadPoolExecutor | None = None
 
 
-class _ScalarMath:
-    sin = staticmethod(math.sin)
-    cos = staticmethod(math.cos)
-
-    @staticmethod
-    def sinc_from(sin_h, h):
-        return sin_h / h if h != 0.0 else 1.0
+def _sinc_from(sin_h: np.ndarray, h: np.ndarray) -> np.ndarray:
+    if h.all():  # the common case, and 3x cheaper than the masked divide
+        return sin_h / h
+    return np.divide(sin_h, h, out=np.ones_like(h), where=h != 0.0)
 
 
-class _ArrayMath:
-    sin = staticmethod(np.sin)
-    cos = staticmethod(np.cos)
+class _Sections(NamedTuple):
+    """Per-section geometry; sections on axis 0, the batch on the others."""
 
-    @staticmethod
-    def sinc_from(sin_h, h):
-        return np.divide(sin_h, h, out=np.ones_like(h), where=h != 0.0)
+    h: np.ndarray             # half bending angle kappa_k l_k / 2
+    turn_before: np.ndarray   # Omega_{k-1}, the tangent angle at the section's start
+    chord: np.ndarray         # chord length l_k sinc(h_k)
+    sin_a: np.ndarray         # sin, cos of the chord direction a_k = Omega_{k-1} + h_k
+    cos_a: np.ndarray
+
+    def tip_into(self, out: np.ndarray) -> None:
+        """The tip, the sum of the chords (-sum chord sin a, sum chord cos a), into out[0], out[1]."""
+        # Row by row, base to tip: the order of the one-robot sum, whatever the batch size
+        # (einsum switches to a differently ordered dot product for small batches).
+        x, y = out[0], out[1]
+        np.multiply(self.chord[0], self.sin_a[0], out=x)
+        np.multiply(self.chord[0], self.cos_a[0], out=y)
+        for k in range(1, len(self.chord)):
+            x += self.chord[k] * self.sin_a[k]
+            y += self.chord[k] * self.cos_a[k]
+        np.negative(x, out=x)
+
+    def ends(self) -> tuple[np.ndarray, np.ndarray]:
+        """Section end points (x, y), each (N, ...): running sums of the chords."""
+        return _running_sum(-(self.chord * self.sin_a)), _running_sum(self.chord * self.cos_a)
 
 
-class _Section(NamedTuple):
-    x0: Any        # start point
-    y0: Any
-    c_start: Any   # cos, sin of Omega_{k-1}, the tangent angle at the start
-    s_start: Any
-    h: Any         # half bending angle kappa_k l_k / 2
-    chord: Any     # chord length l_k sinc(h_k)
-    c_mid: Any     # cos, sin of the chord direction angle Omega_{k-1} + h_k
-    s_mid: Any
+def _shifted(ends: np.ndarray) -> np.ndarray:
+    """Exclusive running value: 0 for section 0, then the previous section's entry."""
+    before = np.zeros_like(ends)
+    before[1:] = ends[:-1]
+    return before
 
 
-def _walk(kappa_cols, lengths, ops, keep_ends: bool = False):
-    """Walk the sections base to tip.
+def _running_sum(terms: np.ndarray) -> np.ndarray:
+    """Cumulative sum over axis 0, row by row (np.cumsum over a leading axis is ~15x slower)."""
+    total = terms.copy()
+    for k in range(1, len(total)):
+        total[k] += total[k - 1]
+    return total
 
-    ``kappa_cols[k]`` is section k's curvature (a float or a (batch,) array).
-    Returns (x, y, cos_end, sin_end, sections): the tip, its tangent phasor,
-    and, when ``keep_ends`` is set, one `_Section` per section.
-    """
-    x = y = 0.0
-    c_turn, s_turn = 1.0, 0.0  # cos and sin of Omega_{k-1}
-    ends = []
-    for kappa_k, length in zip(kappa_cols, lengths):
-        h = 0.5 * length * kappa_k
-        s_h, c_h = ops.sin(h), ops.cos(h)
-        chord = length * ops.sinc_from(s_h, h)
-        c_mid = c_turn * c_h - s_turn * s_h
-        s_mid = s_turn * c_h + c_turn * s_h
-        if keep_ends:
-            ends.append(_Section(x, y, c_turn, s_turn, h, chord, c_mid, s_mid))
-        x = x - chord * s_mid
-        y = y + chord * c_mid
-        c_turn, s_turn = c_mid * c_h - s_mid * s_h, s_mid * c_h + c_mid * s_h
-    return x, y, c_turn, s_turn, ends
+
+def _lengths_column(lengths: np.ndarray, ndim: int):
+    """Section lengths shaped to broadcast against (N, ...) arrays: a scalar when all are equal
+    (broadcasting a column costs twice a scalar multiply)."""
+    values = lengths.tolist()
+    if all(v == values[0] for v in values):
+        return values[0]
+    return lengths.reshape((-1,) + (1,) * (ndim - 1))
+
+
+def _sections(kappa_cols: np.ndarray, lengths_col) -> _Sections:
+    """`_Sections` of curvatures ``kappa_cols`` (N, ...) with lengths ``lengths_col`` (see `_lengths_column`)."""
+    h = (0.5 * lengths_col) * kappa_cols
+    turn_before = _shifted(_running_sum(h + h))
+    sin_a, cos_a = fastmath.sin_cos(turn_before + h)
+    chord = lengths_col * _sinc_from(fastmath.sin(h), h)
+    return _Sections(h, turn_before, chord, sin_a, cos_a)
 
 
 def _as_inputs(kappa, lengths):
@@ -103,6 +121,11 @@ def _as_inputs(kappa, lengths):
     return kappa, lengths
 
 
+def _on_axis0(kappa: np.ndarray, lengths: np.ndarray):
+    """kappa (..., N) as (N, ...) and lengths shaped to broadcast against it."""
+    return np.moveaxis(kappa, -1, 0), _lengths_column(lengths, kappa.ndim)
+
+
 def _pool() -> ThreadPoolExecutor:
     global _executor
     if _executor is None:
@@ -110,18 +133,46 @@ def _pool() -> ThreadPoolExecutor:
     return _executor
 
 
-# Robots per block: the walk's temporaries of one block stay in the CPU cache.
-_BLOCK = 4096
-
-
-def _forward_columns(kappa_cols: np.ndarray, lengths: np.ndarray, out: np.ndarray) -> None:
-    length_list = lengths.tolist()
+def _forward_blocks(kappa_cols: np.ndarray, lengths: np.ndarray, out: np.ndarray) -> None:
+    """Tips of ``kappa_cols`` (N, B) into ``out`` (2 or 3, B): x, y[, theta]; either may be a strided view."""
+    lengths_col = _lengths_column(lengths, 2)
     for a in range(0, kappa_cols.shape[1], _BLOCK):
         block = kappa_cols[:, a:a + _BLOCK]
-        x, y, _, _, _ = _walk(block, length_list, _ArrayMath)
-        out[a:a + _BLOCK, 0] = x
-        out[a:a + _BLOCK, 1] = y
-        out[a:a + _BLOCK, 2] = lengths @ block
+        sec = _sections(block, lengths_col)
+        sec.tip_into(out[:2, a:a + _BLOCK])
+        if len(out) == 3:  # Omega_N = Omega_{N-1} + 2 h_N
+            np.add(sec.turn_before[-1], sec.h[-1] + sec.h[-1], out=out[2, a:a + _BLOCK])
+
+
+def _forward_into(kappa_cols: np.ndarray, lengths: np.ndarray, out: np.ndarray) -> None:
+    n = kappa_cols.shape[1]
+    workers = _pool()._max_workers if n >= _THREADED_FROM else 1
+    if workers == 1:
+        _forward_blocks(kappa_cols, lengths, out)
+        return
+    bounds = np.linspace(0, n, workers + 1).astype(int)
+    jobs = [_pool().submit(_forward_blocks, kappa_cols[:, a:b], lengths, out[:, a:b])
+            for a, b in zip(bounds[:-1], bounds[1:])]
+    for job in jobs:
+        job.result()
+
+
+def forward_columns(kappa_cols: np.ndarray, lengths, *, angle: bool = True) -> np.ndarray:
+    """`forward` for curvatures laid out sections-first, shape (N, B): returns rows x, y, theta (3, B),
+    or x, y (2, B) without ``angle``.
+
+    The layout batched backends keep their state in: every row is contiguous,
+    so nothing is transposed per step.
+    """
+    kappa_cols = np.asarray(kappa_cols, dtype=np.float64)
+    if kappa_cols.ndim != 2:
+        raise ValueError(f"kappa_cols must have shape (N_sections, batch), got {kappa_cols.shape}")
+    lengths = np.asarray(lengths, dtype=np.float64)
+    if lengths.shape != kappa_cols.shape[:1]:
+        lengths = np.broadcast_to(lengths, kappa_cols.shape[:1])
+    out = np.empty((3 if angle else 2, kappa_cols.shape[1]))
+    _forward_into(kappa_cols, lengths, out)
+    return out
 
 
 def forward(kappa, lengths) -> np.ndarray:
@@ -133,35 +184,34 @@ def forward(kappa, lengths) -> np.ndarray:
     kappa, lengths = _as_inputs(kappa, lengths)
     if kappa.ndim == 1:
         return np.array(forward_one(kappa.tolist(), lengths.tolist()))
-    batch_shape = kappa.shape[:-1]
-    cols = np.ascontiguousarray(kappa.reshape(-1, kappa.shape[-1]).T)
-    out = np.empty((cols.shape[1], 3))
-    n = cols.shape[1]
-    workers = _pool()._max_workers if n >= _THREADED_FROM else 1
-    if workers == 1:
-        _forward_columns(cols, lengths, out)
-    else:
-        bounds = np.linspace(0, n, workers + 1).astype(int)
-        jobs = [_pool().submit(_forward_columns, cols[:, a:b], lengths, out[a:b])
-                for a, b in zip(bounds[:-1], bounds[1:])]
-        for job in jobs:
-            job.result()
-    return out.reshape(batch_shape + (3,))
+    rows = kappa.reshape(-1, kappa.shape[-1])
+    out = np.empty((rows.shape[0], 3))
+    # Transposed views: each block is transposed in cache, not the whole batch up front.
+    _forward_into(rows.T, lengths, out.T)
+    return out.reshape(kappa.shape[:-1] + (3,))
 
 
 def forward_one(kappa: list[float], lengths: list[float]) -> tuple[float, float, float]:
     """`forward` for one robot given as Python lists: (x, y, theta) as floats.
 
-    The hot path of the single environment: no numpy call at all.
+    The hot path of the single environment: no numpy call at all.  The same
+    sums as `_sections`, term by term.
     """
-    x, y, _, _, _ = _walk(kappa, lengths, _ScalarMath)
-    return x, y, math.fsum(k * length for k, length in zip(kappa, lengths))
+    x = y = turn_before = 0.0
+    for kappa_k, length in zip(kappa, lengths):
+        h = 0.5 * length * kappa_k
+        a = turn_before + h
+        chord = length * (math.sin(h) / h if h != 0.0 else 1.0)
+        x -= chord * math.sin(a)
+        y += chord * math.cos(a)
+        turn_before += h + h
+    return x, y, turn_before
 
 
 def sinc(h) -> np.ndarray:
     """sin(h)/h, exactly 1 at h = 0 (unnormalised, unlike ``np.sinc``)."""
     h = np.asarray(h, dtype=np.float64)
-    return _ArrayMath.sinc_from(np.sin(h), h)
+    return _sinc_from(fastmath.sin(h), h)
 
 
 def sinc_derivative(h) -> np.ndarray:
@@ -169,26 +219,22 @@ def sinc_derivative(h) -> np.ndarray:
     h = np.asarray(h, dtype=np.float64)
     small = np.abs(h) < _SERIES_BELOW
     safe = np.where(small, 1.0, h)
-    closed = (safe * np.cos(safe) - np.sin(safe)) / (safe * safe)
+    sin_safe, cos_safe = fastmath.sin_cos(safe)
+    closed = (safe * cos_safe - sin_safe) / (safe * safe)
     h2 = h * h
     # -h/3 + h^3/30 - h^5/840 + h^7/45360 - h^9/3991680
     series = h * (-1.0 / 3.0 + h2 * (1.0 / 30.0 + h2 * (-1.0 / 840.0 + h2 * (1.0 / 45360.0 - h2 / 3991680.0))))
     return np.where(small, series, closed)
 
 
-def _columns(kappa):
-    return np.moveaxis(kappa, -1, 0)
-
-
 def section_ends(kappa, lengths) -> np.ndarray:
     """Base and section end points, shape (..., N + 1, 2); row 0 is the base (0, 0)."""
     kappa, lengths = _as_inputs(kappa, lengths)
-    x, y, _, _, ends = _walk(_columns(kappa), lengths.tolist(), _ArrayMath, keep_ends=True)
-    xs = [sec.x0 for sec in ends] + [x]
-    ys = [sec.y0 for sec in ends] + [y]
-    shape = kappa.shape[:-1]
-    return np.stack([np.stack([np.broadcast_to(v, shape) for v in xs], -1),
-                     np.stack([np.broadcast_to(v, shape) for v in ys], -1)], -1)
+    x_end, y_end = _sections(*_on_axis0(kappa, lengths)).ends()
+    base = np.zeros((1,) + kappa.shape[:-1])
+    xs = np.concatenate([base, x_end])
+    ys = np.concatenate([base, y_end])
+    return np.moveaxis(np.stack([xs, ys], -1), 0, -2)
 
 
 def jacobian(kappa, lengths) -> np.ndarray:
@@ -200,25 +246,19 @@ def jacobian(kappa, lengths) -> np.ndarray:
     through kappa = 0.
     """
     kappa, lengths = _as_inputs(kappa, lengths)
-    tip_x, tip_y, _, _, ends = _walk(_columns(kappa), lengths.tolist(), _ArrayMath, keep_ends=True)
-    columns = []
-    for sec, length in zip(ends, lengths):
-        end_x = sec.x0 - sec.chord * sec.s_mid
-        end_y = sec.y0 + sec.chord * sec.c_mid
-        # chord_j = l sinc(h) t(a + h) with dh/dkappa_j = l/2, t' = (-cos, -sin):
-        #   d chord_j/d kappa_j = (l^2/2) [sinc'(h) t(a+h) + sinc(h) t'(a+h)]
-        a = 0.5 * length * length
-        d_sinc, s_c = sinc_derivative(sec.h), sec.chord / length
-        own_x = a * (-d_sinc * sec.s_mid - s_c * sec.c_mid)
-        own_y = a * (d_sinc * sec.c_mid - s_c * sec.s_mid)
-        # Everything beyond section j rotates by l_j per unit kappa_j about its end.
-        rest_x = -length * (tip_y - end_y)
-        rest_y = length * (tip_x - end_x)
-        columns.append((own_x + rest_x, own_y + rest_y))
-    shape = kappa.shape[:-1]
-    jx = np.stack([np.broadcast_to(c[0], shape) for c in columns], -1)
-    jy = np.stack([np.broadcast_to(c[1], shape) for c in columns], -1)
-    return np.stack([jx, jy], axis=-2)
+    cols, lengths_col = _on_axis0(kappa, lengths)
+    sec = _sections(cols, lengths_col)
+    x_end, y_end = sec.ends()
+    # chord_j = l sinc(h) t(a + h) with dh/dkappa_j = l/2, t' = (-cos, -sin):
+    #   d chord_j/d kappa_j = (l^2/2) [sinc'(h) t(a+h) + sinc(h) t'(a+h)]
+    a = 0.5 * lengths_col * lengths_col
+    d_sinc, s_c = sinc_derivative(sec.h), sec.chord / lengths_col
+    own_x = a * (-d_sinc * sec.sin_a - s_c * sec.cos_a)
+    own_y = a * (d_sinc * sec.cos_a - s_c * sec.sin_a)
+    # Everything beyond section j rotates by l_j per unit kappa_j about its end.
+    rest_x = -lengths_col * (y_end[-1] - y_end)
+    rest_y = lengths_col * (x_end[-1] - x_end)
+    return np.stack([np.moveaxis(own_x + rest_x, 0, -1), np.moveaxis(own_y + rest_y, 0, -1)], axis=-2)
 
 
 def backbone(kappa, lengths, points_per_section: int = 20) -> np.ndarray:
@@ -234,54 +274,60 @@ def backbone(kappa, lengths, points_per_section: int = 20) -> np.ndarray:
         raise ValueError(f"points_per_section must be a positive integer, got {points_per_section!r}")
     points_per_section = int(points_per_section)
     kappa, lengths = _as_inputs(kappa, lengths)
-    _, _, _, _, ends = _walk(_columns(kappa), lengths.tolist(), _ArrayMath, keep_ends=True)
-    frac = np.arange(1, points_per_section + 1) / points_per_section
-    xs, ys = [np.zeros(kappa.shape[:-1] + (1,))], [np.zeros(kappa.shape[:-1] + (1,))]
-    for sec, length in zip(ends, lengths):
-        def col(v):
-            return np.asarray(v)[..., None]
-        sub_h = col(sec.h) * frac
-        chord = length * frac * sinc(sub_h)
-        c_sub, s_sub = np.cos(sub_h), np.sin(sub_h)
-        c_mid = col(sec.c_start) * c_sub - col(sec.s_start) * s_sub
-        s_mid = col(sec.s_start) * c_sub + col(sec.c_start) * s_sub
-        xs.append(col(sec.x0) - chord * s_mid)
-        ys.append(col(sec.y0) + chord * c_mid)
-    shape = kappa.shape[:-1]
-    x = np.concatenate([np.broadcast_to(v, shape + v.shape[-1:]) for v in xs], -1)
-    y = np.concatenate([np.broadcast_to(v, shape + v.shape[-1:]) for v in ys], -1)
-    return np.stack([x, y], axis=-1)
+    cols, lengths_col = _on_axis0(kappa, lengths)
+    sec = _sections(cols, lengths_col)
+    x0, y0 = (_shifted(end) for end in sec.ends())
+    frac = np.arange(1, points_per_section + 1) / points_per_section      # (P,)
+    sub_h = sec.h[..., None] * frac                                       # (N, ..., P)
+    chord = np.asarray(lengths_col)[..., None] * frac * sinc(sub_h)
+    sin_d, cos_d = fastmath.sin_cos(sec.turn_before[..., None] + sub_h)
+    xs = x0[..., None] - chord * sin_d
+    ys = y0[..., None] + chord * cos_d
+    points = np.stack([xs, ys], -1)                                        # (N, ..., P, 2)
+    points = np.moveaxis(points, 0, -3)                                    # (..., N, P, 2)
+    points = points.reshape(kappa.shape[:-1] + (-1, 2))
+    base = np.zeros(kappa.shape[:-1] + (1, 2))
+    return np.concatenate([base, points], axis=-2)
 
 
 def inverse(goal, lengths, kappa_min: float, kappa_max: float, *, starts: int = 64,
-            iterations: int = 60, seed: int = 0) -> tuple[np.ndarray, float]:
+            iterations: int = 60, seed: int = 0) -> tuple[np.ndarray, np.ndarray | float]:
     """Curvatures within [kappa_min, kappa_max] whose tip is closest to ``goal``.
 
     Damped least squares (Levenberg-Marquardt on the closed-form Jacobian),
     projected onto the curvature box, from ``starts`` seeded starting points
     at once.  Returns (kappa, residual distance in m).  A residual above a
     few micrometres means the goal is outside the reachable task space.
+
+    ``goal`` may be a batch (..., 2): every goal is solved at once, from the
+    same starting points, giving kappa (..., N) and residuals (...).  Each
+    start is refined independently of the others, and the first k of
+    ``starts`` points are the points ``starts=k`` uses.
     """
     goal = np.asarray(goal, dtype=np.float64)
     lengths = np.asarray(lengths, dtype=np.float64)
     n = lengths.shape[-1]
+    batch = goal.shape[:-1]
+    goals = goal.reshape(-1, 1, 2)                                      # (G, 1, 2)
     rng = np.random.default_rng(seed)
-    kappa = rng.uniform(kappa_min, kappa_max, (starts, n))
-    damping = np.full(starts, 1e-3)
-    err = goal - forward(kappa, lengths)[:, :2]
-    cost = np.einsum("bi,bi->b", err, err)
+    kappa = np.broadcast_to(rng.uniform(kappa_min, kappa_max, (starts, n)), (len(goals), starts, n)).copy()
+    damping = np.full(kappa.shape[:2], 1e-3)
+    err = goals - forward(kappa, lengths)[..., :2]
+    cost = np.einsum("...i,...i->...", err, err)
     eye = np.eye(n)
     for _ in range(iterations):
-        jac = jacobian(kappa, lengths)  # (B, 2, N)
+        jac = jacobian(kappa, lengths)  # (G, S, 2, N)
         jt = np.swapaxes(jac, -1, -2)
-        step = np.linalg.solve(jt @ jac + damping[:, None, None] * eye, (jt @ err[..., None]))[..., 0]
+        step = np.linalg.solve(jt @ jac + damping[..., None, None] * eye, (jt @ err[..., None]))[..., 0]
         trial = np.clip(kappa + step, kappa_min, kappa_max)
-        trial_err = goal - forward(trial, lengths)[:, :2]
-        trial_cost = np.einsum("bi,bi->b", trial_err, trial_err)
+        trial_err = goals - forward(trial, lengths)[..., :2]
+        trial_cost = np.einsum("...i,...i->...", trial_err, trial_err)
         better = trial_cost < cost
-        kappa = np.where(better[:, None], trial, kappa)
-        err = np.where(better[:, None], trial_err, err)
+        kappa = np.where(better[..., None], trial, kappa)
+        err = np.where(better[..., None], trial_err, err)
         cost = np.where(better, trial_cost, cost)
         damping = np.clip(np.where(better, damping * 0.3, damping * 10.0), 1e-9, 1e3)
-    best = int(np.argmin(cost))
-    return kappa[best], float(np.sqrt(cost[best]))
+    best = np.argmin(cost, axis=1)
+    rows = np.arange(len(goals))
+    found, residual = kappa[rows, best].reshape(batch + (n,)), np.sqrt(cost[rows, best]).reshape(batch)
+    return (found, float(residual)) if not batch else (found, residual)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 from typing import Literal
 
 import numpy as np
@@ -27,6 +28,20 @@ SUCCESS_BONUS = 0.5
 
 # A goal whose closest reachable tip is farther than this is outside the task space.
 REACHABLE_WITHIN = 1e-5  # m
+# Starting points of the reachability search: a quick pass, then the full one where it is unsure.
+REACH_QUICK_STARTS, REACH_STARTS = 8, 64
+
+
+def _components_first(values: np.ndarray) -> np.ndarray:
+    """(..., C) as a (C, ...) view (``.T`` for the common 2-D case: np.moveaxis costs more than the math)."""
+    return values.T if values.ndim == 2 else np.moveaxis(values, -1, 0)
+
+
+def _error_columns(tip_c: np.ndarray, goal_c: np.ndarray):
+    """goal - tip (2, ...) and the distance, from component-first arrays."""
+    delta_c = goal_c - tip_c
+    squares = delta_c * delta_c
+    return delta_c, np.sqrt(squares[0] + squares[1])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -75,8 +90,13 @@ class ReachTask:
     # -- episode start ---------------------------------------------------
     def sample_kappa(self, rng: np.random.Generator, batch: tuple[int, ...] = ()) -> np.ndarray:
         """Curvatures uniform within the limits, as the paper's code samples them."""
+        return self.kappa_from_unit(rng.random(batch + (self.spec.n_sections,)))
+
+    def kappa_from_unit(self, unit: np.ndarray) -> np.ndarray:
+        """Curvatures from uniform [0, 1) draws: the same numbers as ``rng.uniform(kappa_min, kappa_max)``
+        on those draws, so a batch of envs can draw for each sub-env and scale all at once."""
         spec = self.spec
-        return rng.uniform(spec.kappa_min, spec.kappa_max, batch + (spec.n_sections,))
+        return spec.kappa_min + (spec.kappa_max - spec.kappa_min) * unit
 
     def sample_goal(self, rng: np.random.Generator, batch: tuple[int, ...] = ()) -> np.ndarray:
         """A reachable goal: the tip of another uniformly sampled shape."""
@@ -91,36 +111,73 @@ class ReachTask:
         goal = np.asarray(goal, dtype=np.float64)
         if goal.shape != (2,):
             raise ValueError(f"goal must have shape (2,) (x, y in m), got {goal.shape}")
-        if not np.all(np.isfinite(goal)):
+        return self.check_goals(goal[None])[0]
+
+    def check_goals(self, goals) -> np.ndarray:
+        """A batch of goals (G, 2), checked as `check_goal` checks one, all solved at once."""
+        goals = np.asarray(goals, dtype=np.float64)
+        if goals.ndim != 2 or goals.shape[1] != 2:
+            raise ValueError(f"goals must have shape (G, 2) (x, y in m), got {goals.shape}")
+        for goal in goals[~np.isfinite(goals).all(axis=1)]:
             raise ValueError(f"goal must be finite, got {goal.tolist()}")
         spec = self.spec
-        if np.hypot(*goal) > spec.total_length:
+        for goal in goals[np.hypot(goals[:, 0], goals[:, 1]) > spec.total_length]:
             raise ValueError(f"goal {goal.tolist()} is outside the reachable task space "
                              f"(farther than the robot's length {spec.total_length} m from the base)")
-        _, residual = kinematics.inverse(goal, spec.lengths_array, spec.kappa_min, spec.kappa_max)
-        if residual > REACHABLE_WITHIN:
+        # A few starting points settle almost every reachable goal; only the others get the
+        # full search.  Its first starts are these, so the verdict is the full search's.
+        residual = self._closest_reach(goals, starts=REACH_QUICK_STARTS)
+        unsure = np.flatnonzero(residual > REACHABLE_WITHIN)
+        if len(unsure):
+            residual[unsure] = self._closest_reach(goals[unsure], starts=REACH_STARTS)
+        for goal, miss in zip(goals[residual > REACHABLE_WITHIN], residual[residual > REACHABLE_WITHIN]):
             raise ValueError(f"goal {goal.tolist()} is outside the reachable task space "
-                             f"(closest reachable tip is {residual * 1000:.2f} mm away)")
-        return goal
+                             f"(closest reachable tip is {miss * 1000:.2f} mm away)")
+        return goals
+
+    def _closest_reach(self, goals: np.ndarray, starts: int) -> np.ndarray:
+        spec = self.spec
+        return kinematics.inverse(goals, spec.lengths_array, spec.kappa_min, spec.kappa_max, starts=starts)[1]
 
     # -- per step --------------------------------------------------------
+    # One robot is computed on Python floats and small arrays (numpy's per-call
+    # overhead dominates there); a batch column by column, components first
+    # (``np.moveaxis(x, -1, 0)``), writing the float32 observation in place.
+    # Both evaluate the same expressions in the same order.
+
     def observe(self, tip: np.ndarray, goal: np.ndarray, kappa: np.ndarray) -> np.ndarray:
         """The observation (float32) from readouts; batched over leading dimensions."""
+        tip, goal, kappa = np.asarray(tip), np.asarray(goal), np.asarray(kappa)
+        if tip.ndim == 1:
+            return self._observe_one(tip, goal, goal - tip, kappa)
+        tip_c, goal_c = _components_first(tip), _components_first(goal)
+        return self._observe_columns(tip_c, goal_c, goal_c - tip_c, _components_first(kappa))
+
+    def _observe_one(self, tip, goal, delta, kappa) -> np.ndarray:
         if self.observation == "paper":
-            return np.concatenate((tip, goal), axis=-1).astype(np.float32)
+            return np.concatenate((tip, goal)).astype(np.float32)
         scale, offset = self._observation_affine
-        if tip.ndim == 1:  # one robot: concatenating is the cheaper way for tiny arrays
-            raw = np.concatenate((tip, goal, goal - tip, kappa))
-            return (raw * scale + offset).astype(np.float32)
-        # A batch: filled in place, about twice as fast as concatenating.
-        raw = np.empty(tip.shape[:-1] + (len(scale),))
-        raw[..., 0:2] = tip
-        raw[..., 2:4] = goal
-        np.subtract(goal, tip, out=raw[..., 4:6])
-        raw[..., 6:] = kappa
-        raw *= scale
-        raw += offset
-        return raw.astype(np.float32)
+        raw = np.concatenate((tip, goal, delta, kappa))
+        return (raw * scale + offset).astype(np.float32)
+
+    def _observe_columns(self, tip_c, goal_c, delta_c, kappa_c) -> np.ndarray:
+        """Observation of a batch from component-first readouts; returned batch-first (a transposed view)."""
+        obs = np.empty((self.observation_size,) + tip_c.shape[1:], dtype=np.float32)
+        if self.observation == "paper":
+            obs[0:2] = tip_c
+            obs[2:4] = goal_c
+        else:
+            scale, offset = self._observation_affine
+            # The first six rows have offset 0: raw * scale, cast to float32 on writing.
+            # Their scales are 1/L (tip, goal) and ERROR_GAIN/L (goal - tip).
+            np.multiply(tip_c, scale[0], out=obs[0:2])
+            np.multiply(goal_c, scale[2], out=obs[2:4])
+            np.multiply(delta_c, scale[4], out=obs[4:6])
+            # The curvature limits are the same for every section: one scale, one offset.
+            curvature = kappa_c * scale[6]
+            curvature += offset[6]
+            obs[6:] = curvature
+        return obs.T if obs.ndim == 2 else np.moveaxis(obs, 0, -1)
 
     @functools.cached_property
     def _observation_affine(self) -> tuple[np.ndarray, np.ndarray]:
@@ -145,21 +202,28 @@ class ReachTask:
     def readout(self, tip: np.ndarray, goal: np.ndarray, kappa: np.ndarray, kappa_cmd: np.ndarray):
         """(observation, reward, info) from a backend's readouts; batched over leading dimensions.
 
-        The one place that defines what every env puts in ``info``.
+        The one place that defines what every env puts in ``info``.  ``tip``,
+        ``kappa`` and ``kappa_cmd`` go into ``info`` as passed (backends hand out
+        arrays they never modify afterwards); ``goal``, which an env keeps for
+        the whole episode, is copied (Gymnasium: infos of two calls share no data).
         """
-        distance = self.distance(tip, goal)
         if tip.ndim == 1:  # one robot: Python scalars, as Gymnasium envs report them (and cheaper)
-            distance = float(distance)
+            delta = goal - tip
+            dx, dy = delta.tolist()
+            distance = math.sqrt(dx * dx + dy * dy)
+            obs = self._observe_one(tip, goal, delta, kappa)
+        else:
+            tip_c, goal_c = _components_first(tip), _components_first(goal)
+            delta_c, distance = _error_columns(tip_c, goal_c)
+            obs = self._observe_columns(tip_c, goal_c, delta_c, _components_first(kappa))
         reward, terms = self.reward_terms(distance)
-        info = {"tip": tip, "goal": goal.copy(), "kappa": kappa, "kappa_cmd": kappa_cmd, "distance": distance,
-                "is_success": self.is_success(distance),
-                # copies: a batched env zeroes rewards of restarting sub-envs in place
-                **{key: value.copy() if isinstance(value, np.ndarray) else value for key, value in terms.items()}}
-        return self.observe(tip, goal, kappa), reward, info
+        info = {"tip": tip, "goal": goal.copy(order="K"), "kappa": kappa, "kappa_cmd": kappa_cmd, "distance": distance,
+                "is_success": self.is_success(distance), **terms}
+        return obs, reward, info
 
     def distance(self, tip: np.ndarray, goal: np.ndarray):
-        delta = goal - tip
-        return np.hypot(delta[..., 0], delta[..., 1])
+        """Tip-to-goal distance (m); the expression `readout` evaluates."""
+        return _error_columns(_components_first(np.asarray(tip)), _components_first(np.asarray(goal)))[1]
 
     def reward_terms(self, distance):
         """Reward and its named terms (they add up to the reward)."""

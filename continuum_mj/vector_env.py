@@ -43,6 +43,39 @@ def _autoreset_mode(mode: str | AutoresetMode) -> AutoresetMode:
         raise ValueError(f"autoreset_mode must be one of {sorted(_AUTORESET_NAMES)}, got {mode!r}") from None
 
 
+class _EpisodeDraws:
+    """Each sub-env's uniform draws for its coming episodes, drawn ``ahead`` episodes at a time.
+
+    A sub-env's generator serves nothing else, so drawing ahead yields exactly the
+    numbers a single env draws one reset at a time, at one Generator call per
+    sub-env every ``ahead`` episodes instead of every episode (the calls, not the
+    numbers, were most of the cost of resetting thousands of sub-envs).
+    """
+
+    def __init__(self, num_envs: int, per_episode: int, ahead: int = 16):
+        self.ahead = ahead
+        self._rngs = [np.random.default_rng() for _ in range(num_envs)]
+        self._buffer = np.empty((num_envs, ahead, per_episode))
+        self._next = np.full(num_envs, ahead)  # == ahead: nothing left, draw on next take
+
+    def seed(self, index: int, seed: int) -> None:
+        from gymnasium.utils import seeding
+
+        self._rngs[index], _ = seeding.np_random(int(seed))
+        self._next[index] = self.ahead
+
+    def take(self, indices: np.ndarray) -> np.ndarray:
+        """The next episode's draws of each sub-env in ``indices``: shape (len(indices), per_episode)."""
+        indices = np.asarray(indices, dtype=np.intp)
+        shape = self._buffer.shape[1:]
+        for i in indices[self._next[indices] >= self.ahead].tolist():
+            self._buffer[i] = self._rngs[i].random(shape)
+            self._next[i] = 0
+        draws = self._buffer[indices, self._next[indices]]
+        self._next[indices] += 1
+        return draws
+
+
 class ContinuumReachVectorEnv(gym.vector.VectorEnv):
     """N reach tasks stepped together.  Arguments as `ContinuumReachEnv`, plus:
 
@@ -88,8 +121,9 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
                                                    dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self._rngs = [np.random.default_rng() for _ in range(self.num_envs)]
-        self._goal = np.zeros((self.num_envs, 2))
+        # Per reset: the start shape's and the goal shape's uniforms, as the single env draws them.
+        self._draws = _EpisodeDraws(self.num_envs, 2 * n)
+        self._goal_cols = np.zeros((2, self.num_envs))  # x row, y row: the layout the readout works in
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._ended = np.zeros(self.num_envs, dtype=bool)
         self._everyone = np.ones(self.num_envs, dtype=bool)  # the info masks: every sub-env has every key
@@ -102,11 +136,9 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, (int, np.integer)) else list(seed)
         if len(seeds) != self.num_envs:
             raise ValueError(f"seed must be an int or {self.num_envs} seeds, got {len(seeds)}")
-        from gymnasium.utils import seeding
-
         for i, s in enumerate(seeds):
             if s is not None:
-                self._rngs[i], _ = seeding.np_random(int(s))
+                self._draws.seed(i, s)
 
     def _per_env(self, name: str, value, width: int, indices: np.ndarray) -> np.ndarray:
         arr = np.asarray(value, dtype=np.float64)
@@ -121,19 +153,18 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
 
     def _reset_envs(self, indices: np.ndarray, options: Mapping[str, Any]) -> None:
         # The same draws, in the same order, as ContinuumReachEnv.reset (start shape, then
-        # the goal's shape), with the goals' kinematics done for all sub-envs in one call.
+        # the goal's shape), scaled and the goals' kinematics done for all sub-envs at once.
         n = self.robot.n_sections
-        draws = np.array([[self.task.sample_kappa(self._rngs[i]) for _ in range(2)] for i in indices])
-        draws = draws.reshape(len(indices), 2, n)
-        kappa = draws[:, 0]
-        goal = self.task.goal_of(draws[:, 1])
+        unit = self._draws.take(indices).reshape(len(indices), 2, n)
+        kappa = self.task.kappa_from_unit(unit[:, 0])
+        goal = self.task.goal_of(self.task.kappa_from_unit(unit[:, 1]))
         if options.get("kappa") is not None:
             given = self._per_env("kappa", options["kappa"], self.robot.n_sections, indices)
             kappa = np.array([self.robot.check_kappa(k, "reset option 'kappa'") for k in given])
         if options.get("goal") is not None:
             given = self._per_env("goal", options["goal"], 2, indices)
-            goal = np.array([self.task.check_goal(g) for g in given])
-        self._goal[indices] = goal
+            goal = self.task.check_goals(given)
+        self._goal_cols[:, indices] = np.asarray(goal).T
         self._elapsed[indices] = 0
         self._ended[indices] = False
         self.backend.reset(indices, kappa)
@@ -153,7 +184,7 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
     # -- step ------------------------------------------------------------
     def step(self, actions):
         rate = action_to_rate(actions, self.action_space.shape, self.robot.kappa_rate_max, "actions")
-        restarting = np.flatnonzero(self._ended) if self.autoreset_mode == AutoresetMode.NEXT_STEP else []
+        restarting = np.flatnonzero(self._ended) if self.autoreset_mode == AutoresetMode.NEXT_STEP else ()
         if len(restarting):
             rate[restarting] = 0.0
         self.backend.step(rate)
@@ -168,6 +199,7 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
             info["physics_failure"] = np.where(failed, self.backend.failures, "")
             info["_physics_failure"] = failed
         if len(restarting):
+            reward = reward.copy()  # info's reward terms may be the same array
             reward[restarting] = 0.0
             terminated[restarting] = False
             truncated[restarting] = False
@@ -185,13 +217,13 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
 
     def _readout(self):
         backend = self.backend
-        obs, reward, info = self.task.readout(backend.tip_position, self._goal, backend.kappa, backend.kappa_cmd)
+        obs, reward, info = self.task.readout(backend.tip_position, self._goal_cols.T, backend.kappa, backend.kappa_cmd)
         info.update({f"_{key}": self._everyone for key in list(info)})
         return obs, reward, info
 
     @property
     def goal(self) -> np.ndarray:
-        return self._goal.copy()
+        return self._goal_cols.T.copy()
 
     def close_extras(self, **kwargs) -> None:
         self.backend.close()

@@ -2,7 +2,7 @@
 
     python scripts/bench_mujoco.py [--quick]
 
-One control step = dt = 0.1 s of physics (25 physics steps at 4 ms).
+One control step = dt = 0.1 s of physics (10 physics steps at the default 10 ms).
 Targets (issues 3, 6): >= 1,000 control steps/s on one core for 3 x 10 links
 (>= 100x real time); 1,000 held-out episodes x 200 steps on `default` in <= 2 min.
 """

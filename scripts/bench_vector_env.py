@@ -24,7 +24,7 @@ def steps_per_second(envs, n: int, seconds: float) -> float:
         for _ in range(calls):
             envs.step(actions)
 
-    return rate(run, calls * n, min_seconds=seconds, repeats=2)
+    return rate(run, calls * n, min_seconds=seconds, repeats=3)
 
 
 def main() -> None:

@@ -199,3 +199,20 @@ def test_unknown_backend_and_misplaced_options():
         gym.make("ContinuumReach-v0", backend="mujoco", preset="wobbly")
     with pytest.raises(ValueError, match="observation"):
         gym.make("ContinuumReach-v0", observation="pixels")
+
+
+def test_goals_are_checked_in_batches_like_one_by_one(rng):
+    from continuum_mj.task import ReachTask
+
+    task = ReachTask()
+    goals = task.sample_goal(rng, (300,))
+    np.testing.assert_array_equal(task.check_goals(goals), goals)
+    # An unreachable goal inside a batch is named, whichever pass finds it.
+    hole = np.array([0.0, 0.05])  # near the base: the curvature limits keep the tip away
+    with pytest.raises(ValueError, match="outside the reachable task space") as batch_error:
+        task.check_goals(np.vstack([goals[:5], hole, goals[5:10]]))
+    with pytest.raises(ValueError, match="outside the reachable task space") as one_error:
+        task.check_goal(hole)
+    assert str(batch_error.value) == str(one_error.value)
+    with pytest.raises(ValueError, match=r"shape \(G, 2\)"):
+        task.check_goals(np.zeros(2))

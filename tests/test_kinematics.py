@@ -140,3 +140,40 @@ def test_inverse_finds_reachable_goals(rng):
     # +x beyond what kappa >= -4 can bend to: unreachable.
     _, residual = kinematics.inverse([0.25, 0.0], lengths, -4, 16)
     assert residual > 0.01
+
+
+def test_batched_and_one_robot_paths_agree(rng):
+    lengths = rng.uniform(0.05, 0.15, 4)
+    kappa = rng.uniform(-4, 16, (300, 4))
+    batched = kinematics.forward(kappa, lengths)
+    one_by_one = np.array([kinematics.forward_one(k.tolist(), lengths.tolist()) for k in kappa])
+    np.testing.assert_allclose(batched, one_by_one, rtol=0, atol=1e-15)
+    columns = kinematics.forward_columns(np.ascontiguousarray(kappa.T), lengths)
+    np.testing.assert_array_equal(columns, batched.T)
+    np.testing.assert_array_equal(kinematics.forward_columns(kappa.T, lengths, angle=False), batched.T[:2])
+
+
+def test_fast_trig_is_within_one_ulp_and_independent_of_batching(rng):
+    import math
+
+    from continuum_mj import fastmath
+
+    angles = rng.uniform(-8, 8, 5003)
+    sin, cos = fastmath.sin_cos(angles)
+    exact_sin = np.array([math.sin(a) for a in angles])
+    exact_cos = np.array([math.cos(a) for a in angles])
+    assert np.all(np.abs(sin - exact_sin) <= np.spacing(np.abs(exact_sin)))
+    assert np.all(np.abs(cos - exact_cos) <= np.spacing(np.abs(exact_cos)))
+    # An element's value does not depend on where it sits or how big the batch is.
+    for start, size in [(0, 1), (7, 3), (100, 17), (999, 1000), (4000, 1003)]:
+        part_sin, part_cos = fastmath.sin_cos(angles[start:start + size])
+        np.testing.assert_array_equal(part_sin, sin[start:start + size])
+        np.testing.assert_array_equal(part_cos, cos[start:start + size])
+    np.testing.assert_array_equal(fastmath.sin(angles.reshape(1, -1, 1))[0, :, 0], sin)
+
+
+def test_batched_results_do_not_depend_on_batch_size(rng):
+    kappa = rng.uniform(-4, 16, (257, 3))
+    whole = kinematics.forward(kappa, 0.1)
+    for start, size in [(0, 1), (5, 2), (100, 57), (200, 57)]:
+        np.testing.assert_array_equal(kinematics.forward(kappa[start:start + size], 0.1), whole[start:start + size])

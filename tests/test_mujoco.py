@@ -161,8 +161,29 @@ def test_gravity_bends_the_robot_and_payload_more():
 
 
 def test_substeps_are_derived():
-    assert preset_config("default").substeps(ROBOT) == round(0.1 / 0.004)
+    assert preset_config("default").substeps(ROBOT) == round(0.1 / 0.01)
     assert MujocoConfig(timestep=0.001).substeps(ROBOT) == 100
+
+
+@pytest.mark.parametrize("preset", ["default", "payload"])
+def test_default_timestep_stays_close_to_a_fine_one(preset):
+    """The 10 ms default against a 1 ms reference, same random actions: the time-discretisation
+    error of the tip stays far below the 1 cm success tolerance (measured: 0.26 / 0.33 mm)."""
+    def tips(timestep):
+        backend = MujocoBackend(ROBOT, preset_config(preset, timestep=timestep))
+        rng = np.random.default_rng(5)
+        backend.reset(rng.uniform(-4, 16, 3))
+        out = []
+        for step in range(60):
+            if step % 10 == 0:
+                rate = rng.uniform(-1, 1, 3) * ROBOT.kappa_rate_max
+            backend.step(rate)
+            out.append(backend.tip_position)
+        return np.array(out)
+
+    coarse, fine = tips(preset_config(preset).timestep), tips(0.001)
+    worst = np.abs(coarse - fine).max()
+    assert 1e-6 < worst < 0.5e-3, f"tip differs from the 1 ms reference by {worst * 1e3:.3f} mm"
 
 
 @pytest.mark.parametrize("kwargs, field", [

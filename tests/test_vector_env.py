@@ -10,6 +10,17 @@ from continuum_mj.vector_env import ContinuumReachVectorEnv
 KEYS = ("tip", "goal", "kappa", "kappa_cmd", "distance", "is_success", "reward_distance")
 
 
+def assert_same(batched, single):
+    """Equal up to the 1 ulp between the batched sin/cos (SIMD) and the single env's (libm)."""
+    batched, single = np.asarray(batched), np.asarray(single)
+    if batched.dtype == bool or single.dtype == bool:
+        np.testing.assert_array_equal(batched, single)
+    elif batched.dtype == np.float32:  # observations: a float32 rounding apart at most
+        np.testing.assert_allclose(batched, single, rtol=2e-7, atol=1e-7)
+    else:
+        np.testing.assert_allclose(batched, single, rtol=1e-12, atol=1e-15)
+
+
 def test_make_vec_returns_the_native_env():
     envs = gym.make_vec("ContinuumReach-v0", num_envs=8, vectorization_mode="vector_entry_point")
     assert isinstance(envs.unwrapped, ContinuumReachVectorEnv)
@@ -19,9 +30,10 @@ def test_make_vec_returns_the_native_env():
     assert envs.observation_space.shape == (8, 9) and envs.action_space.shape == (8, 3)
 
 
-@pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
-def test_matches_single_envs_step_by_step_with_autoreset(backend):
-    n, horizon = 3, 4
+@pytest.mark.parametrize("backend,horizon,steps", [("kinematic", 4, 14), ("mujoco", 4, 14),
+                                                   ("kinematic", 1, 40)])  # 20 resets: past 16 drawn ahead
+def test_matches_single_envs_step_by_step_with_autoreset(backend, horizon, steps):
+    n = 3
     kwargs = dict(backend=backend, terminate_on_success=False)
     if backend == "mujoco":
         kwargs["preset"] = "default"
@@ -30,11 +42,11 @@ def test_matches_single_envs_step_by_step_with_autoreset(backend):
     obs, info = vec.reset(seed=100)
     for i, env in enumerate(singles):
         single_obs, single_info = env.reset(seed=100 + i)
-        np.testing.assert_array_equal(obs[i], single_obs)
-        np.testing.assert_array_equal(info["goal"][i], single_info["goal"])
+        assert_same(obs[i], single_obs)
+        assert_same(info["goal"][i], single_info["goal"])
     rng = np.random.default_rng(0)
     ended = [False] * n
-    for _ in range(3 * horizon + 2):  # crosses two autoresets
+    for _ in range(steps):  # crosses autoresets
         actions = rng.uniform(-1.5, 1.5, (n, 3)).astype(np.float32)
         obs, reward, terminated, truncated, info = vec.step(actions)
         for i, env in enumerate(singles):
@@ -46,10 +58,11 @@ def test_matches_single_envs_step_by_step_with_autoreset(backend):
                 o, r, te, tr, expected_info = env.step(actions[i])
                 expected = (o, r, te, tr)
                 ended[i] = te or tr
-            np.testing.assert_array_equal(obs[i], expected[0])
-            assert reward[i] == expected[1] and terminated[i] == expected[2] and truncated[i] == expected[3]
+            assert_same(obs[i], expected[0])
+            assert_same(reward[i], expected[1])
+            assert terminated[i] == expected[2] and truncated[i] == expected[3]
             for key in KEYS:
-                np.testing.assert_array_equal(info[key][i], expected_info[key])
+                assert_same(info[key][i], expected_info[key])
 
 
 def test_same_step_autoreset_and_final_obs():
@@ -108,3 +121,62 @@ def test_sb3_trains_on_the_adapter():
                  policy_kwargs={"net_arch": [16, 16]})
     model.learn(200)
     assert model.num_timesteps >= 200
+
+
+def test_returned_arrays_are_not_changed_by_later_steps():
+    """Readouts are handed out without copies, so later steps and resets must never write into them."""
+    vec = ContinuumReachVectorEnv(5, max_episode_steps=2)
+    obs, info = vec.reset(seed=1)
+    kept = [(obs, obs.copy())] + [(info[key], np.array(info[key])) for key in KEYS]
+    actions = np.full((5, 3), 0.7, np.float32)
+    for _ in range(5):  # through two autoresets
+        obs, reward, _, _, info = vec.step(actions)
+        kept += [(obs, obs.copy()), (reward, reward.copy())] + [(info[key], np.array(info[key])) for key in KEYS]
+    for _ in range(2):
+        vec.step(-actions)
+    for given, copy in kept:
+        np.testing.assert_array_equal(given, copy)
+
+
+def test_batched_mujoco_reports_blow_ups_like_the_single_env():
+    # An explicit integrator with a huge step cannot hold the stiff chain: MuJoCo resets the
+    # diverged data inside the batched rollout, which must still count as a failure.
+    options = {"integrator": "euler", "timestep": 0.02}
+    vec = ContinuumReachVectorEnv(2, backend="mujoco", mujoco_options=options, autoreset_mode="disabled")
+    vec.reset(seed=0)
+    for _ in range(50):
+        _, _, _, truncated, info = vec.step(np.ones((2, 3), np.float32))
+        if truncated.all():
+            break
+    assert truncated.all() and info["_physics_failure"].all()
+    assert all("diverged" in message for message in info["physics_failure"])
+    frozen = vec.backend.tip_position
+    vec.step(np.ones((2, 3), np.float32))  # failed robots stay frozen until reset
+    np.testing.assert_array_equal(vec.backend.tip_position, frozen)
+
+
+def test_batched_mujoco_steps_the_healthy_robots_exactly_as_alone():
+    from continuum_mj.backends.batched import MujocoBatch
+    from continuum_mj.backends.mujoco_backend import MujocoBackend
+    from continuum_mj.spec import RobotSpec
+
+    spec, rng = RobotSpec(), np.random.default_rng(3)
+    starts = rng.uniform(-4, 16, (3, 3))
+    batch = MujocoBatch(spec, 3, "default", threads=2)
+    batch.reset(np.arange(3), starts)
+    alone = [MujocoBackend(spec, "default") for _ in range(3)]
+    for robot, start in zip(alone, starts):
+        robot.reset(start)
+    batch.robots[1]._failure = "marked failed by the test"  # frozen: the rollout runs robots 0 and 2
+    frozen = batch.robots[1].tip_position
+    for _ in range(3):
+        rates = rng.uniform(-1, 1, (3, 3))
+        batch.step(rates)
+        for i in (0, 2):
+            alone[i].step(rates[i])
+    for i in (0, 2):
+        np.testing.assert_array_equal(batch.robots[i].tip_position, alone[i].tip_position)
+        np.testing.assert_array_equal(batch.robots[i].kappa, alone[i].kappa)
+    np.testing.assert_array_equal(batch.robots[1].tip_position, frozen)
+    assert batch.failed.tolist() == [False, True, False]
+    batch.close()

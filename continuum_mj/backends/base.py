@@ -88,6 +88,11 @@ class CommandIntegrator:
 
     def advance(self, kappa_cmd: np.ndarray, kappa_rate: np.ndarray) -> np.ndarray:
         spec = self.spec
-        # minimum/maximum rather than np.clip: several times faster on small arrays.
-        rate = np.minimum(np.maximum(kappa_rate, -spec.kappa_rate_max), spec.kappa_rate_max)
-        return np.minimum(np.maximum(kappa_cmd + rate * spec.dt, spec.kappa_min), spec.kappa_max)
+        # minimum/maximum rather than np.clip: several times faster on small arrays;
+        # in place on the one new array, which matters for big batches.
+        new = np.maximum(kappa_rate, -spec.kappa_rate_max)
+        np.minimum(new, spec.kappa_rate_max, out=new)
+        new *= spec.dt
+        new += kappa_cmd
+        np.maximum(new, spec.kappa_min, out=new)
+        return np.minimum(new, spec.kappa_max, out=new)

@@ -2,18 +2,19 @@
 
 `KinematicBatch` advances B constant-curvature robots in one numpy call per
 step (no per-robot Python loop).  `MujocoBatch` holds B `MujocoBackend`s and
-steps them on a thread pool (MuJoCo releases the GIL inside ``mj_step``), which
+runs their physics together with `mujoco.rollout` on native threads, which
 is how evaluation runs many MuJoCo episodes together.
 
 Both offer: ``reset(indices, kappa)``, ``step(kappa_rate)`` for all robots, and
 the readouts ``tip_position`` (B, 2), ``kappa`` (B, N), ``kappa_cmd`` (B, N),
-``failed`` (B,) bool and ``failures`` (B,) (None or the reason).
+``failed`` (B,) bool and ``failures`` (B,) (None or the reason).  Readouts are
+arrays the batch never modifies afterwards (read-only views or new arrays), so
+callers may keep them without copying.
 """
 
 from __future__ import annotations
 
 import os
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import mujoco
@@ -33,8 +34,18 @@ def _check_batch(name: str, values: np.ndarray, shape: tuple[int, ...]) -> np.nd
     return values
 
 
+def _frozen(values: np.ndarray) -> np.ndarray:
+    values.flags.writeable = False
+    return values
+
+
 class KinematicBatch:
-    """B exact constant-curvature robots advanced together."""
+    """B exact constant-curvature robots advanced together.
+
+    The state is kept sections-first, (N, B), the layout `kinematics.forward_columns`
+    works in, and is replaced (never modified) on every step and reset: the
+    readouts are read-only transposed views that stay valid, so nothing is copied.
+    """
 
     name = "kinematic"
 
@@ -43,28 +54,36 @@ class KinematicBatch:
         self.num_robots = int(num_robots)
         self._integrator = CommandIntegrator(spec)
         self._lengths = spec.lengths_array
-        self._kappa = np.zeros((self.num_robots, spec.n_sections))
-        self._tip = kinematics.forward(self._kappa, self._lengths)[:, :2]
+        self._set(np.zeros((spec.n_sections, self.num_robots)))
         self.failures = np.full(self.num_robots, None, dtype=object)
-        self.failed = np.zeros(self.num_robots, dtype=bool)  # the exact model never fails
-        self.failed.flags.writeable = False
+        self.failed = _frozen(np.zeros(self.num_robots, dtype=bool))  # the exact model never fails
+
+    def _set(self, kappa_cols: np.ndarray, tip_cols: np.ndarray | None = None) -> None:
+        self._kappa_cols = _frozen(kappa_cols)
+        if tip_cols is None:
+            tip_cols = kinematics.forward_columns(kappa_cols, self._lengths, angle=False)
+        self._tip_cols = _frozen(tip_cols)
 
     def reset(self, indices: np.ndarray, kappa: np.ndarray) -> None:
-        self._kappa[indices] = kappa
-        self._tip[indices] = kinematics.forward(np.asarray(kappa), self._lengths)[..., :2]
+        kappa_cols = self._kappa_cols.copy()
+        tip_cols = self._tip_cols.copy()
+        new = np.asarray(kappa, dtype=np.float64).reshape(-1, self.spec.n_sections).T
+        kappa_cols[:, indices] = new
+        tip_cols[:, indices] = kinematics.forward_columns(new, self._lengths, angle=False)
+        self._set(kappa_cols, tip_cols)
 
     def step(self, kappa_rate: np.ndarray) -> None:
-        rate = _check_batch("kappa_rate", kappa_rate, self._kappa.shape)
-        self._kappa = self._integrator.advance(self._kappa, rate)
-        self._tip = kinematics.forward(self._kappa, self._lengths)[:, :2]
+        rate = _check_batch("kappa_rate", kappa_rate, (self.num_robots, self.spec.n_sections))
+        # rate.T made contiguous first: the integrator's output takes its input's layout.
+        self._set(self._integrator.advance(self._kappa_cols, np.ascontiguousarray(rate.T)))
 
     @property
     def tip_position(self) -> np.ndarray:
-        return self._tip.copy()
+        return self._tip_cols.T
 
     @property
     def kappa(self) -> np.ndarray:
-        return self._kappa.copy()
+        return self._kappa_cols.T
 
     kappa_cmd = kappa
 
@@ -73,58 +92,87 @@ class KinematicBatch:
 
 
 class MujocoBatch:
-    """B MuJoCo robots (one model, B MjData), stepped on a thread pool."""
+    """B MuJoCo robots (one model, B MjData), their physics stepped together by `mujoco.rollout`.
+
+    Each control period: every robot sets its controls (`MujocoBackend.begin_step`),
+    one ``rollout`` call runs all robots' physics steps on ``threads`` native
+    threads (no Python, no GIL between physics steps), then every robot takes
+    its new state back and finishes the period (`MujocoBackend.end_step`).  The
+    physics is the same ``mj_step`` sequence as stepping each robot alone, so
+    results are identical to the one-by-one path (tested).  Chosen by
+    measurement over a Python thread pool calling ``mj_step`` per robot (the
+    previous design): 200 episodes' physics took 10.5-11.5 s against 13.4 s
+    on the same 2 threads, the per-robot Python no longer competing for the GIL.
+
+    MuJoCo resets a data whose state goes bad (mjWARN_BADQACC etc.); inside a
+    rollout that shows as a simulation time short of the expected one, and the
+    robot is marked failed as when stepped alone.  A failed robot stays frozen
+    until reset.
+    """
 
     name = "mujoco"
+    _STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
     def __init__(self, spec: RobotSpec, num_robots: int, config: Any = None, threads: int | None = None):
+        from mujoco import rollout
+
         from continuum_mj.backends.mujoco_backend import MujocoBackend
         from continuum_mj.backends.mujoco_model import build_model, config_from
 
         self.spec = spec
         self.num_robots = int(num_robots)
         self.config = config_from(config)
-        model = build_model(spec, self.config)
+        self.model = model = build_model(spec, self.config)
         self.robots = [MujocoBackend(spec, self.config, model=model, data=mujoco.MjData(model))
                        for _ in range(self.num_robots)]
-        self.threads = threads or min(self.num_robots, os.cpu_count() or 1)
-        self._pool = ThreadPoolExecutor(self.threads) if self.threads > 1 else None
-        self.failures = np.full(self.num_robots, None, dtype=object)
-
-    def _map(self, fn, items) -> None:
-        if self._pool is None:
-            for item in items:
-                fn(item)
-            return
-        chunks = np.array_split(np.asarray(items), self.threads)
-        for job in [self._pool.submit(lambda c: [fn(i) for i in c], chunk) for chunk in chunks if len(chunk)]:
-            job.result()
+        self.threads = max(1, threads or min(self.num_robots, os.cpu_count() or 1))
+        self._rollout = rollout.Rollout(nthread=self.threads)
+        self._scratch = [mujoco.MjData(model) for _ in range(self.threads)]  # rollout's working data
+        self._substeps = self.robots[0].n_substeps
+        size = mujoco.mj_stateSize(model, self._STATE)
+        self._state = np.empty((self.num_robots, size))
+        self._control = np.empty((self.num_robots, 1, model.nu))  # held for the whole period
+        self._trajectory = np.empty((self.num_robots, self._substeps, size))
 
     def reset(self, indices: np.ndarray, kappa: np.ndarray) -> None:
         indices = np.asarray(indices).reshape(-1)
         kappa = np.asarray(kappa).reshape(len(indices), self.spec.n_sections)
-        lookup = dict(zip(indices.tolist(), kappa))
-
-        def reset_one(i):
-            self.robots[i].reset(lookup[int(i)])
-            self.failures[i] = self.robots[i].failure
-
-        self._map(reset_one, indices)
+        for i, k in zip(indices.tolist(), kappa):
+            self.robots[i].reset(k)
 
     def step(self, kappa_rate: np.ndarray) -> None:
         rate = _check_batch("kappa_rate", kappa_rate, (self.num_robots, self.spec.n_sections))
-
-        def step_one(i):
+        model, state = self.model, self._state
+        healthy = [i for i, robot in enumerate(self.robots) if robot.failure is None]
+        if not healthy:  # (an empty rollout crashes MuJoCo 4.0.1)
+            return
+        for i in healthy:
             robot = self.robots[i]
-            if robot.failure is None:  # a diverged robot stays frozen until reset
-                robot.step(rate[i])
-            self.failures[i] = robot.failure
+            robot.begin_step(rate[i])
+            mujoco.mj_getState(model, robot.data, state[i], self._STATE)
+            self._control[i, 0] = robot.data.ctrl
+        if len(healthy) == self.num_robots:
+            trajectory = self._rollout.rollout(model, self._scratch, state, self._control, nstep=self._substeps,
+                                               state=self._trajectory)[0]
+        else:
+            trajectory = self._rollout.rollout(model, self._scratch, state[healthy], self._control[healthy],
+                                               nstep=self._substeps)[0]
+        final = trajectory[:, -1]
+        # time is the state's first entry; a MuJoCo reset mid-period leaves it short
+        expected = state[healthy, 0] + self._substeps * model.opt.timestep
+        short = final[:, 0] < expected - 0.5 * model.opt.timestep
+        for row, i in enumerate(healthy):
+            robot = self.robots[i]
+            mujoco.mj_setState(model, robot.data, final[row], self._STATE)
+            robot.end_step(("reset by MuJoCo after an instability (bad qpos/qvel/qacc)",) if short[row] else ())
 
-        self._map(step_one, range(self.num_robots))
+    @property
+    def failures(self) -> np.ndarray:
+        return np.array([robot.failure for robot in self.robots], dtype=object)
 
     @property
     def failed(self) -> np.ndarray:
-        return np.not_equal(self.failures, None)
+        return np.array([robot.failure is not None for robot in self.robots])
 
     @property
     def tip_position(self) -> np.ndarray:
@@ -139,6 +187,6 @@ class MujocoBatch:
         return np.array([robot.kappa_cmd for robot in self.robots])
 
     def close(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown()
-            self._pool = None
+        if self._rollout is not None:
+            self._rollout.close()
+            self._rollout = None

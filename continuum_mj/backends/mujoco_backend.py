@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Sequence
+
 import mujoco
 import numpy as np
 
@@ -10,12 +12,12 @@ from continuum_mj.backends.mujoco_model import JointLayout, MujocoConfig, build_
 from continuum_mj.spec import RobotSpec
 
 # Warnings that mean the simulation state can no longer be trusted.
-_FATAL_WARNINGS = (
+_FATAL_WARNINGS = np.array([
     mujoco.mjtWarning.mjWARN_BADQPOS,
     mujoco.mjtWarning.mjWARN_BADQVEL,
     mujoco.mjtWarning.mjWARN_BADQACC,
     mujoco.mjtWarning.mjWARN_BADCTRL,
-)
+], dtype=int)
 
 
 class PhysicsDiverged(RuntimeError):
@@ -99,14 +101,18 @@ class MujocoBackend:
         self.data.ctrl[:] = self._actuator_values((target - self._kappa_cmd) / self.spec.dt)
         self._kappa_cmd_next = target
 
-    def end_step(self) -> None:
-        """Finish the period after the physics steps (dm_control's Task.after_step)."""
+    def end_step(self, problems: Sequence[str] = ()) -> None:
+        """Finish the period after the physics steps (dm_control's Task.after_step).
+
+        ``problems``: instabilities the caller saw while stepping this data
+        elsewhere (a batched rollout), reported like the ones found here.
+        """
         self._kappa_cmd = self._kappa_cmd_next
         self.data.act[:] = self._actuator_values(self._kappa_cmd)
         self.data.ctrl[:] = 0.0
         # Positions of bodies and sites for the readouts; the full mj_forward is not needed.
         mujoco.mj_kinematics(self.model, self.data)
-        self._check_health()
+        self._check_health(problems)
 
     def step(self, kappa_rate, *, frames: int = 1, on_frame=None) -> None:
         """One control period.  With ``on_frame``, it is called ``frames`` times: after
@@ -130,10 +136,13 @@ class MujocoBackend:
         if on_frame is not None:
             on_frame()
 
-    def _check_health(self) -> None:
+    def _check_health(self, problems: Sequence[str] = ()) -> None:
         d = self.data
-        problems = [mujoco.mjtWarning(w).name for w in _FATAL_WARNINGS if d.warning[w].number > 0]
-        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+        finite = np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()
+        if not problems and finite and not d.warning.number[_FATAL_WARNINGS].any():  # the usual case, cheaply
+            return
+        problems = list(problems) + [mujoco.mjtWarning(w).name for w in _FATAL_WARNINGS if d.warning[w].number > 0]
+        if not finite:
             problems.append("non-finite state")
         if problems:
             self._failure = f"MuJoCo simulation diverged at t={d.time:.3f} s: {', '.join(problems)}"

@@ -71,7 +71,9 @@ class MujocoConfig:
     servo_stiffness, servo_damping: per-hinge servo gains for "joint"
         actuation (N m/rad, N m s/rad).
     timestep: physics timestep (s); substeps per control period are
-        round(dt / timestep), computed.
+        round(dt / timestep), computed.  10 ms: the tip stays within 0.26 mm
+        (default) of a 1 ms reference over random episodes (4 ms: 0.10 mm)
+        at 2.5x less cost; see assets/README.md.
     integrator: MuJoCo integrator name ("discrete", "implicitfast", ...).
     gravity: "none" or "vertical" (the x-y plane is vertical with +y up:
         gravity is -9.81 m/s^2 along y).
@@ -91,7 +93,7 @@ class MujocoConfig:
     feedback_damping: float = 0.05
     servo_stiffness: float = 10000.0
     servo_damping: float = 3.0
-    timestep: float = 0.004
+    timestep: float = 0.01
     integrator: str = "discrete"
     gravity: Literal["none", "vertical"] = "none"
     tip_mass: float = 0.0

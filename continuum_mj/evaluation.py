@@ -14,9 +14,10 @@
   the commanded curvatures (mean over all steps): how far a MuJoCo preset is
   from constant curvature under this policy (0 on the kinematic model).
 
-All episodes of one evaluation step together through the vectorised env (the
-MuJoCo backend on a thread pool); the result is identical to running them one
-by one (`tests/test_evaluation.py`).
+All episodes of one evaluation step together through the vectorised env (on
+the MuJoCo backend, one `mujoco.rollout` call per control step for all robots);
+the result is identical to running them one by one
+(`tests/test_pipeline.py::test_batched_evaluation_equals_one_by_one`).
 """
 
 from __future__ import annotations

@@ -29,13 +29,18 @@ def _lib():
     return _torch
 
 
+def _tensor(angle):
+    angle = np.asarray(angle, dtype=np.float64)
+    return _lib().from_numpy(np.ascontiguousarray(angle)), angle.shape  # (ascontiguousarray makes 0-d 1-d)
+
+
 def sin_cos(angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(sin(angle), cos(angle)) as new float64 arrays of angle's shape."""
-    torch = _lib()
-    values = torch.from_numpy(np.ascontiguousarray(angle, dtype=np.float64))
-    return torch.sin(values).numpy(), torch.cos(values).numpy()
+    values, shape = _tensor(angle)
+    return _torch.sin(values).numpy().reshape(shape), _torch.cos(values).numpy().reshape(shape)
 
 
 def sin(angle: np.ndarray) -> np.ndarray:
-    torch = _lib()
-    return torch.sin(torch.from_numpy(np.ascontiguousarray(angle, dtype=np.float64))).numpy()
+    """sin(angle) as a new float64 array of angle's shape."""
+    values, shape = _tensor(angle)
+    return _torch.sin(values).numpy().reshape(shape)

@@ -6,10 +6,13 @@ Same observation, reward, ``info`` keys and reset options as the single env
 (`continuum_mj.envs.ContinuumReachEnv`), with Gymnasium 1.x autoreset
 semantics (``next_step`` by default; ``same_step`` and ``disabled`` too) and
 per-sub-env seeding: ``reset(seed=s)`` seeds sub-env i with s + i, so sub-env
-i replays exactly what a single env reset with seed s + i does.
+i replays what a single env reset with seed s + i does (the same draws; the
+batched kinematics agree with the single env's to 1 ulp, see
+`continuum_mj.fastmath`).
 
-On the kinematic backend every step is a handful of numpy calls over all N
-robots.  On the MuJoCo backend the N robots are stepped on a thread pool;
+On the kinematic backend every step is a few dozen numpy calls over all N
+robots, on state kept sections-first.  On the MuJoCo backend one
+`mujoco.rollout` call per step runs all N robots' physics on native threads;
 evaluation uses this to run many MuJoCo episodes together.
 """
 
@@ -82,7 +85,7 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
     num_envs: number of sub-envs.
     max_episode_steps: truncation horizon (200, as at registration).
     autoreset_mode: "next_step" (Gymnasium's default), "same_step" or "disabled".
-    threads: worker threads for the MuJoCo backend (default: the CPU count).
+    threads: native threads of the MuJoCo rollout (default: the CPU count).
 
     Reset options: ``kappa`` of shape (N_sections,) or (num_envs, N_sections)
     and ``goal`` of shape (2,) or (num_envs, 2), checked as in the single env;

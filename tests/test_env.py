@@ -216,3 +216,12 @@ def test_goals_are_checked_in_batches_like_one_by_one(rng):
     assert str(batch_error.value) == str(one_error.value)
     with pytest.raises(ValueError, match=r"shape \(G, 2\)"):
         task.check_goals(np.zeros(2))
+
+
+def test_kappa_from_unit_draws_what_uniform_draws():
+    from continuum_mj.task import ReachTask
+
+    task = ReachTask()
+    ours = task.sample_kappa(np.random.default_rng(11), (500,))
+    theirs = np.random.default_rng(11).uniform(task.spec.kappa_min, task.spec.kappa_max, (500, 3))
+    np.testing.assert_array_equal(ours, theirs)

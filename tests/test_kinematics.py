@@ -177,3 +177,10 @@ def test_batched_results_do_not_depend_on_batch_size(rng):
     whole = kinematics.forward(kappa, 0.1)
     for start, size in [(0, 1), (5, 2), (100, 57), (200, 57)]:
         np.testing.assert_array_equal(kinematics.forward(kappa[start:start + size], 0.1), whole[start:start + size])
+
+
+def test_scalar_and_empty_inputs():
+    assert kinematics.sinc(0.0) == 1.0
+    np.testing.assert_allclose(kinematics.sinc(0.5), np.sin(0.5) / 0.5, rtol=1e-15)
+    assert np.shape(kinematics.sinc(0.5)) == ()
+    assert kinematics.forward(np.zeros((0, 3)), 0.1).shape == (0, 3)

@@ -26,7 +26,7 @@ def test_make_vec_returns_the_native_env():
     assert isinstance(envs.unwrapped, ContinuumReachVectorEnv)
     assert envs.unwrapped.max_episode_steps == 200
     obs, info = envs.reset(seed=0)
-    assert obs.shape == (8, 9) and obs.dtype == np.float32
+    assert obs.shape == (8, 9) and obs.dtype == np.float32 and obs.flags.c_contiguous
     assert envs.observation_space.shape == (8, 9) and envs.action_space.shape == (8, 3)
 
 

@@ -113,12 +113,17 @@ def _sections(kappa_cols: np.ndarray, lengths_col) -> _Sections:
     return _Sections(h, turn_before, chord, sin_a, cos_a)
 
 
+def _section_lengths(lengths, n_sections: int) -> np.ndarray:
+    """``lengths`` as n_sections floats (a scalar broadcasts; broadcast_to only when needed: it is not free)."""
+    lengths = np.asarray(lengths, dtype=np.float64)
+    return lengths if lengths.shape == (n_sections,) else np.broadcast_to(lengths, (n_sections,))
+
+
 def _as_inputs(kappa, lengths):
     kappa = np.asarray(kappa, dtype=np.float64)
     if kappa.ndim == 0:
         raise ValueError("kappa must have at least one axis (one entry per section)")
-    lengths = np.broadcast_to(np.asarray(lengths, dtype=np.float64), kappa.shape[-1:])
-    return kappa, lengths
+    return kappa, _section_lengths(lengths, kappa.shape[-1])
 
 
 def _on_axis0(kappa: np.ndarray, lengths: np.ndarray):
@@ -167,9 +172,7 @@ def forward_columns(kappa_cols: np.ndarray, lengths, *, angle: bool = True) -> n
     kappa_cols = np.asarray(kappa_cols, dtype=np.float64)
     if kappa_cols.ndim != 2:
         raise ValueError(f"kappa_cols must have shape (N_sections, batch), got {kappa_cols.shape}")
-    lengths = np.asarray(lengths, dtype=np.float64)
-    if lengths.shape != kappa_cols.shape[:1]:
-        lengths = np.broadcast_to(lengths, kappa_cols.shape[:1])
+    lengths = _section_lengths(lengths, kappa_cols.shape[0])
     out = np.empty((3 if angle else 2, kappa_cols.shape[1]))
     _forward_into(kappa_cols, lengths, out)
     return out

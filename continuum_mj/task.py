@@ -130,7 +130,8 @@ class ReachTask:
         unsure = np.flatnonzero(residual > REACHABLE_WITHIN)
         if len(unsure):
             residual[unsure] = self._closest_reach(goals[unsure], starts=REACH_STARTS)
-        for goal, miss in zip(goals[residual > REACHABLE_WITHIN], residual[residual > REACHABLE_WITHIN]):
+        unreachable = residual > REACHABLE_WITHIN
+        for goal, miss in zip(goals[unreachable], residual[unreachable]):
             raise ValueError(f"goal {goal.tolist()} is outside the reachable task space "
                              f"(closest reachable tip is {miss * 1000:.2f} mm away)")
         return goals
@@ -142,8 +143,9 @@ class ReachTask:
     # -- per step --------------------------------------------------------
     # One robot is computed on Python floats and small arrays (numpy's per-call
     # overhead dominates there); a batch column by column, components first
-    # (``np.moveaxis(x, -1, 0)``), writing the float32 observation in place.
-    # Both evaluate the same expressions in the same order.
+    # (`_components_first`), filling a component-first float32 observation that
+    # is transposed once at the end.  Both evaluate the same expressions in the
+    # same order.
 
     def observe(self, tip: np.ndarray, goal: np.ndarray, kappa: np.ndarray) -> np.ndarray:
         """The observation (float32) from readouts; batched over leading dimensions."""

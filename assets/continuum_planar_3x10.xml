@@ -1,5 +1,5 @@
 <mujoco model="continuum_planar_3x10">
-  <compiler angle="radian"/>
+  <compiler angle="radian" inertiafromgeom="false"/>
 
   <option timestep="0.01" gravity="0 0 0" integrator="discrete">
     <flag contact="disable"/>
@@ -17,100 +17,131 @@
     <camera name="overview" pos="-0.075 0.099 0.57"/>
     <light name="key" castshadow="false" pos="0 0.09 0.9" type="directional"/>
     <body name="s0_link0">
-      <joint name="s0_start" stiffness="4" armature="1e-06" damping="0.0002"/>
-      <geom name="s0_geom0" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1" density="1250"/>
+      <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+      <joint name="s0_start" stiffness="4" armature="1e-06" damping="0.4"/>
+      <geom name="s0_geom0" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
       <body name="s0_link1" pos="0 0.01 0">
-        <joint name="s0_hinge1" stiffness="2" armature="1e-06" damping="0.0002"/>
-        <geom name="s0_geom1" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1" density="1250"/>
+        <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+        <joint name="s0_hinge1" stiffness="2" armature="1e-06" damping="0.2"/>
+        <geom name="s0_geom1" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
         <body name="s0_link2" pos="0 0.01 0">
-          <joint name="s0_hinge2" stiffness="2" armature="1e-06" damping="0.0002"/>
-          <geom name="s0_geom2" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1" density="1250"/>
+          <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+          <joint name="s0_hinge2" stiffness="2" armature="1e-06" damping="0.2"/>
+          <geom name="s0_geom2" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
           <body name="s0_link3" pos="0 0.01 0">
-            <joint name="s0_hinge3" stiffness="2" armature="1e-06" damping="0.0002"/>
-            <geom name="s0_geom3" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1" density="1250"/>
+            <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+            <joint name="s0_hinge3" stiffness="2" armature="1e-06" damping="0.2"/>
+            <geom name="s0_geom3" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
             <body name="s0_link4" pos="0 0.01 0">
-              <joint name="s0_hinge4" stiffness="2" armature="1e-06" damping="0.0002"/>
-              <geom name="s0_geom4" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1" density="1250"/>
+              <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+              <joint name="s0_hinge4" stiffness="2" armature="1e-06" damping="0.2"/>
+              <geom name="s0_geom4" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
               <body name="s0_link5" pos="0 0.01 0">
-                <joint name="s0_hinge5" stiffness="2" armature="1e-06" damping="0.0002"/>
-                <geom name="s0_geom5" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1" density="1250"/>
+                <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                <joint name="s0_hinge5" stiffness="2" armature="1e-06" damping="0.2"/>
+                <geom name="s0_geom5" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
                 <body name="s0_link6" pos="0 0.01 0">
-                  <joint name="s0_hinge6" stiffness="2" armature="1e-06" damping="0.0002"/>
-                  <geom name="s0_geom6" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1" density="1250"/>
+                  <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                  <joint name="s0_hinge6" stiffness="2" armature="1e-06" damping="0.2"/>
+                  <geom name="s0_geom6" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
                   <body name="s0_link7" pos="0 0.01 0">
-                    <joint name="s0_hinge7" stiffness="2" armature="1e-06" damping="0.0002"/>
-                    <geom name="s0_geom7" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1" density="1250"/>
+                    <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                    <joint name="s0_hinge7" stiffness="2" armature="1e-06" damping="0.2"/>
+                    <geom name="s0_geom7" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
                     <body name="s0_link8" pos="0 0.01 0">
-                      <joint name="s0_hinge8" stiffness="2" armature="1e-06" damping="0.0002"/>
-                      <geom name="s0_geom8" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1" density="1250"/>
+                      <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                      <joint name="s0_hinge8" stiffness="2" armature="1e-06" damping="0.2"/>
+                      <geom name="s0_geom8" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
                       <body name="s0_link9" pos="0 0.01 0">
-                        <joint name="s0_hinge9" stiffness="2" armature="1e-06" damping="0.0002"/>
-                        <geom name="s0_geom9" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1" density="1250"/>
+                        <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                        <joint name="s0_hinge9" stiffness="2" armature="1e-06" damping="0.2"/>
+                        <geom name="s0_geom9" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
                         <body name="s1_link0" pos="0 0.01 0">
-                          <joint name="s0_end" stiffness="4" armature="1e-06" damping="0.0002"/>
-                          <joint name="s1_start" stiffness="4" armature="1e-06" damping="0.0002"/>
-                          <geom name="s1_geom0" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1" density="1250"/>
+                          <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                          <joint name="s0_end" stiffness="4" armature="1e-06" damping="0.4"/>
+                          <joint name="s1_start" stiffness="4" armature="1e-06" damping="0.4"/>
+                          <geom name="s1_geom0" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                           <body name="s1_link1" pos="0 0.01 0">
-                            <joint name="s1_hinge1" stiffness="2" armature="1e-06" damping="0.0002"/>
-                            <geom name="s1_geom1" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1" density="1250"/>
+                            <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                            <joint name="s1_hinge1" stiffness="2" armature="1e-06" damping="0.2"/>
+                            <geom name="s1_geom1" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                             <body name="s1_link2" pos="0 0.01 0">
-                              <joint name="s1_hinge2" stiffness="2" armature="1e-06" damping="0.0002"/>
-                              <geom name="s1_geom2" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1" density="1250"/>
+                              <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                              <joint name="s1_hinge2" stiffness="2" armature="1e-06" damping="0.2"/>
+                              <geom name="s1_geom2" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                               <body name="s1_link3" pos="0 0.01 0">
-                                <joint name="s1_hinge3" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                <geom name="s1_geom3" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1" density="1250"/>
+                                <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                <joint name="s1_hinge3" stiffness="2" armature="1e-06" damping="0.2"/>
+                                <geom name="s1_geom3" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                 <body name="s1_link4" pos="0 0.01 0">
-                                  <joint name="s1_hinge4" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                  <geom name="s1_geom4" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1" density="1250"/>
+                                  <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                  <joint name="s1_hinge4" stiffness="2" armature="1e-06" damping="0.2"/>
+                                  <geom name="s1_geom4" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                   <body name="s1_link5" pos="0 0.01 0">
-                                    <joint name="s1_hinge5" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                    <geom name="s1_geom5" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1" density="1250"/>
+                                    <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                    <joint name="s1_hinge5" stiffness="2" armature="1e-06" damping="0.2"/>
+                                    <geom name="s1_geom5" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                     <body name="s1_link6" pos="0 0.01 0">
-                                      <joint name="s1_hinge6" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                      <geom name="s1_geom6" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1" density="1250"/>
+                                      <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                      <joint name="s1_hinge6" stiffness="2" armature="1e-06" damping="0.2"/>
+                                      <geom name="s1_geom6" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                       <body name="s1_link7" pos="0 0.01 0">
-                                        <joint name="s1_hinge7" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                        <geom name="s1_geom7" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1" density="1250"/>
+                                        <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                        <joint name="s1_hinge7" stiffness="2" armature="1e-06" damping="0.2"/>
+                                        <geom name="s1_geom7" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                         <body name="s1_link8" pos="0 0.01 0">
-                                          <joint name="s1_hinge8" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                          <geom name="s1_geom8" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1" density="1250"/>
+                                          <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                          <joint name="s1_hinge8" stiffness="2" armature="1e-06" damping="0.2"/>
+                                          <geom name="s1_geom8" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                           <body name="s1_link9" pos="0 0.01 0">
-                                            <joint name="s1_hinge9" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                            <geom name="s1_geom9" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1" density="1250"/>
+                                            <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                            <joint name="s1_hinge9" stiffness="2" armature="1e-06" damping="0.2"/>
+                                            <geom name="s1_geom9" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                             <body name="s2_link0" pos="0 0.01 0">
-                                              <joint name="s1_end" stiffness="4" armature="1e-06" damping="0.0002"/>
-                                              <joint name="s2_start" stiffness="4" armature="1e-06" damping="0.0002"/>
-                                              <geom name="s2_geom0" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1" density="1250"/>
+                                              <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                              <joint name="s1_end" stiffness="4" armature="1e-06" damping="0.4"/>
+                                              <joint name="s2_start" stiffness="4" armature="1e-06" damping="0.4"/>
+                                              <geom name="s2_geom0" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                               <body name="s2_link1" pos="0 0.01 0">
-                                                <joint name="s2_hinge1" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                                <geom name="s2_geom1" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1" density="1250"/>
+                                                <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                <joint name="s2_hinge1" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                <geom name="s2_geom1" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                 <body name="s2_link2" pos="0 0.01 0">
-                                                  <joint name="s2_hinge2" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                                  <geom name="s2_geom2" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1" density="1250"/>
+                                                  <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                  <joint name="s2_hinge2" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                  <geom name="s2_geom2" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                   <body name="s2_link3" pos="0 0.01 0">
-                                                    <joint name="s2_hinge3" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                                    <geom name="s2_geom3" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1" density="1250"/>
+                                                    <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                    <joint name="s2_hinge3" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                    <geom name="s2_geom3" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                     <body name="s2_link4" pos="0 0.01 0">
-                                                      <joint name="s2_hinge4" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                                      <geom name="s2_geom4" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1" density="1250"/>
+                                                      <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                      <joint name="s2_hinge4" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                      <geom name="s2_geom4" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                       <body name="s2_link5" pos="0 0.01 0">
-                                                        <joint name="s2_hinge5" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                                        <geom name="s2_geom5" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1" density="1250"/>
+                                                        <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                        <joint name="s2_hinge5" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                        <geom name="s2_geom5" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                         <body name="s2_link6" pos="0 0.01 0">
-                                                          <joint name="s2_hinge6" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                                          <geom name="s2_geom6" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1" density="1250"/>
+                                                          <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                          <joint name="s2_hinge6" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                          <geom name="s2_geom6" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                           <body name="s2_link7" pos="0 0.01 0">
-                                                            <joint name="s2_hinge7" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                                            <geom name="s2_geom7" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1" density="1250"/>
+                                                            <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                            <joint name="s2_hinge7" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                            <geom name="s2_geom7" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                             <body name="s2_link8" pos="0 0.01 0">
-                                                              <joint name="s2_hinge8" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                                              <geom name="s2_geom8" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1" density="1250"/>
+                                                              <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                              <joint name="s2_hinge8" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                              <geom name="s2_geom8" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                               <body name="s2_link9" pos="0 0.01 0">
-                                                                <joint name="s2_hinge9" stiffness="2" armature="1e-06" damping="0.0002"/>
-                                                                <geom name="s2_geom9" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1" density="1250"/>
+                                                                <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                                <joint name="s2_hinge9" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                                <geom name="s2_geom9" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                                 <body name="tip" pos="0 0.01 0">
-                                                                  <joint name="s2_end" stiffness="4" armature="1e-06" damping="0.0002"/>
-                                                                  <geom name="tip_cap" size="0.005" contype="0" conaffinity="0" group="1" rgba="0.15 0.15 0.15 1" density="1250"/>
+                                                                  <inertial pos="0 0 0" mass="1e-09" diaginertia="1e-15 1e-15 1e-15"/>
+                                                                  <joint name="s2_end" stiffness="4" armature="1e-06" damping="0.4"/>
+                                                                  <geom name="tip_cap" size="0.005" contype="0" conaffinity="0" group="1" rgba="0.15 0.15 0.15 1"/>
                                                                   <site name="tip" size="0.0025" rgba="0 0 0 0"/>
                                                                   <camera name="tip_follow" pos="0 0 0.36" mode="trackcom"/>
                                                                 </body>

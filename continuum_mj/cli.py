@@ -3,13 +3,17 @@
     continuum-mj info
     continuum-mj train --algo ddpg --preset fast --seed 0 [--steps N] [--set key=value ...] [--resume RUN]
     continuum-mj evaluate MODEL_OR_RUN --backend kinematic|mujoco [--preset P] [--episodes N]
-    continuum-mj gap MODEL_OR_RUN [MODEL_OR_RUN ...] [--presets ideal default gravity payload]
+    continuum-mj gap MODEL_OR_RUN [MODEL_OR_RUN ...] [--presets ideal default ... realistic]
+    continuum-mj sweep MODEL_OR_RUN [...] --param tip_mass --values 0 0.01 0.02 [--preset realistic]
     continuum-mj render MODEL_OR_RUN --backend kinematic|mujoco [--episodes N] [--side-by-side]
     continuum-mj figures RUN             (training curve and task space from a run directory)
     continuum-mj export-mjcf [--out PATH]
     continuum-mj main                    (train -> evaluate on both -> gap report -> video)
 
 MODEL_OR_RUN is a run directory, a model .zip, or ``shipped`` (the pretrained policy).
+evaluate, gap, sweep, render and main take ``--physics key=value`` (MujocoConfig fields or
+``material=NAME``; every MuJoCo rung) and ``--sensing key=value`` (tip_noise in mm, latency in
+control steps, curvature=measured|commanded), each repeatable; ``continuum-mj info`` lists them.
 """
 
 from __future__ import annotations
@@ -33,7 +37,9 @@ def _cmd_info(args: argparse.Namespace) -> int:
     import numpy
 
     import continuum_mj
-    from continuum_mj.backends.mujoco_model import PRESET_DOCS, preset_config
+    from continuum_mj.backends.materials import MATERIAL_DOCS
+    from continuum_mj.backends.mujoco_model import PRESET_DOCS, MujocoConfig, preset_config
+    from continuum_mj.sensing import SensingConfig
 
     robot = continuum_mj.RobotSpec()
     versions = {"continuum_mj": continuum_mj.__version__, "mujoco": mujoco.__version__,
@@ -46,7 +52,9 @@ def _cmd_info(args: argparse.Namespace) -> int:
             versions[name] = "not installed"
     envs = sorted(env_id for env_id in gymnasium.registry if env_id in continuum_mj.ENV_IDS)
     info = {"versions": versions, "robot_spec": robot.to_dict(), "env_ids": envs,
-            "mujoco_presets": PRESET_DOCS,
+            "mujoco_presets": PRESET_DOCS, "materials": MATERIAL_DOCS,
+            "physics_keys": list(MujocoConfig.field_names()) + ["material"],
+            "sensing_keys": list(SensingConfig().to_dict()),
             "default_mujoco_substeps": preset_config("default").substeps(robot)}
     if args.json:
         print(json.dumps(info, indent=2))
@@ -55,9 +63,14 @@ def _cmd_info(args: argparse.Namespace) -> int:
     print("versions:   " + ", ".join(f"{k} {v}" for k, v in versions.items() if k != "continuum_mj"))
     print("robot spec: " + ", ".join(f"{k}={v}" for k, v in robot.to_dict().items()))
     print("env ids:    " + ", ".join(envs))
-    print("MuJoCo presets:")
+    print("MuJoCo presets (the gap ladder, easiest first):")
     for name, doc in PRESET_DOCS.items():
-        print(f"  {name:8s} {doc}")
+        print(f"  {name:10s} {doc}")
+    print("materials (--physics material=NAME):")
+    for name, doc in MATERIAL_DOCS.items():
+        print(f"  {name:13s} {doc}")
+    print("--physics keys: " + ", ".join(info["physics_keys"]))
+    print("--sensing keys: " + ", ".join(info["sensing_keys"]))
     return 0
 
 
@@ -73,7 +86,14 @@ def _cmd_export_mjcf(args: argparse.Namespace) -> int:
 def _train_config(args: argparse.Namespace):
     from continuum_mj.training import TrainConfig, parse_overrides
 
-    return TrainConfig.resolve(args.algo, args.preset, parse_overrides(args.set), seed=args.seed,
+    overrides = parse_overrides(args.set)
+    sensing = parse_pairs(args.sensing, "--sensing")
+    if sensing:
+        from continuum_mj.sensing import SensingConfig
+
+        SensingConfig.from_fields(sensing)  # checked before the run directory exists
+        overrides["env_kwargs"] = {**dict(overrides.get("env_kwargs") or {}), "sensing": sensing}
+    return TrainConfig.resolve(args.algo, args.preset, overrides, seed=args.seed,
                                backend=args.backend, mujoco_preset=args.mujoco_preset,
                                total_timesteps=args.steps, eval_freq=args.eval_freq,
                                eval_episodes=args.eval_episodes, checkpoint_freq=args.checkpoint_freq,
@@ -89,6 +109,41 @@ def _cmd_train(args: argparse.Namespace) -> int:
                     command=["continuum-mj"] + sys.argv[1:])
     _say(f"trained in {time.time() - start:.0f} s; run directory {run_dir}")
     return 0
+
+
+def parse_value(text: str):
+    """A command-line value: an integer, a number, or else the string itself."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def parse_pairs(pairs: list[str] | None, option: str) -> dict:
+    out = {}
+    for pair in pairs or []:
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"{option} takes key=value, got {pair!r}")
+        out[key.strip()] = parse_value(value.strip())
+    return out
+
+
+def _overrides(args: argparse.Namespace, presets) -> tuple[dict, dict]:
+    """(physics, sensing) overrides, checked against every rung they will be used with,
+    before anything runs or is written."""
+    from continuum_mj.backends.mujoco_model import preset_config
+    from continuum_mj.sensing import resolve_sensing
+
+    physics = parse_pairs(args.physics, "--physics")
+    sensing = parse_pairs(args.sensing, "--sensing")
+    for preset in presets:
+        preset_config(preset, **physics)
+        resolve_sensing(preset, sensing)
+    resolve_sensing(None, sensing)
+    return physics, sensing
 
 
 def _protocol(args: argparse.Namespace):
@@ -109,11 +164,18 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from continuum_mj.evaluation import evaluate_policy, format_summary_table
     from continuum_mj.policies import load_policy
 
+    if args.backend == "kinematic" and (args.preset or args.physics):
+        raise ValueError("--preset and --physics apply to the MuJoCo backend (use --backend mujoco)")
+    physics, sensing = _overrides(args, [args.preset or "default"] if args.backend == "mujoco" else [])
     policy = load_policy(args.model)
     protocol = _protocol(args)
     start = time.time()
+    extra = {"mujoco_options": physics} if physics else {}
+    if sensing:
+        extra["sensing"] = sensing
     result = evaluate_policy(policy.model, protocol, backend=args.backend, preset=args.preset,
-                             **policy.env_kwargs)
+                             reachability=args.backend == "mujoco" and not args.no_reachability,
+                             **policy.env_kwargs, **extra)
     elapsed = time.time() - start
     paths = result.save(_out_dir(args, policy, "evaluation"))
     print(format_summary_table([result.summary()]))
@@ -125,9 +187,11 @@ def _cmd_gap(args: argparse.Namespace) -> int:
     from continuum_mj.gap import run_gap, write_gap_report
     from continuum_mj.policies import load_policy
 
+    physics, sensing = _overrides(args, args.presets)
     protocol = _protocol(args)
     policies = [load_policy(m) for m in args.models]
-    per_run = [run_gap(p.model, args.presets, protocol, p.env_kwargs, progress=_say, bars=True) for p in policies]
+    per_run = [run_gap(p.model, args.presets, protocol, p.env_kwargs, progress=_say, bars=True, physics=physics,
+                       sensing=sensing) for p in policies]
     out = Path(args.out) if args.out else _out_dir(args, policies[0], "gap")
     paths = write_gap_report(per_run, out, [p.name for p in policies])
     print(paths["md"].read_text())
@@ -138,22 +202,27 @@ def _cmd_gap(args: argparse.Namespace) -> int:
 def _cmd_render(args: argparse.Namespace) -> int:
     from continuum_mj.policies import load_policy
 
+    if args.backend == "kinematic" and not args.side_by_side and (args.preset or args.physics):
+        raise ValueError("--preset and --physics apply to the MuJoCo backend (use --backend mujoco or --side-by-side)")
+    mujoco_used = args.backend == "mujoco" or args.side_by_side
+    physics, sensing = _overrides(args, [args.preset or "default"] if mujoco_used else [])
     policy = load_policy(args.model)
     written = render_videos(policy, args.backend, args.preset, _protocol(args), args.episodes_to_render,
                             _out_dir(args, policy, "videos"), args.format, args.side_by_side,
                             args.frames_per_step, args.width, args.height, progress=not args.no_progress,
-                            camera=args.camera)
+                            camera=args.camera, physics=physics, sensing=sensing)
     for path in written:
         _say(f"wrote {path}")
     return 0
 
 
 def render_videos(policy, backend, preset, protocol, count, out_dir: Path, fmt="mp4", side_by_side=False,
-                  frames_per_step=4, width=640, height=480, progress=True, camera="overview") -> list[Path]:
-    """One video per held-out episode (episode i of the evaluation protocol = row i of its CSV)."""
+                  frames_per_step=4, width=640, height=480, progress=True, camera="overview",
+                  physics=None, sensing=None) -> list[Path]:
+    """One video per held-out episode (episode i of the evaluation protocol = row i of its CSV,
+    with the same sensor noise).  ``physics`` applies to the MuJoCo side, ``sensing`` to both."""
     import numpy as np
-    from tqdm import tqdm
-
+    from continuum_mj.progress import progress_bar
     from continuum_mj.rendering import SceneRenderer, episode_frames, write_video
     from continuum_mj.spec import RobotSpec
 
@@ -164,14 +233,16 @@ def render_videos(policy, backend, preset, protocol, count, out_dir: Path, fmt="
     preset = preset or ("default" if backend == "mujoco" or side_by_side else None)
     written = []
     try:
-        for episode in tqdm(range(count), desc="render", unit="episode", disable=not progress):
+        kinematic_env = dict(policy.env_kwargs, **({"sensing": sensing} if sensing else {}))
+        mujoco_env = dict(kinematic_env, **({"mujoco_options": physics} if physics else {}))
+        for episode in progress_bar(range(count), desc="render", unit="episode", disable=not progress):
             common = dict(horizon=protocol.horizon, frames_per_step=frames_per_step, tolerance=protocol.tolerance,
-                          env_kwargs=policy.env_kwargs)
+                          seed=protocol.seed + episode)
             if side_by_side:
                 left = episode_frames(policy.model, renderer, starts[episode], goals[episode], backend="kinematic",
-                                      label="kinematic", **common)
+                                      label="kinematic", env_kwargs=kinematic_env, **common)
                 right = episode_frames(policy.model, renderer, starts[episode], goals[episode], backend="mujoco",
-                                       preset=preset, label=f"mujoco:{preset}", **common)
+                                       preset=preset, label=f"mujoco:{preset}", env_kwargs=mujoco_env, **common)
                 n = max(len(left), len(right))
                 left += [left[-1]] * (n - len(left))
                 right += [right[-1]] * (n - len(right))
@@ -179,13 +250,36 @@ def render_videos(policy, backend, preset, protocol, count, out_dir: Path, fmt="
                 name = f"episode{episode:04d}_side_by_side_{preset}"
             else:
                 frames = episode_frames(policy.model, renderer, starts[episode], goals[episode], backend=backend,
-                                        preset=preset if backend == "mujoco" else None, **common)
+                                        preset=preset if backend == "mujoco" else None,
+                                        env_kwargs=mujoco_env if backend == "mujoco" else kinematic_env, **common)
                 name = f"episode{episode:04d}_{backend}" + (f"_{preset}" if backend == "mujoco" else "")
             fps = frames_per_step / robot.dt
             written.append(write_video(out_dir / f"{name}.{fmt}", frames, fps))
     finally:
         renderer.close()
     return written
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from continuum_mj.policies import load_policy
+    from continuum_mj.sweep import resolve_sweep, run_sweep, write_sweep
+
+    values = [parse_value(v) for v in args.values]
+    kind = resolve_sweep(args.param, values, args.backend, args.preset)  # every value checked before running
+    physics, sensing = _overrides(args, [args.preset] if args.backend == "mujoco" else [])
+    if kind == "physics" and args.param in physics or kind == "sensing" and args.param in sensing:
+        raise ValueError(f"--{kind} sets {args.param}, the swept parameter; leave it out")
+    protocol = _protocol(args)
+    policies = [load_policy(m) for m in args.models]
+    out = Path(args.out) if args.out else _out_dir(args, policies[0], f"sweep_{args.param}")
+    runs = {p.name: run_sweep(p.model, args.param, values, protocol, backend=args.backend, preset=args.preset,
+                              env_kwargs=p.env_kwargs, physics=physics, sensing=sensing,
+                              reachability=not args.no_reachability, progress=_say) for p in policies}
+    paths = write_sweep(runs, args.param, values, out, meta={"backend": args.backend, "preset": args.preset,
+                                                     "physics": physics, "sensing": sensing})
+    print(paths["md"].read_text())
+    _say(f"wrote {paths['json']}, {paths['csv']} and {paths['figure']}")
+    return 0
 
 
 def _cmd_figures(args: argparse.Namespace) -> int:
@@ -207,6 +301,7 @@ def _cmd_main(args: argparse.Namespace) -> int:
     from continuum_mj.policies import load_policy
     from continuum_mj.training import TrainConfig, train
 
+    physics, sensing = _overrides(args, args.presets)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.use_shipped:
@@ -224,13 +319,13 @@ def _cmd_main(args: argparse.Namespace) -> int:
     protocol = _protocol(args)
     _say(f"2/4 evaluating on the kinematic model and the MuJoCo presets {', '.join(args.presets)}")
     results = run_gap(policy.model, args.presets, protocol, policy.env_kwargs, progress=_say,
-                      bars=not args.no_progress)
+                      bars=not args.no_progress, physics=physics, sensing=sensing)
     _say("3/4 writing the gap report")
     paths = write_gap_report([results], out, [policy.name])
     print(paths["md"].read_text())
     _say("4/4 rendering a side-by-side video of held-out episode 0 (kinematic | MuJoCo default)")
     videos = render_videos(policy, "mujoco", "default", protocol, 1, out / "videos", "mp4", side_by_side=True,
-                           progress=not args.no_progress)
+                           progress=not args.no_progress, physics=physics, sensing=sensing)
     _say(f"done: report {paths['md']}, figures {out / 'figures'}, video {videos[0]}")
     return 0
 
@@ -241,6 +336,12 @@ def _add_protocol_args(p: argparse.ArgumentParser, out_default: str | None = Non
     p.add_argument("--tolerance", type=float, default=0.01, help="success tolerance in m (default %(default)s)")
     p.add_argument("--eval-seed", type=int, default=20240901, help="seed of the held-out episode set")
     p.add_argument("--out", default=out_default, help="output folder" + (" (default %(default)s)" if out_default else ""))
+    p.add_argument("--physics", action="append", metavar="KEY=VALUE",
+                   help="a MuJoCo physics field on every MuJoCo rung, e.g. tip_mass=0.02 or material=niti_tdcr "
+                        "(repeatable; `continuum-mj info` lists the keys)")
+    p.add_argument("--sensing", action="append", metavar="KEY=VALUE",
+                   help="a sensor field on every model: tip_noise=MM, latency=STEPS, curvature=measured|commanded "
+                        "(repeatable)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -258,7 +359,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("export-mjcf", help="regenerate the MJCF model file")
     p.add_argument("--out", help="output path (default: the shipped assets/continuum_planar_3x10.xml)")
-    p.add_argument("--preset", default="default", choices=sorted(MJ_PRESETS), help="MuJoCo fidelity preset")
+    p.add_argument("--preset", default="default", choices=list(MJ_PRESETS), help="MuJoCo fidelity preset")
     p.add_argument("--links", type=int, default=10, help="links per section")
     p.set_defaults(func=_cmd_export_mjcf)
 
@@ -268,8 +369,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=None, help="environment steps (default: the preset's)")
     p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
-    p.add_argument("--mujoco-preset", default=None, choices=sorted(MJ_PRESETS))
+    p.add_argument("--mujoco-preset", default=None, choices=list(MJ_PRESETS))
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a hyperparameter (repeatable)")
+    p.add_argument("--sensing", action="append", metavar="KEY=VALUE",
+                   help="train with a sensor model, e.g. latency=1 (repeatable; kept in the run's env_kwargs, "
+                        "so evaluation shows the policy the same sensor)")
     p.add_argument("--runs-dir", default="runs")
     p.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run from its last checkpoint")
     p.add_argument("--eval-freq", type=int, default=25_000)
@@ -282,20 +386,34 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("evaluate", help="the evaluation protocol on one backend")
     p.add_argument("model", help="run directory, model .zip, or 'shipped'")
     p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
-    p.add_argument("--preset", default=None, choices=sorted(MJ_PRESETS), help="MuJoCo preset (default: default)")
+    p.add_argument("--preset", default=None, choices=list(MJ_PRESETS), help="MuJoCo preset (default: default)")
+    p.add_argument("--no-reachability", action="store_true",
+                   help="skip the search for which goals the MuJoCo model can reach")
     _add_protocol_args(p)
     p.set_defaults(func=_cmd_evaluate)
 
     p = sub.add_parser("gap", help="sim-to-sim gap report: kinematic vs every MuJoCo preset")
     p.add_argument("models", nargs="+", help="run directories / model files / 'shipped' (several: seeds)")
-    p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=sorted(MJ_PRESETS))
+    p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=list(MJ_PRESETS),
+                   help="MuJoCo rungs (default: the whole ladder; reported in ladder order)")
     _add_protocol_args(p)
     p.set_defaults(func=_cmd_gap)
+
+    p = sub.add_parser("sweep", help="robustness curve: success and final distance while one parameter varies")
+    p.add_argument("models", nargs="+", help="run directories / model files / 'shipped' (several: overlaid)")
+    p.add_argument("--param", required=True, help="a physics key (e.g. tip_mass) or a sensing key (e.g. latency)")
+    p.add_argument("--values", nargs="+", required=True, help="the parameter's values")
+    p.add_argument("--backend", default="mujoco", choices=("kinematic", "mujoco"))
+    p.add_argument("--preset", default="default", choices=list(MJ_PRESETS),
+                   help="the rung the parameter varies on (default %(default)s)")
+    p.add_argument("--no-reachability", action="store_true", help="skip the reachability search per value")
+    _add_protocol_args(p)
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("render", help="videos of held-out test episodes (headless)")
     p.add_argument("model", help="run directory, model .zip, or 'shipped'")
     p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
-    p.add_argument("--preset", default=None, choices=sorted(MJ_PRESETS))
+    p.add_argument("--preset", default=None, choices=list(MJ_PRESETS))
     p.add_argument("--render-episodes", dest="episodes_to_render", type=int, default=1,
                    help="how many held-out episodes to render (default %(default)s)")
     p.add_argument("--format", default="mp4", choices=("mp4", "gif"))
@@ -317,7 +435,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=None, help="training steps (default: the fast preset's)")
     p.add_argument("--use-shipped", action="store_true", help="skip training; use the shipped policy")
-    p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=sorted(MJ_PRESETS))
+    p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=list(MJ_PRESETS),
+                   help="MuJoCo rungs (default: the whole ladder)")
     p.add_argument("--no-progress", action="store_true")
     _add_protocol_args(p, out_default="results/main")
     p.set_defaults(func=_cmd_main)

@@ -9,6 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from continuum_mj.backends import Backend, make_backend
+from continuum_mj.sensing import Sensor, SensingConfig, noise_seed, resolve_sensing
 from continuum_mj.spec import RobotSpec
 from continuum_mj.task import ReachTask
 
@@ -22,6 +23,12 @@ def robot_from(robot: RobotSpec | Mapping[str, Any] | None) -> RobotSpec:
     if isinstance(robot, RobotSpec):
         return robot
     return RobotSpec.from_dict(robot)
+
+
+def make_sensor(backend: str | Backend, preset: Any, sensing: Any, num: int, n_sections: int):
+    """(SensingConfig, Sensor or None): the rung's sensing on the MuJoCo backend, updated by ``sensing``."""
+    config = resolve_sensing(preset if backend == "mujoco" else None, sensing)
+    return config, (None if config.ideal else Sensor(config, num, n_sections))
 
 
 def action_to_rate(action, shape: tuple[int, ...], rate_max: float, name: str = "action") -> np.ndarray:
@@ -60,10 +67,13 @@ class ContinuumReachEnv(gym.Env):
 
     ## Observation Space
     ``observation="default"``: ``Box((6 + N,), float32)`` with tip / L,
-    goal / L, (goal - tip) / L (L = total length, 0.3 m) and the measured
+    goal / L, 10 (goal - tip) / L (L = total length, 0.3 m) and the measured
     curvatures scaled to [-1, 1] by the limits.  ``observation="paper"``:
     the paper's 4 numbers (x, y, x_goal, y_goal) in metres (not Markov for a
-    redundant robot, kept for reproduction).
+    redundant robot, kept for reproduction).  With a sensor model
+    (``sensing=``, or a ladder preset that has one) the tip and curvatures in
+    the observation are the sensed ones (noise, latency, commanded
+    curvatures; `continuum_mj.sensing`); ``info`` keeps the true values.
 
     ## Rewards
     Computed on the state after the action.  ``reward="distance"`` (default):
@@ -93,21 +103,26 @@ class ContinuumReachEnv(gym.Env):
 
     ## Arguments
     ``gym.make("ContinuumReach-v0", backend="kinematic" | "mujoco",
-    preset=None | "ideal" | "default" | "gravity" | "payload",
-    mujoco_options=None, robot=None, observation="default",
+    preset=None | "ideal" | "default" | "gravity" | "payload" | "open_loop" | "friction" | "realistic",
+    mujoco_options=None, sensing=None, robot=None, observation="default",
     reward="distance", tolerance=0.01, terminate_on_success=False,
     render_mode=None | "rgb_array", width=640, height=480, camera="overview")``.
-    ``robot`` is a `RobotSpec` or its fields as a dict; ``preset`` and
-    ``mujoco_options`` (fields of `MujocoConfig`) apply to the MuJoCo backend.
+    ``robot`` is a `RobotSpec` or its fields as a dict; ``preset`` (a rung of
+    the gap ladder, `continuum_mj.ladder`) and ``mujoco_options`` (fields of
+    `MujocoConfig`, or ``material=``) apply to the MuJoCo backend;
+    ``sensing`` (fields of `SensingConfig`) applies to both and updates the
+    preset's sensing.
 
     ## Version History
-    * v0: initial release.
+    * v0: initial release; the gap ladder's presets and ``sensing`` added without changing
+      the default behaviour.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
     def __init__(self, backend: str | Backend = "kinematic", *, preset: Any = None,
                  mujoco_options: Mapping[str, Any] | None = None,
+                 sensing: Mapping[str, Any] | SensingConfig | None = None,
                  robot: RobotSpec | Mapping[str, Any] | None = None,
                  observation: str = "default", reward: str = "distance", tolerance: float = 0.01,
                  terminate_on_success: bool = False, render_mode: str | None = None,
@@ -118,8 +133,9 @@ class ContinuumReachEnv(gym.Env):
         self.task = ReachTask(self.robot, observation=observation, reward=reward, tolerance=tolerance)
         self.terminate_on_success = bool(terminate_on_success)
         n = self.robot.n_sections
+        self.sensing, self._sensor = make_sensor(self.backend.name, preset, sensing, 1, n)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        low, high = self.task.observation_bounds()
+        low, high = self.task.observation_bounds(self.sensing.tip_noise * 1e-3)
         self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
@@ -145,12 +161,16 @@ class ContinuumReachEnv(gym.Env):
         # Always draw both, so the random stream does not depend on which options are given.
         kappa = self.task.sample_kappa(self.np_random)
         goal = self.task.sample_goal(self.np_random)
+        sensor = self._sensor
+        seed = noise_seed(self.np_random.random()) if sensor is not None and sensor.config.noisy else None
         if options.get("kappa") is not None:
             kappa = self.robot.check_kappa(options["kappa"], "reset option 'kappa'")
         if options.get("goal") is not None:
             goal = self.task.check_goal(options["goal"])
         self._goal = np.array(goal, dtype=np.float64)  # our own copy: the caller may reuse theirs
         self.backend.reset(kappa)
+        if sensor is not None:
+            sensor.reset([0], self.backend.tip_position, self.backend.kappa, [seed])
         if self._renderer is not None:
             self._renderer.reset()
         obs, _, info = self._readout()
@@ -175,7 +195,12 @@ class ContinuumReachEnv(gym.Env):
 
     def _readout(self):
         backend = self.backend
-        return self.task.readout(backend.tip_position, self._goal, backend.kappa, backend.kappa_cmd)
+        tip, kappa, kappa_cmd = backend.tip_position, backend.kappa, backend.kappa_cmd
+        sensed = None
+        if self._sensor is not None:
+            seen_tip, seen_kappa = self._sensor.sense(tip[None], kappa[None], kappa_cmd[None])
+            sensed = (seen_tip[0], seen_kappa[0])
+        return self.task.readout(tip, self._goal, kappa, kappa_cmd, sensed)
 
     @property
     def goal(self) -> np.ndarray:

@@ -12,7 +12,12 @@
   percentile bootstrap over episodes.
 * Also reported: the model error, the tip's distance from the analytic tip of
   the commanded curvatures (mean over all steps): how far a MuJoCo preset is
-  from constant curvature under this policy (0 on the kinematic model).
+  from constant curvature under this policy (0 on the kinematic model); and,
+  with ``reachability=True`` on MuJoCo, the fraction of the goals that the
+  physical model can reach at all (`continuum_mj.reachability`), so that
+  success on a rung measures the controller, not the robot's reach.
+* Each episode's env is seeded with protocol.seed + episode index, so a
+  sensor model's noise is the same on every backend (paired episodes).
 
 All episodes of one evaluation step together through the vectorised env (on
 the MuJoCo backend, one `mujoco.rollout` call per control step for all robots);
@@ -53,9 +58,21 @@ class EvalProtocol:
 
     def episodes_for(self, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
         """(start curvatures (E, N), goals (E, 2)): the same for every backend and policy."""
+        starts, goals, _ = self._draw(robot)
+        return starts, goals
+
+    def goals_with_witnesses(self, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
+        """(goals (E, 2), witnesses (E, N)): each goal with the curvatures it is the tip of."""
+        _, goals, witnesses = self._draw(robot)
+        return goals, witnesses
+
+    def _draw(self, robot: RobotSpec):
+        # The env's draws: a start shape, then the shape whose tip is the goal (`ReachTask.sample_goal`).
         task = ReachTask(robot, tolerance=self.tolerance)
         rng = np.random.default_rng(self.seed)
-        return task.sample_kappa(rng, (self.episodes,)), task.sample_goal(rng, (self.episodes,))
+        starts = task.sample_kappa(rng, (self.episodes,))
+        witnesses = task.sample_kappa(rng, (self.episodes,))
+        return starts, task.goal_of(witnesses), witnesses
 
 
 def wilson_interval(successes: int, n: int) -> tuple[float, float]:
@@ -96,6 +113,8 @@ class EvaluationResult:
     kappa_cmd: np.ndarray     # (E, T + 1, N) 1/m
     failures: np.ndarray      # (E,) "" or the physics failure
     lengths: np.ndarray       # (N,) section lengths of the robot, m
+    reachable: np.ndarray | None = None  # (E,) bool: the goal is reachable by this physical model
+    setup: dict[str, Any] = dataclasses.field(default_factory=dict)  # physics and sensing used
 
     @property
     def label(self) -> str:
@@ -148,8 +167,12 @@ class EvaluationResult:
                 "mean_ci95": bootstrap_interval(steps, np.mean),
                 "median": float(np.median(steps)) if len(steps) else float("nan")},
             "physics_failures": int((self.failures != "").sum()),
+            "goals_reachable": (None if self.reachable is None else
+                                {"value": float(self.reachable.mean()),
+                                 "ci95": wilson_interval(int(self.reachable.sum()), n)}),
             "model_error_mm": {"mean": float(self.model_error.mean() * 1000),
                                "p95": float(_p95(self.model_error) * 1000)},
+            **self.setup,
         }
 
     def per_episode_rows(self) -> list[dict[str, Any]]:
@@ -159,7 +182,8 @@ class EvaluationResult:
                          "goal_x": f"{self.goal[i, 0]:.6f}", "goal_y": f"{self.goal[i, 1]:.6f}",
                          "final_distance_mm": f"{self.final_distance[i] * 1000:.4f}",
                          "success_final": int(self.success_final[i]), "reached_any": int(self.reached[i]),
-                         "first_reach_step": int(self.first_reach_step[i]), "physics_failure": self.failures[i]})
+                         "first_reach_step": int(self.first_reach_step[i]), "physics_failure": self.failures[i],
+                         "goal_reachable": "" if self.reachable is None else int(self.reachable[i])})
         return rows
 
     def save(self, folder: str | Path, name: str | None = None) -> dict[str, Path]:
@@ -178,7 +202,9 @@ class EvaluationResult:
         np.savez_compressed(npz, distance=self.distance, tip=self.tip, goal=self.goal, kappa=self.kappa,
                             kappa_cmd=self.kappa_cmd, failures=self.failures.astype(str), lengths=self.lengths,
                             backend=self.backend, preset=self.preset or "",
-                            protocol=json.dumps(dataclasses.asdict(self.protocol)))
+                            protocol=json.dumps(dataclasses.asdict(self.protocol)),
+                            reachable=np.zeros(0, bool) if self.reachable is None else self.reachable,
+                            setup=json.dumps(self.setup))
         from continuum_mj.io import atomic_write_bytes
 
         atomic_write_bytes(paths["npz"], npz.getvalue())
@@ -194,7 +220,9 @@ class EvaluationResult:
             return cls(backend=str(data["backend"]), preset=str(data["preset"]) or None,
                        protocol=EvalProtocol(**json.loads(str(data["protocol"]))), distance=data["distance"],
                        tip=data["tip"], goal=data["goal"], kappa=data["kappa"], kappa_cmd=data["kappa_cmd"],
-                       failures=data["failures"].astype(object), lengths=data["lengths"])
+                       failures=data["failures"].astype(object), lengths=data["lengths"],
+                       reachable=(data["reachable"] if "reachable" in data and len(data["reachable"]) else None),
+                       setup=json.loads(str(data["setup"])) if "setup" in data else {})
         except (KeyError, ValueError, OSError) as error:
             raise ValueError(f"{path} is not a continuum_mj evaluation file (corrupt or incomplete): {error}") from None
 
@@ -214,11 +242,15 @@ def check_policy_matches(policy, env) -> None:
 
 def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: str = "kinematic",
                     preset: str | None = None, robot: RobotSpec | None = None, batch_size: int | None = None,
-                    threads: int | None = None, progress: bool = False, **env_kwargs: Any) -> EvaluationResult:
+                    threads: int | None = None, progress: bool = False, reachability: bool = False,
+                    **env_kwargs: Any) -> EvaluationResult:
     """Run ``policy`` (anything with SB3's ``predict``) on the protocol's episodes.
 
     Episodes run in batches of ``batch_size`` (default: all at once); ``progress``
-    shows a bar over the control steps.
+    shows a bar over the control steps.  ``env_kwargs`` go to the env
+    (``observation``, ``reward``, ``mujoco_options``, ``sensing``, ...);
+    ``reachability`` adds, on MuJoCo, which goals the physical model can reach.
+    The result records the physics and sensing it ran with.
     """
     protocol = protocol or EvalProtocol()
     robot = robot or RobotSpec()
@@ -235,25 +267,38 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
                                       tolerance=protocol.tolerance, autoreset_mode="disabled",
                                       max_episode_steps=protocol.horizon, threads=threads, **env_kwargs)
         check_policy_matches(policy, env)
+        # Episode e's env is seeded with protocol.seed + e (its sensor noise), whatever the batching.
         chunks.append(_run_batch(policy, env, starts[begin:end], goals[begin:end], protocol.horizon,
-                                 f"{backend}{':' + preset if preset else ''}" if progress else None))
+                                 f"{backend}{':' + preset if preset else ''}" if progress else None,
+                                 seed=protocol.seed + begin))
         env.close()
     stacked = {key: np.concatenate([c[key] for c in chunks]) for key in chunks[0]}
+    setup = {"sensing": env.sensing.to_dict()}
+    reachable = None
+    if backend == "mujoco":
+        from continuum_mj.backends.mujoco_model import config_from
+
+        config = config_from(preset, **dict(env_kwargs.get("mujoco_options") or {}))
+        setup["physics"] = config.to_dict()
+        if reachability:
+            from continuum_mj.reachability import protocol_reach
+
+            reachable = protocol_reach(robot, config, protocol).reachable
     return EvaluationResult(backend=backend, preset=preset, protocol=protocol, goal=goals,
-                            lengths=robot.lengths_array, **stacked)
+                            lengths=robot.lengths_array, reachable=reachable, setup=setup, **stacked)
 
 
 def _run_batch(policy, env: ContinuumReachVectorEnv, starts, goals, horizon: int,
-               progress_label: str | None = None) -> dict[str, np.ndarray]:
-    obs, info = env.reset(options={"kappa": starts, "goal": goals})
+               progress_label: str | None = None, seed: int | None = None) -> dict[str, np.ndarray]:
+    obs, info = env.reset(seed=seed, options={"kappa": starts, "goal": goals})
     record = {"distance": [info["distance"]], "tip": [info["tip"]], "kappa": [info["kappa"]],
               "kappa_cmd": [info["kappa_cmd"]]}
     failures = np.full(env.num_envs, "", dtype=object)
     steps = range(horizon)
     if progress_label:
-        from tqdm import tqdm
+        from continuum_mj.progress import progress_bar
 
-        steps = tqdm(steps, desc=f"evaluate {progress_label}", unit="step", leave=False)
+        steps = progress_bar(steps, desc=f"evaluate {progress_label}", unit="step", leave=False)
     for _ in steps:
         action, _ = policy.predict(obs, deterministic=True)
         obs, _, _, truncated, info = env.step(action)
@@ -266,6 +311,17 @@ def _run_batch(policy, env: ContinuumReachVectorEnv, starts, goals, horizon: int
     return out
 
 
+def _reach_text(summary: Mapping[str, Any]) -> str:
+    """Goals reachable by the model: 100 % by construction on kinematic, '-' when not searched."""
+    entry = summary.get("goals_reachable")
+    if summary["backend"] == "kinematic":
+        return "100% (exact)"
+    if not entry:
+        return "-"
+    lo, hi = entry["ci95"]
+    return f"{entry['value'] * 100:.1f}% [{lo * 100:.1f}, {hi * 100:.1f}]"
+
+
 def format_summary_table(summaries: list[Mapping[str, Any]]) -> str:
     """A markdown table of evaluation summaries (one row each)."""
     def pct(entry):
@@ -273,13 +329,14 @@ def format_summary_table(summaries: list[Mapping[str, Any]]) -> str:
         return f"{entry['value'] * 100:.1f}% [{lo * 100:.1f}, {hi * 100:.1f}]"
 
     lines = ["| model | episodes | success (final) | reached (any) | final dist. mean mm | median mm | p95 mm "
-             "| steps to reach | model error mm |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| steps to reach | model error mm | goals reachable |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for s in summaries:
         d = s["final_distance_mm"]
         label = s["backend"] if s["preset"] is None else f"{s['backend']}:{s['preset']}"
         lo, hi = d["mean_ci95"]
         lines.append(f"| {label} | {s['episodes']} | {pct(s['success_final'])} | {pct(s['reached_any'])} | "
                      f"{d['mean']:.2f} [{lo:.2f}, {hi:.2f}] | {d['median']:.2f} | {d['p95']:.2f} | "
-                     f"{s['steps_to_first_reach']['mean']:.1f} | {s['model_error_mm']['mean']:.2f} |")
+                     f"{s['steps_to_first_reach']['mean']:.1f} | {s['model_error_mm']['mean']:.2f} | "
+                     f"{_reach_text(s)} |")
     return "\n".join(lines)

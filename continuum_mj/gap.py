@@ -1,9 +1,11 @@
-"""The sim-to-sim gap: one policy on the kinematic model and on each MuJoCo preset.
+"""The sim-to-sim gap: one policy on the kinematic model and on each rung of the ladder.
 
-Every backend runs the same held-out episodes (same starts, same goals), so
-the differences are paired per episode: the 95% intervals of the differences
-come from a paired bootstrap over episodes.  Several runs (seeds) aggregate
-into mean +- a t-interval over runs.
+Every backend runs the same held-out episodes (same starts, same goals, same
+sensor noise), so the differences are paired per episode: the 95% intervals
+of the differences come from a paired bootstrap over episodes.  Several runs
+(seeds) aggregate into mean +- a t-interval over runs.  The MuJoCo rungs run
+in ladder order (`continuum_mj.ladder`), each with the fraction of its goals
+the physical model can reach (`continuum_mj.reachability`).
 """
 
 from __future__ import annotations
@@ -17,8 +19,9 @@ import numpy as np
 from continuum_mj.evaluation import (BOOTSTRAP_SAMPLES, EvalProtocol, EvaluationResult, evaluate_policy,
                                      format_summary_table)
 from continuum_mj.io import atomic_write_json, atomic_write_text
+from continuum_mj.ladder import NAMES, in_ladder_order
 
-GAP_PRESETS = ("ideal", "default", "gravity", "payload")
+GAP_PRESETS = NAMES
 
 
 def paired_difference(a: np.ndarray, b: np.ndarray, seed: int = 0) -> dict[str, Any]:
@@ -45,18 +48,24 @@ def compare(reference: EvaluationResult, other: EvaluationResult) -> dict[str, A
 
 
 def run_gap(policy, presets: Sequence[str] = GAP_PRESETS, protocol: EvalProtocol | None = None,
-            env_kwargs: dict[str, Any] | None = None, progress=None, bars: bool = False) -> list[EvaluationResult]:
-    """Evaluate ``policy`` on the kinematic model then on every MuJoCo preset.
+            env_kwargs: dict[str, Any] | None = None, progress=None, bars: bool = False,
+            physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None) -> list[EvaluationResult]:
+    """Evaluate ``policy`` on the kinematic model then on every MuJoCo preset, in ladder order.
 
+    ``physics`` (MujocoConfig fields) changes every MuJoCo rung; ``sensing``
+    (SensingConfig fields) every model, the kinematic one included.
     ``progress(message)`` is told which backend runs; ``bars`` shows progress bars."""
     protocol = protocol or EvalProtocol()
     env_kwargs = dict(env_kwargs or {})
+    if sensing:
+        env_kwargs["sensing"] = dict(sensing)
     results = []
-    for backend, preset in [("kinematic", None)] + [("mujoco", p) for p in presets]:
+    for backend, preset in [("kinematic", None)] + [("mujoco", p) for p in in_ladder_order(presets)]:
         if progress:
             progress(f"evaluating on {backend}{':' + preset if preset else ''} ({protocol.episodes} episodes)")
+        extra = {"mujoco_options": dict(physics)} if physics and backend == "mujoco" else {}
         results.append(evaluate_policy(policy, protocol, backend=backend, preset=preset, progress=bars,
-                                       **env_kwargs))
+                                       reachability=backend == "mujoco", **env_kwargs, **extra))
     return results
 
 
@@ -92,6 +101,15 @@ def aggregate_runs(reports: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
+def _rung_lines(summaries: list[dict[str, Any]]) -> list[str]:
+    """One line per MuJoCo rung in the report: what it models (`continuum_mj.ladder`)."""
+    from continuum_mj.ladder import RUNGS
+
+    lines = [f"- `{s['preset']}`: {RUNGS[s['preset']].doc}" for s in summaries
+             if s["preset"] in RUNGS]
+    return ["Rungs, easiest first:", "", *lines, ""] if lines else []
+
+
 def markdown_report(report: dict[str, Any], title: str, aggregate: dict[str, Any] | None = None) -> str:
     lines = [f"# Sim-to-sim gap: {title}", ""]
     s0 = report["summaries"][0]
@@ -99,7 +117,7 @@ def markdown_report(report: dict[str, Any], title: str, aggregate: dict[str, Any
               f"T = {s0['horizon']} steps, tolerance {s0['tolerance_m'] * 100:g} cm; "
               "95% intervals: Wilson (rates), bootstrap (distances); model error = tip distance from the "
               "analytic tip of the commanded curvatures, mean over steps.", "",
-              format_summary_table(report["summaries"]), "",
+              format_summary_table(report["summaries"]), "", *_rung_lines(report["summaries"]),
               "## Differences against the kinematic model (paired by episode)", "",
               "| model | success diff (points) | final distance diff (mm) | both succeed | only kinematic | only this | both fail |",
               "|---|---|---|---|---|---|---|"]

@@ -23,7 +23,9 @@ from continuum_mj.spec import RobotSpec  # noqa: E402
 from continuum_mj.task import ReachTask  # noqa: E402
 
 BACKEND_COLOURS = {"kinematic": "black", "mujoco:ideal": "tab:green", "mujoco:default": "tab:blue",
-                   "mujoco:gravity": "tab:orange", "mujoco:payload": "tab:red"}
+                   "mujoco:gravity": "tab:orange", "mujoco:payload": "tab:red", "mujoco:open_loop": "tab:brown",
+                   "mujoco:friction": "tab:pink", "mujoco:realistic": "tab:purple"}
+RUN_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:gray")
 
 
 def _colour(label: str) -> str:
@@ -182,6 +184,41 @@ def gap_bars(results: Sequence[EvaluationResult], out: str | Path) -> list[Path]
     for ax in axes:
         ax.tick_params(axis="x", rotation=30)
         ax.grid(alpha=0.3, axis="y")
+    return save_figure(fig, out)
+
+
+def sweep_curve(rows: Sequence[dict], param: str, out: str | Path, title: str = "") -> list[Path]:
+    """Robustness curve: success at the final step and mean final distance against a
+    parameter, with 95% bands, one line per run; the goals the physical model can reach
+    as a dashed line where they were searched."""
+    runs = list(dict.fromkeys(r["run"] for r in rows))
+    values = list(dict.fromkeys(r["value"] for r in rows))
+    numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+    position = {v: (float(v) if numeric else i) for i, v in enumerate(values)}
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for colour, run in zip(RUN_COLOURS * 10, runs):
+        mine = [r for r in rows if r["run"] == run]
+        x = np.array([position[r["value"]] for r in mine])
+        for ax, key in ((axes[0], "success"), (axes[1], "final_distance_mm")):
+            y = np.array([r[key] for r in mine]) * (100 if key == "success" else 1)
+            lo = np.array([r[f"{key}_lo"] for r in mine]) * (100 if key == "success" else 1)
+            hi = np.array([r[f"{key}_hi"] for r in mine]) * (100 if key == "success" else 1)
+            ax.plot(x, y, "o-", color=colour, label=run)
+            ax.fill_between(x, lo, hi, color=colour, alpha=0.2)
+        reach = [r["goals_reachable"] for r in mine]
+        if all(v is not None for v in reach):
+            axes[0].plot(x, np.array(reach) * 100, "--", color=colour, lw=1, label=f"{run}: goals reachable")
+    axes[0].set(ylabel="success at final step (%)", ylim=(0, 102))
+    axes[1].set(ylabel="final distance, mean (mm)")
+    axes[1].axhline(rows[0]["tolerance_mm"], color="tab:red", ls=":", lw=1, label="tolerance")
+    for ax in axes:
+        ax.set(xlabel=param)
+        if not numeric:
+            ax.set_xticks(range(len(values)), [str(v) for v in values])
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=10)
     return save_figure(fig, out)
 
 

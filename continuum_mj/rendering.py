@@ -220,14 +220,17 @@ def write_video(path: str | Path, frames: Sequence[np.ndarray], fps: float) -> P
 def episode_frames(policy, renderer: SceneRenderer, start: np.ndarray, goal: np.ndarray, *,
                    backend: str = "kinematic", preset: str | None = None, horizon: int = 200,
                    frames_per_step: int = 4, tolerance: float = 0.01, env_kwargs: dict | None = None,
-                   label: str | None = None) -> list[np.ndarray]:
-    """Frames of one deterministic episode from (start, goal): ``frames_per_step`` per control step."""
+                   label: str | None = None, seed: int | None = None) -> list[np.ndarray]:
+    """Frames of one deterministic episode from (start, goal): ``frames_per_step`` per control step.
+
+    ``seed`` seeds the env (its sensor noise): the evaluation protocol seeds episode e with
+    protocol.seed + e, so a video shows exactly that evaluated episode."""
     from continuum_mj.envs import ContinuumReachEnv
 
     env = ContinuumReachEnv(backend, preset=preset if backend == "mujoco" else None, robot=renderer.robot,
                             tolerance=tolerance, **dict(env_kwargs or {}))
     try:
-        obs, _ = env.reset(options={"kappa": start, "goal": goal})
+        obs, _ = env.reset(seed=seed, options={"kappa": start, "goal": goal})
         renderer.reset()
         renderer.set_tolerance(tolerance)
         frames = [renderer.frame(env, record_trail=True, label=label)]

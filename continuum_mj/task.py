@@ -79,12 +79,17 @@ class ReachTask:
     def observation_size(self) -> int:
         return 4 if self.observation == "paper" else 6 + self.spec.n_sections
 
-    def observation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+    def observation_bounds(self, tip_noise: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds of the observation; ``tip_noise`` (m, a sensor's standard deviation) widens
+        those of the measured tip by 6 sigma."""
         size = self.observation_size
+        reach = self.spec.total_length
+        margin = 6.0 * tip_noise
         if self.observation == "paper":
-            reach = self.spec.total_length
-            return np.full(size, -reach), np.full(size, reach)
-        bound = np.concatenate([np.full(4, 1.0), np.full(2, 2.0 * ERROR_GAIN), np.full(self.spec.n_sections, 1.0)])
+            return np.full(size, -(reach + margin)), np.full(size, reach + margin)
+        tip = 1.0 + margin / reach
+        bound = np.concatenate([np.full(2, tip), np.full(2, 1.0), np.full(2, ERROR_GAIN * (2.0 + margin / reach)),
+                                np.full(self.spec.n_sections, 1.0)])
         return -bound, bound
 
     # -- episode start ---------------------------------------------------
@@ -203,23 +208,31 @@ class ReachTask:
         raw = (np.asarray(observation, dtype=np.float64) - offset) / scale
         return {"tip": raw[..., 0:2], "goal": raw[..., 2:4], "error": raw[..., 4:6], "kappa": raw[..., 6:]}
 
-    def readout(self, tip: np.ndarray, goal: np.ndarray, kappa: np.ndarray, kappa_cmd: np.ndarray):
+    def readout(self, tip: np.ndarray, goal: np.ndarray, kappa: np.ndarray, kappa_cmd: np.ndarray,
+                sensed: tuple[np.ndarray, np.ndarray] | None = None):
         """(observation, reward, info) from a backend's readouts; batched over leading dimensions.
 
         The one place that defines what every env puts in ``info``.  ``tip``,
         ``kappa`` and ``kappa_cmd`` go into ``info`` as passed (backends hand out
         arrays they never modify afterwards); ``goal``, which an env keeps for
         the whole episode, is copied (Gymnasium: infos of two calls share no data).
+        ``sensed``: the (tip, curvatures) a sensor model shows the policy
+        (`continuum_mj.sensing`); the observation is built from them, while the
+        reward and ``info`` keep the true values.
         """
+        seen_tip, seen_kappa = sensed if sensed is not None else (tip, kappa)
         if tip.ndim == 1:  # one robot: Python scalars, as Gymnasium envs report them (and cheaper)
             delta = goal - tip
             dx, dy = delta.tolist()
             distance = math.sqrt(dx * dx + dy * dy)
-            obs = self._observe_one(tip, goal, delta, kappa)
+            obs = self._observe_one(seen_tip, goal, delta if sensed is None else goal - seen_tip, seen_kappa)
         else:
             tip_c, goal_c = _components_first(tip), _components_first(goal)
             delta_c, distance = _error_columns(tip_c, goal_c)
-            obs = self._observe_columns(tip_c, goal_c, delta_c, _components_first(kappa))
+            if sensed is not None:
+                tip_c = _components_first(seen_tip)
+                delta_c = goal_c - tip_c
+            obs = self._observe_columns(tip_c, goal_c, delta_c, _components_first(seen_kappa))
         reward, terms = self.reward_terms(distance)
         info = {"tip": tip, "goal": goal.copy(order="K"), "kappa": kappa, "kappa_cmd": kappa_cmd, "distance": distance,
                 "is_success": self.is_success(distance), **terms}

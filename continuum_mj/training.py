@@ -207,9 +207,9 @@ class ProgressCallback(BaseCallback):
 
     def _on_training_start(self) -> None:
         if self.enabled:
-            from tqdm import tqdm
+            from continuum_mj.progress import progress_bar
 
-            self.bar = tqdm(total=self.total, initial=self.num_timesteps, unit="step", dynamic_ncols=True,
+            self.bar = progress_bar(total=self.total, initial=self.num_timesteps, unit="step", dynamic_ncols=True,
                             desc="train")
 
     def _on_step(self) -> bool:
@@ -218,7 +218,8 @@ class ProgressCallback(BaseCallback):
             if self.n_calls % 50 == 0 and len(self.model.ep_info_buffer):
                 rewards = [e["r"] for e in self.model.ep_info_buffer]
                 success = [e.get("is_success", 0.0) for e in self.model.ep_info_buffer]
-                self.bar.set_postfix(ep_reward=f"{np.mean(rewards):.1f}", success=f"{np.mean(success):.0%}")
+                self.bar.set_postfix(ep_reward=f"{np.mean(rewards):.1f}", success=f"{np.mean(success):.0%}",
+                                    refresh=False)
         return True
 
     def _on_training_end(self) -> None:

@@ -27,7 +27,8 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from continuum_mj.backends import make_backend
-from continuum_mj.envs import DEFAULT_MAX_EPISODE_STEPS, action_to_rate, robot_from
+from continuum_mj.envs import DEFAULT_MAX_EPISODE_STEPS, action_to_rate, make_sensor, robot_from
+from continuum_mj.sensing import noise_seed
 from continuum_mj.task import ReachTask
 
 
@@ -97,7 +98,7 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
 
     def __init__(self, num_envs: int = 1, backend: str = "kinematic", *,
                  max_episode_steps: int = DEFAULT_MAX_EPISODE_STEPS, preset: Any = None,
-                 mujoco_options: Mapping[str, Any] | None = None, robot: Any = None,
+                 mujoco_options: Mapping[str, Any] | None = None, sensing: Any = None, robot: Any = None,
                  observation: str = "default", reward: str = "distance", tolerance: float = 0.01,
                  terminate_on_success: bool = False, autoreset_mode: str | AutoresetMode = "next_step",
                  threads: int | None = None, render_mode: str | None = None):
@@ -118,14 +119,17 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode,
                          "render_fps": round(1.0 / self.robot.dt)}
         n = self.robot.n_sections
+        self.sensing, self._sensor = make_sensor(backend, preset, sensing, self.num_envs, n)
         self.single_action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        low, high = self.task.observation_bounds()
+        low, high = self.task.observation_bounds(self.sensing.tip_noise * 1e-3)
         self.single_observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32),
                                                    dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        # Per reset: the start shape's and the goal shape's uniforms, as the single env draws them.
-        self._draws = _EpisodeDraws(self.num_envs, 2 * n)
+        # Per reset: the start shape's and the goal shape's uniforms (and the noise seed's, with a
+        # noisy sensor), as the single env draws them.
+        self._noisy = self._sensor is not None and self.sensing.noisy
+        self._draws = _EpisodeDraws(self.num_envs, 2 * n + self._noisy)
         self._goal_cols = np.zeros((2, self.num_envs))  # x row, y row: the layout the readout works in
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._ended = np.zeros(self.num_envs, dtype=bool)
@@ -158,7 +162,8 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         # The same draws, in the same order, as ContinuumReachEnv.reset (start shape, then
         # the goal's shape), scaled and the goals' kinematics done for all sub-envs at once.
         n = self.robot.n_sections
-        unit = self._draws.take(indices).reshape(len(indices), 2, n)
+        draws = self._draws.take(indices)
+        unit = draws[:, :2 * n].reshape(len(indices), 2, n)
         kappa = self.task.kappa_from_unit(unit[:, 0])
         goal = self.task.goal_of(self.task.kappa_from_unit(unit[:, 1]))
         if options.get("kappa") is not None:
@@ -171,6 +176,9 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         self._elapsed[indices] = 0
         self._ended[indices] = False
         self.backend.reset(indices, kappa)
+        if self._sensor is not None:
+            self._sensor.reset(indices, self.backend.tip_position[indices], self.backend.kappa[indices],
+                               noise_seed(draws[:, -1]) if self._noisy else None)
 
     def reset(self, *, seed=None, options: Mapping[str, Any] | None = None):
         options = dict(options or {})
@@ -213,14 +221,26 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
             info["_final_obs"] = ended.copy()
             info["final_info"] = {k: v for k, v in info.items() if not k.startswith("final")}
             self._reset_envs(done, {})
-            fresh, _, _ = self._readout()
+            fresh, _, _ = self._readout(sense_rows=done)
             obs[done] = fresh[done]
         self._ended = ended if self.autoreset_mode == AutoresetMode.NEXT_STEP else np.zeros_like(ended)
         return obs, reward, terminated, truncated, info
 
-    def _readout(self):
+    def _readout(self, sense_rows: np.ndarray | None = None):
+        """The readout of every sub-env; with a sensor, ``sense_rows`` (default: all) are the
+        sub-envs whose sensors take this reading (the others' observation rows are then not used)."""
         backend = self.backend
-        obs, reward, info = self.task.readout(backend.tip_position, self._goal_cols.T, backend.kappa, backend.kappa_cmd)
+        tip, kappa, kappa_cmd = backend.tip_position, backend.kappa, backend.kappa_cmd
+        sensed = None
+        if self._sensor is not None:
+            if sense_rows is None:
+                sensed = self._sensor.sense(tip, kappa, kappa_cmd)
+            else:
+                seen_tip, seen_kappa = np.array(tip), np.array(kappa)
+                seen_tip[sense_rows], seen_kappa[sense_rows] = self._sensor.sense(
+                    tip[sense_rows], kappa[sense_rows], kappa_cmd[sense_rows], rows=sense_rows)
+                sensed = (seen_tip, seen_kappa)
+        obs, reward, info = self.task.readout(tip, self._goal_cols.T, kappa, kappa_cmd, sensed)
         info.update({f"_{key}": self._everyone for key in list(info)})
         return obs, reward, info
 

@@ -1,10 +1,12 @@
-"""MuJoCo model speed: control steps/s vs links per section, and batched vs serial evaluation.
+"""MuJoCo model speed: control steps/s vs links per section and on every ladder rung,
+and batched vs serial evaluation.
 
     python scripts/bench_mujoco.py [--quick]
 
 One control step = dt = 0.1 s of physics (10 physics steps at the default 10 ms).
-Targets (issues 3, 6): >= 1,000 control steps/s on one core for 3 x 10 links
-(>= 100x real time); 1,000 held-out episodes x 200 steps on `default` in <= 2 min.
+Targets (issues 3, 6, 10): >= 1,000 control steps/s on one core for 3 x 10 links
+(>= 100x real time), on `default` and on `realistic` (friction, lag, payload);
+1,000 held-out episodes x 200 steps on `default` in <= 2 min.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 
 from continuum_mj import RobotSpec
 from continuum_mj.backends.mujoco_backend import MujocoBackend
-from continuum_mj.backends.mujoco_model import preset_config
+from continuum_mj.backends.mujoco_model import PRESETS, preset_config
 from continuum_mj.baselines import JacobianController
 from continuum_mj.benchmarking import machine_line, print_table, rate
 from continuum_mj.evaluation import EvalProtocol, evaluate_policy
@@ -30,9 +32,8 @@ def main() -> None:
     robot = RobotSpec()
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (1000, 3))
-    rows = []
-    for links in (2, 5, 10, 20, 30, 50):
-        backend = MujocoBackend(robot, preset_config("default", links_per_section=links))
+    def control_rate(preset: str, links: int) -> tuple[MujocoBackend, float]:
+        backend = MujocoBackend(robot, preset_config(preset, links_per_section=links))
         backend.reset(np.full(3, 4.0))
         steps = max(5, 400 // links)
         counter = iter(range(10**9))
@@ -41,11 +42,26 @@ def main() -> None:
             for _ in range(steps):
                 backend.step(actions[next(counter) % 1000])
 
-        per_s = rate(run, steps, min_seconds=0.5, repeats=2)
+        return backend, rate(run, steps, min_seconds=0.5, repeats=2)
+
+    rows = []
+    for links in (2, 5, 10, 20, 30, 50):
+        backend, per_s = control_rate("default", links)
         rows.append([f"3 x {links}", backend.model.nv, backend.n_substeps, f"{per_s:,.0f}",
                      f"{per_s * robot.dt:,.0f}x"])
     print("\nMuJoCo `default` preset, one core, random actions")
     print_table(["links", "dofs", "physics steps / control step", "control steps/s", "real-time factor"], rows)
+
+    rows = []
+    reference = None
+    for preset in PRESETS:
+        backend, per_s = control_rate(preset, 10)
+        reference = reference or per_s
+        rows.append([preset, backend.model.nu, backend.model.opt.noslip_iterations, f"{per_s:,.0f}",
+                     f"{per_s * robot.dt:,.0f}x", f"{per_s / reference:.2f}"])
+    print("\nevery ladder rung, 3 x 10 links, one core, random actions (target >= 1,000 control steps/s)")
+    print_table(["preset", "actuators", "noslip iterations", "control steps/s", "real-time factor",
+                 "vs ideal"], rows)
 
     episodes = 100 if args.quick else 1000
     protocol = EvalProtocol(episodes=episodes)

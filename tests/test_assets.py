@@ -41,3 +41,12 @@ def test_cli_bad_input_is_one_clear_line(tmp_path):
                           "--links", "99"], capture_output=True, text=True)
     assert out.returncode == 2
     assert "links_per_section" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_readme_result_tables_are_generated_from_the_result_files():
+    """The README's ladder and sweep tables are the files the commands wrote, not typed-in numbers."""
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parent.parent / "scripts" / "update_readme.py"
+    out = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr

@@ -140,6 +140,11 @@ class MujocoBatch:
         for i, k in zip(indices.tolist(), kappa):
             self.robots[i].reset(k)
 
+    def hold(self, kappa: np.ndarray) -> None:
+        """Every robot commanded its row of ``kappa`` at once, shapes kept (`MujocoBackend.hold`)."""
+        for robot, k in zip(self.robots, np.asarray(kappa).reshape(self.num_robots, self.spec.n_sections)):
+            robot.hold(k)
+
     def step(self, kappa_rate: np.ndarray) -> None:
         rate = _check_batch("kappa_rate", kappa_rate, (self.num_robots, self.spec.n_sections))
         model, state = self.model, self._state

@@ -31,7 +31,10 @@ class MujocoBackend:
     rate that takes the command from its value now to the clipped value at
     the end of the period (a ramp, so the reference is smooth), runs
     ``config.substeps(spec)`` physics steps in one MuJoCo call, then snaps the
-    actuator activations to the exactly integrated command.
+    actuator activations to the exactly integrated command.  With an actuator
+    lag (``config.actuator_lag > 0``) the control is the new command itself,
+    held over the period, and the activation (the input actually applied)
+    follows it through the first-order lag: it is physical state, never snapped.
 
     Readouts: measured curvature = bending angle of each section (sum of its
     hinge angles) / length; tip from the ``tip`` site; tip angle = sum of all
@@ -67,6 +70,7 @@ class MujocoBackend:
             [self.model.body(f"s{k}_link{i}").id for k in range(self.spec.n_sections) for i in range(n)]
             + [self.model.body("tip").id])
         self._joint_actuation = self.config.actuation == "joint"
+        self._lagged = self.config.actuator_lag > 0
         self._kappa_cmd = np.zeros(self.spec.n_sections)
         self._failure: str | None = None
         self._time0 = 0.0
@@ -83,6 +87,8 @@ class MujocoBackend:
         mujoco.mj_resetData(m, d)
         d.qpos[:] = self.layout.joint_angles(kappa)
         d.act[:] = self._actuator_values(kappa)
+        if self._lagged:
+            d.ctrl[:] = d.act  # the lag's input: the command, held
         self._kappa_cmd = kappa
         self._failure = None
         if self.config.settle_time > 0:
@@ -94,11 +100,25 @@ class MujocoBackend:
         d.time = 0.0
         mujoco.mj_forward(m, d)
 
+    def hold(self, kappa) -> None:
+        """Command ``kappa`` at once (a step, past the rate limit), keeping the present shape.
+
+        For static studies (`continuum_mj.reachability`): the next `step` calls with zero
+        rate let the robot settle under the new command."""
+        kappa = self.spec.check_kappa(kappa)
+        self._kappa_cmd = kappa
+        self.data.act[:] = self._actuator_values(kappa)
+        if self._lagged:
+            self.data.ctrl[:] = self.data.act
+
     def begin_step(self, kappa_rate) -> None:
         """Set the controls for one period (dm_control's Task.before_step calls this)."""
         rate = check_kappa_rate(self.spec, kappa_rate)
         target = self._integrator.advance(self._kappa_cmd, rate)
-        self.data.ctrl[:] = self._actuator_values((target - self._kappa_cmd) / self.spec.dt)
+        if self._lagged:
+            self.data.ctrl[:] = self._actuator_values(target)
+        else:
+            self.data.ctrl[:] = self._actuator_values((target - self._kappa_cmd) / self.spec.dt)
         self._kappa_cmd_next = target
 
     def end_step(self, problems: Sequence[str] = ()) -> None:
@@ -108,8 +128,9 @@ class MujocoBackend:
         elsewhere (a batched rollout), reported like the ones found here.
         """
         self._kappa_cmd = self._kappa_cmd_next
-        self.data.act[:] = self._actuator_values(self._kappa_cmd)
-        self.data.ctrl[:] = 0.0
+        if not self._lagged:
+            self.data.act[:] = self._actuator_values(self._kappa_cmd)
+            self.data.ctrl[:] = 0.0
         # Positions of bodies and sites for the readouts; the full mj_forward is not needed.
         mujoco.mj_kinematics(self.model, self.data)
         self._check_health(problems)

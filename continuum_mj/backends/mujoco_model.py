@@ -40,9 +40,12 @@ from typing import Any, Literal, Mapping
 import mujoco
 import numpy as np
 
+from continuum_mj.backends.materials import MATERIALS, expand_material
+from continuum_mj.ladder import LADDER, rung
 from continuum_mj.spec import RobotSpec
 
 GRAVITY = 9.81
+NOSLIP_ITERATIONS = 20
 
 # Section colours (RGBA), cycled for N > 4; also used by the renderer.
 SECTION_RGBA = (
@@ -53,44 +56,114 @@ SECTION_RGBA = (
 )
 
 
+# Each field's kind, allowed range and unit: the one table the validation and its messages read.
+# (kind, low, low_inclusive, high, unit); kind "int" | "float", or a tuple of allowed strings.
+_FIELDS: dict[str, tuple] = {
+    "links_per_section": ("int", 1, True, 50, ""),
+    "radius": ("float", 0.0, False, None, "m"),
+    "line_density": ("float", 0.0, False, None, "kg/m"),
+    "disks_per_section": ("int", 0, True, 50, ""),
+    "disk_mass": ("float", 0.0, True, None, "kg"),
+    "bending_stiffness": ("float", 0.0, False, None, "N m^2"),
+    "damping_time": ("float", 0.0, True, None, "s"),
+    "armature": ("float", 0.0, False, None, "kg m^2"),
+    "actuation": (("section", "joint"),),
+    "feedback_gain": ("float", 0.0, True, None, "x EI"),
+    "feedback_damping": ("float", 0.0, True, None, "N m s per 1/m"),
+    "tendon_friction": ("float", 0.0, True, None, "N m"),
+    "actuator_lag": ("float", 0.0, True, None, "s"),
+    "servo_stiffness": ("float", 0.0, True, None, "N m/rad"),
+    "servo_damping": ("float", 0.0, True, None, "N m s/rad"),
+    "timestep": ("float", 0.0, False, 1.0, "s"),
+    "integrator": (tuple(sorted(name[len("mjINT_"):].lower() for name in mujoco.mjtIntegrator.__members__)),),
+    "gravity": (("none", "vertical"),),
+    "tip_mass": ("float", 0.0, True, None, "kg"),
+    "settle_time": ("float", 0.0, True, None, "s"),
+}
+
+
+def check_field(owner: str, name: str, value: Any, rule: tuple) -> Any:
+    """``value`` checked against ``rule`` (see `_FIELDS`), or a one-line ValueError naming the field."""
+    if len(rule) == 1:
+        if not isinstance(value, str) or value not in rule[0]:
+            raise ValueError(f"{owner}.{name} must be one of {list(rule[0])}, got {value!r}")
+        return value
+    kind, low, low_inclusive, high, unit = rule
+    unit = f" ({unit})" if unit else ""
+    bound = f"{'>=' if low_inclusive else '>'} {low:g}" + (f" and <= {high:g}" if high is not None else "")
+    wanted = "an integer" if kind == "int" else "a number"
+    integral = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+    number = integral or (isinstance(value, (float, np.floating)) and kind == "float")
+    if not number or (kind == "float" and not math.isfinite(value)):
+        raise ValueError(f"{owner}.{name} must be {wanted} {bound}{unit}, got {value!r}")
+    if (value < low or (value == low and not low_inclusive)) or (high is not None and value > high):
+        raise ValueError(f"{owner}.{name} must be {wanted} {bound}{unit}, got {value!r}")
+    return int(value) if kind == "int" else float(value)
+
+
 @dataclasses.dataclass(frozen=True)
 class MujocoConfig:
     """Physics-only parameters of the MuJoCo model.  SI units.
 
-    links_per_section: capsule links per section (1 ... 50).
-    radius: link radius (m).  density: link density (kg/m^3).
-    bending_stiffness: EI of the backbone (N m^2).
-    joint_damping: viscous damping of each hinge (N m s/rad).
-    armature: rotor inertia added to each hinge (kg m^2); keeps the mass
-        matrix of the coincident boundary hinges well conditioned.
-    actuation: "section" (one tendon actuator per section with the
-        curvature-tracking controller) or "joint" (a position servo per hinge).
-    feedback_gain: K_p of the section controller as a multiple of EI
-        (dimensionless; K_p = feedback_gain * EI in N m per 1/m).
-    feedback_damping: K_d of the section controller (N m s per 1/m).
-    servo_stiffness, servo_damping: per-hinge servo gains for "joint"
-        actuation (N m/rad, N m s/rad).
-    timestep: physics timestep (s); substeps per control period are
-        round(dt / timestep), computed.  10 ms: the tip stays within 0.26 mm
-        (default) of a 1 ms reference over random episodes (4 ms: 0.10 mm)
-        at 2.5x less cost; see assets/README.md.
-    integrator: MuJoCo integrator name ("discrete", "implicitfast", ...).
-    gravity: "none" or "vertical" (the x-y plane is vertical with +y up:
-        gravity is -9.81 m/s^2 along y).
-    tip_mass: payload at the tip (kg), 0 for none.
-    settle_time: physics time (s) run at reset, holding the command, so the
-        robot starts at rest (needed only where gravity loads it).
+    Geometry and mass (a backbone of uniform line density, with optional
+    spacer disks; the robot's mass and its distribution do not depend on
+    ``links_per_section``):
+        links_per_section: capsule links per section (1 ... 50).
+        radius: backbone radius (m): rotational inertia of the cross-section.
+        line_density: backbone mass per length (kg/m).
+        disks_per_section, disk_mass: spacer disks, point masses (kg) at equal
+            arc spacing, the last at each section's end (0: none).
+        tip_mass: payload at the tip (kg), 0 for none.
+    Elasticity and damping (the discretised Euler-Bernoulli beam):
+        bending_stiffness: EI (N m^2); each hinge is a spring EI / h.
+        damping_time: material damping as a time constant (s): bending damping
+            = damping_time * EI (Kelvin-Voigt), each hinge damper that / h.
+        armature: rotor inertia added to each hinge (kg m^2); keeps the mass
+            matrix of the coincident boundary hinges well conditioned.
+    Actuation:
+        actuation: "section" (one tendon actuator per section) or "joint" (a
+            position servo per hinge, the ``ideal`` rung).
+        feedback_gain: K_p of the section controller as a multiple of EI
+            (K_p = feedback_gain * EI in N m per 1/m); 0 is open loop: the
+            input is the moment EI * kappa_cmd that holds the command in the
+            unloaded robot, with no shape feedback.
+        feedback_damping: K_d of the section controller (N m s per 1/m).
+        tendon_friction: friction on each section's bending (N m), MuJoCo
+            ``frictionloss`` on the section tendon: the shape then depends on
+            the direction of approach (hysteresis).
+        actuator_lag: time constant (s) of a first-order lag between the
+            command and the applied input (MuJoCo ``filterexact`` dynamics);
+            0: the input follows the command's ramp exactly.
+        servo_stiffness, servo_damping: per-hinge servo gains for "joint"
+            actuation (N m/rad, N m s/rad).
+    Simulation:
+        timestep: physics timestep (s); substeps per control period are
+            round(dt / timestep), computed.
+        integrator: MuJoCo integrator name ("discrete", "implicitfast", ...).
+        gravity: "none" or "vertical" (the x-y plane is vertical with +y up:
+            gravity is -9.81 m/s^2 along y).
+        settle_time: physics time (s) run at reset, holding the command, so the
+            robot starts at rest (needed only where gravity loads it).
+
+    ``material=`` (a name from `continuum_mj.backends.materials.MATERIALS`) is
+    accepted by `config_from` / `preset_config` and fills in the material's
+    fields.  Every field is checked on construction (type and range); a bad
+    value raises one ValueError naming the field and its allowed range.
     """
 
     links_per_section: int = 10
-    radius: float = 0.005
-    density: float = 1250.0
-    bending_stiffness: float = 0.02
-    joint_damping: float = 2e-4
+    radius: float = MATERIALS["elastomer"]["radius"]
+    line_density: float = MATERIALS["elastomer"]["line_density"]
+    disks_per_section: int = 0
+    disk_mass: float = 0.0
+    bending_stiffness: float = MATERIALS["elastomer"]["bending_stiffness"]
+    damping_time: float = MATERIALS["elastomer"]["damping_time"]
     armature: float = 1e-6
     actuation: Literal["section", "joint"] = "section"
     feedback_gain: float = 100.0
     feedback_damping: float = 0.05
+    tendon_friction: float = 0.0
+    actuator_lag: float = 0.0
     servo_stiffness: float = 10000.0
     servo_damping: float = 3.0
     timestep: float = 0.01
@@ -100,69 +173,52 @@ class MujocoConfig:
     settle_time: float = 0.0
 
     def __post_init__(self) -> None:
-        n = self.links_per_section
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= 50:
-            raise ValueError(f"MujocoConfig.links_per_section must be an integer in 1 ... 50, got {n!r}")
-        positive = ("radius", "density", "bending_stiffness", "timestep", "armature")
-        non_negative = ("joint_damping", "feedback_gain", "feedback_damping", "servo_stiffness",
-                        "servo_damping", "tip_mass", "settle_time")
-        for name in positive + non_negative:
-            value = getattr(self, name)
-            try:
-                ok = math.isfinite(float(value))
-            except (TypeError, ValueError):
-                ok = False
-            if not ok:
-                raise ValueError(f"MujocoConfig.{name} must be a finite number, got {value!r}")
-            if name in positive and value <= 0:
-                raise ValueError(f"MujocoConfig.{name} must be positive, got {value}")
-            if name in non_negative and value < 0:
-                raise ValueError(f"MujocoConfig.{name} must be >= 0, got {value}")
-        if self.actuation not in ("section", "joint"):
-            raise ValueError(f"MujocoConfig.actuation must be 'section' or 'joint', got {self.actuation!r}")
-        if self.gravity not in ("none", "vertical"):
-            raise ValueError(f"MujocoConfig.gravity must be 'none' or 'vertical', got {self.gravity!r}")
-        integrators = {name[len("mjINT_"):].lower() for name in mujoco.mjtIntegrator.__members__}
-        if self.integrator not in integrators:
-            raise ValueError(f"MujocoConfig.integrator must be one of {sorted(integrators)}, "
-                             f"got {self.integrator!r}")
+        for name, rule in _FIELDS.items():
+            object.__setattr__(self, name, check_field("MujocoConfig", name, getattr(self, name), rule))
+
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def from_fields(cls, fields: Mapping[str, Any]) -> "MujocoConfig":
+        """A config from a mapping of fields (``material`` expanded), unknown keys refused in one line."""
+        fields = expand_material(dict(fields))
+        unknown = sorted(set(fields) - set(cls.field_names()))
+        if unknown:
+            raise ValueError(f"unknown physics key(s) {unknown}; known: {sorted(cls.field_names()) + ['material']}")
+        return cls(**fields)
 
     def substeps(self, robot: RobotSpec) -> int:
         """Physics steps per control period: round(dt / timestep), at least 1."""
         return max(1, round(robot.dt / self.timestep))
 
+    @property
+    def bending_damping(self) -> float:
+        """Kelvin-Voigt bending damping (N m^2 s), derived: damping_time * EI."""
+        return self.damping_time * self.bending_stiffness
+
+    def total_mass(self, robot: RobotSpec) -> float:
+        """Backbone + disks + payload (kg), whatever the number of links."""
+        return (self.line_density * robot.total_length + self.disk_mass * self.disks_per_section * robot.n_sections
+                + self.tip_mass)
+
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
     def replace(self, **changes: Any) -> "MujocoConfig":
-        return dataclasses.replace(self, **changes)
+        return self.from_fields({**self.to_dict(), **expand_material(changes)})
 
 
-PRESETS: dict[str, dict[str, Any]] = {
-    # Per-hinge position servos, no gravity: the static shape is the analytic one
-    # and tracking is fast; the reference point of the gap.
-    "ideal": dict(actuation="joint"),
-    # Elastic backbone, one actuator per section with the curvature tracker, no load.
-    "default": dict(),
-    # As default, in a vertical plane: gravity loads the shape away from constant curvature.
-    "gravity": dict(gravity="vertical", settle_time=1.0),
-    # As gravity, with a 10 g payload at the tip.
-    "payload": dict(gravity="vertical", tip_mass=0.010, settle_time=1.0),
-}
-
-PRESET_DOCS = {
-    "ideal": "per-hinge position servos, no gravity: analytic static shape, stiff tracking",
-    "default": "elastic hinges, one tendon actuator per section with curvature tracking, no gravity",
-    "gravity": "default, in a vertical plane (gravity -9.81 m/s^2 along y)",
-    "payload": "gravity, plus a 10 g tip mass",
-}
+# The fidelity presets are the rungs of the gap ladder (`continuum_mj.ladder`), in order.
+PRESETS: dict[str, dict[str, Any]] = {r.name: dict(r.physics) for r in LADDER}
+PRESET_DOCS = {r.name: r.doc for r in LADDER}
 
 
 def preset_config(name: str = "default", **overrides: Any) -> MujocoConfig:
-    """The named fidelity preset, with any field overridden."""
-    if name not in PRESETS:
-        raise ValueError(f"unknown MuJoCo preset {name!r}; choose one of {sorted(PRESETS)}")
-    return MujocoConfig(**{**PRESETS[name], **overrides})
+    """The named fidelity preset, with any field overridden (``material=`` expands first)."""
+    base = expand_material(dict(rung(name).physics))
+    return MujocoConfig.from_fields({**base, **expand_material(overrides)})
 
 
 @dataclasses.dataclass(frozen=True)
@@ -224,6 +280,9 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
     spec = mujoco.MjSpec()
     spec.modelname = f"continuum_planar_{robot.n_sections}x{n}"
     spec.compiler.degree = False
+    # Every body's mass and inertia are written explicitly from the line density
+    # (`_body_inertials`); the geoms are only drawn, so capsule end caps add no mass.
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
     opt = spec.option
     opt.timestep = config.timestep
     opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{config.integrator.upper()}")
@@ -231,8 +290,16 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
     # Links of a tightly bent section overlap, and nothing else is in the
     # scene: no contacts at all.
     opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    if config.tendon_friction > 0:
+        # MuJoCo's frictionloss is a soft constraint: on these light links it lets the
+        # tendon creep through the friction (measured: a 2 1/m dead band came out 0.07 1/m).
+        # The noslip post-solver makes it hard Coulomb friction (2.06 1/m; a stuck section
+        # stays put, 1.000 after 3 s at 20 iterations against 0.992 at 5).
+        opt.noslip_iterations = NOSLIP_ITERATIONS
 
     reach = robot.total_length
+    # Drawn sizes: at least 2 mm, so thin rods stay visible; they carry no mass.
+    drawn = max(config.radius, 0.002)
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 960
     spec.stat.extent = 2 * reach
@@ -241,73 +308,134 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
     world = spec.worldbody
     world.add_light(name="key", pos=[0.0, 0.3 * reach, 3 * reach], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=0)
     world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2 * reach, 2 * reach, 0.01],
-                   pos=[0, 0, -2 * config.radius], rgba=[0.97, 0.97, 0.97, 1], contype=0, conaffinity=0)
-    world.add_geom(name="base", type=mujoco.mjtGeom.mjGEOM_BOX, size=[3 * config.radius, config.radius, config.radius],
-                   pos=[0, -config.radius, 0], rgba=[0.2, 0.2, 0.2, 1], contype=0, conaffinity=0)
+                   pos=[0, 0, -2 * drawn], rgba=[0.97, 0.97, 0.97, 1], contype=0, conaffinity=0)
+    world.add_geom(name="base", type=mujoco.mjtGeom.mjGEOM_BOX, size=[3 * drawn, drawn, drawn],
+                   pos=[0, -drawn, 0], rgba=[0.2, 0.2, 0.2, 1], contype=0, conaffinity=0)
     # A fixed camera looking down -z at the whole task space; the renderer adds a
     # tracking camera on the tip body below.
     # Framed on the task space of the default limits: x in about [-L, 0.35 L], y in [-0.4 L, L].
     world.add_camera(name="overview", pos=[-0.25 * reach, 0.33 * reach, 1.9 * reach], quat=[1, 0, 0, 0], fovy=45)
 
+    inertials = _body_inertials(robot, config)
     parent = world
     for k, length in enumerate(robot.lengths):
         ds = length / n
         rgba = list(SECTION_RGBA[k % len(SECTION_RGBA)])
         for i in range(n):
             offset = 0.0 if parent is world else robot.lengths[k - (i == 0)] / n
-            body = parent.add_body(name=link_name(k, i), pos=[0.0, offset, 0.0])
+            body = parent.add_body(name=link_name(k, i), pos=[0.0, offset, 0.0], **inertials[(k, i)])
             if i == 0 and k > 0:
                 _add_hinge(body, robot, config, k - 1, n, n)
             _add_hinge(body, robot, config, k, i, n)
             body.add_geom(name=f"s{k}_geom{i}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-                          fromto=[0, 0, 0, 0, ds, 0], size=[config.radius, 0, 0],
-                          density=config.density, rgba=rgba, contype=0, conaffinity=0, group=1)
+                          fromto=[0, 0, 0, 0, ds, 0], size=[drawn, 0, 0],
+                          rgba=rgba, contype=0, conaffinity=0, group=1)
             parent = body
     last = robot.n_sections - 1
-    tip = parent.add_body(name="tip", pos=[0.0, robot.lengths[last] / n, 0.0])
+    tip = parent.add_body(name="tip", pos=[0.0, robot.lengths[last] / n, 0.0], **inertials["tip"])
     _add_hinge(tip, robot, config, last, n, n)
-    # A small cap gives the tip body (which carries the last hinge) mass and inertia.
-    tip.add_geom(name="tip_cap", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[config.radius, 0, 0],
-                 density=config.density, rgba=[0.15, 0.15, 0.15, 1], contype=0, conaffinity=0, group=1)
+    tip.add_geom(name="tip_cap", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[drawn, 0, 0],
+                 rgba=[0.15, 0.15, 0.15, 1], contype=0, conaffinity=0, group=1)
     if config.tip_mass > 0:
-        tip.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[2 * config.radius, 0, 0],
-                     mass=config.tip_mass, rgba=[0.3, 0.3, 0.3, 1], contype=0, conaffinity=0, group=1)
-    tip.add_site(name="tip", size=[0.5 * config.radius, 0, 0], rgba=[0, 0, 0, 0])
+        tip.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[2 * drawn, 0, 0],
+                     rgba=[0.3, 0.3, 0.3, 1], contype=0, conaffinity=0, group=1)
+    tip.add_site(name="tip", size=[0.5 * drawn, 0, 0], rgba=[0, 0, 0, 0])
     tip.add_camera(name="tip_follow", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
                    pos=[0.0, 0.0, 1.2 * reach], quat=[1, 0, 0, 0], fovy=45)
 
     layout = JointLayout.build(robot, n)
+    lag = config.actuator_lag
+    # With a lag the control is the command itself (held over the period) and the
+    # activation follows it with time constant `lag`; without, the activation is the
+    # command, integrated from the control (the curvature rate).
+    if lag > 0:
+        dynamics = dict(dyntype=mujoco.mjtDyn.mjDYN_FILTEREXACT, dynprm=[lag] + [0.0] * 9)
+    else:
+        dynamics = dict(dyntype=mujoco.mjtDyn.mjDYN_INTEGRATOR)
+
+    def ranges(scale: float) -> dict[str, Any]:
+        command = [scale * robot.kappa_min, scale * robot.kappa_max]
+        if lag > 0:
+            return dict(ctrllimited=True, ctrlrange=command)
+        return dict(ctrllimited=True, ctrlrange=[-scale * robot.kappa_rate_max, scale * robot.kappa_rate_max],
+                    actlimited=True, actrange=command)
+
     if config.actuation == "section":
         for k, length in enumerate(robot.lengths):
             tendon = spec.add_tendon(name=f"s{k}_bend")
+            tendon.frictionloss = config.tendon_friction
             for name, section in zip(layout.names, layout.section):
                 if section == k:
                     tendon.wrap_joint(name, 1.0)
             kp = config.feedback_gain * ei
             spec.add_actuator(
                 name=f"s{k}_curvature", trntype=mujoco.mjtTrn.mjTRN_TENDON, target=f"s{k}_bend",
-                dyntype=mujoco.mjtDyn.mjDYN_INTEGRATOR,
                 gaintype=mujoco.mjtGain.mjGAIN_FIXED, gainprm=[ei + kp] + [0.0] * 9,
                 biastype=mujoco.mjtBias.mjBIAS_AFFINE,
                 biasprm=[0.0, -kp / length, -config.feedback_damping / length] + [0.0] * 7,
-                ctrllimited=True, ctrlrange=[-robot.kappa_rate_max, robot.kappa_rate_max],
-                actlimited=True, actrange=[robot.kappa_min, robot.kappa_max],
-            )
+                **dynamics, **ranges(1.0))
     else:
         for name, row in zip(layout.names, layout.share):
             share = float(row.max())
             spec.add_actuator(
                 name=f"{name}_servo", trntype=mujoco.mjtTrn.mjTRN_JOINT, target=name,
-                dyntype=mujoco.mjtDyn.mjDYN_INTEGRATOR,
                 gaintype=mujoco.mjtGain.mjGAIN_FIXED, gainprm=[config.servo_stiffness] + [0.0] * 9,
                 biastype=mujoco.mjtBias.mjBIAS_AFFINE,
                 biasprm=[0.0, -config.servo_stiffness, -config.servo_damping] + [0.0] * 7,
-                ctrllimited=True, ctrlrange=[-share * robot.kappa_rate_max, share * robot.kappa_rate_max],
-                actlimited=True, actrange=[share * robot.kappa_min, share * robot.kappa_max],
-            )
+                **dynamics, **ranges(share))
     spec.add_sensor(name="tip_pos", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
                     objtype=mujoco.mjtObj.mjOBJ_SITE, objname="tip")
     return spec
+
+
+def _body_inertials(robot: RobotSpec, config: MujocoConfig) -> dict[Any, dict[str, Any]]:
+    """Mass, centre of mass and principal inertia of every body, from the line density.
+
+    Link (k, i) carries the backbone between its hinges: mass line_density * ds at
+    the link's midpoint, the inertia of a rod of radius r (about the bending axis
+    m (ds^2/12 + r^2/4), about the rod axis m r^2/2).  Spacer disks are point
+    masses at their arc positions (the last one of a section at its end: the
+    next body's origin); the payload is a point mass at the tip with the inertia
+    of its drawn sphere.  So the total mass and its distribution along the
+    straight robot are the same for any number of links.
+    """
+    n = config.links_per_section
+    masses: dict[Any, list[tuple[float, float, np.ndarray]]] = {}  # body -> [(mass, y, inertia diag)]
+    r2 = config.radius ** 2
+    for k, length in enumerate(robot.lengths):
+        ds = length / n
+        m = config.line_density * ds
+        for i in range(n):
+            masses[(k, i)] = [(m, ds / 2, m * np.array([ds * ds / 12 + r2 / 4, r2 / 2, ds * ds / 12 + r2 / 4]))]
+    masses["tip"] = []
+    for k, length in enumerate(robot.lengths):
+        ds = length / n
+        for j in range(1, config.disks_per_section + 1):
+            position = j * n / config.disks_per_section  # in links from the section's start
+            i = int(math.floor(position + 1e-9))
+            offset = max(0.0, position - i) * ds
+            if i == n:  # at the section's end: the next body's origin
+                body = (k + 1, 0) if k + 1 < robot.n_sections else "tip"
+                offset = 0.0
+            else:
+                body = (k, i)
+            masses[body].append((config.disk_mass, offset, np.zeros(3)))
+    if config.tip_mass > 0:
+        sphere = 0.4 * config.tip_mass * (2 * max(config.radius, 0.002)) ** 2
+        masses["tip"].append((config.tip_mass, 0.0, np.full(3, sphere)))
+    out = {}
+    for body, parts in masses.items():
+        total = sum(m for m, _, _ in parts)
+        if total <= 0:
+            # A massless tip (no disk, no payload): a nominal 1 ug keeps MuJoCo's
+            # moving-body check satisfied; 1e-9 of the lightest robot's mass.
+            out[body] = dict(explicitinertial=True, mass=1e-9, ipos=[0, 0, 0], inertia=[1e-15] * 3)
+            continue
+        centre = sum(m * y for m, y, _ in parts) / total
+        inertia = sum(diag + m * (y - centre) ** 2 * np.array([1.0, 0.0, 1.0]) for m, y, diag in parts)
+        inertia = np.maximum(inertia, 1e-15)  # point masses on the axis have no inertia about it
+        out[body] = dict(explicitinertial=True, mass=total, ipos=[0.0, centre, 0.0], inertia=inertia.tolist())
+    return out
 
 
 def _add_hinge(body, robot: RobotSpec, config: MujocoConfig, section: int, index: int, n: int) -> None:
@@ -317,7 +445,7 @@ def _add_hinge(body, robot: RobotSpec, config: MujocoConfig, section: int, index
     # but its springs are then part of what the servo overrides, so leave them out.
     stiffness = config.bending_stiffness / represented if config.actuation == "section" else 0.0
     body.add_joint(name=joint_name(section, index, n), type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
-                   stiffness=stiffness, springref=0.0, damping=config.joint_damping,
+                   stiffness=stiffness, springref=0.0, damping=config.bending_damping / represented,
                    armature=config.armature)
 
 
@@ -333,4 +461,4 @@ def config_from(preset: str | MujocoConfig | Mapping[str, Any] | None, **overrid
         return preset.replace(**overrides) if overrides else preset
     if isinstance(preset, str):
         return preset_config(preset, **overrides)
-    return MujocoConfig(**{**dict(preset), **overrides})
+    return MujocoConfig.from_fields({**expand_material(dict(preset)), **expand_material(overrides)})

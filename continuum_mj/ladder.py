@@ -1,0 +1,66 @@
+"""The gap ladder: the MuJoCo fidelity presets, in order of realism.
+
+A rung is a named set of `MujocoConfig` fields (the physics) plus sensing
+options (`continuum_mj.sensing.SensingConfig` fields: what the policy is
+shown).  The gap report, the robustness sweeps and every command that takes
+``--preset`` iterate over these names; ``LADDER`` is their order, easiest first.
+Each rung adds realism to the one before, so a policy should do no better on a
+rung than on the rung before it (within noise).  The numbers and their sources
+are in ``assets/README.md``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Mapping
+
+
+@dataclasses.dataclass(frozen=True)
+class Rung:
+    name: str
+    doc: str
+    physics: Mapping[str, Any]
+    sensing: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+
+
+_GRAVITY = dict(gravity="vertical", settle_time=1.0)
+# Open loop: the section input is the moment EI * kappa_cmd that holds the command in the
+# unloaded robot; no shape feedback (and so no controller damping either).
+_OPEN_LOOP = dict(_GRAVITY, feedback_gain=0.0, feedback_damping=0.0)
+# Tendon-disk friction on each section's bending, and a first-order actuator lag.
+_FRICTION = dict(_OPEN_LOOP, tendon_friction=0.06, actuator_lag=0.1)
+
+LADDER: tuple[Rung, ...] = (
+    Rung("ideal", "per-hinge position servos, no gravity: analytic static shape, stiff tracking",
+         dict(actuation="joint")),
+    Rung("default", "elastic backbone, one tendon actuator per section tracking the measured section "
+         "curvature (K_p = 100 EI), no gravity", {}),
+    Rung("gravity", "default, in a vertical plane (gravity -9.81 m/s^2 along y)", _GRAVITY),
+    Rung("payload", "gravity, plus a 10 g tip mass", dict(_GRAVITY, tip_mass=0.010)),
+    Rung("open_loop", "gravity, open-loop actuation: the moment that holds the command unloaded, "
+         "no shape feedback", _OPEN_LOOP),
+    Rung("friction", "open_loop, plus tendon friction (60 mN m per section: a hysteresis band of 6 1/m) "
+         "and a 0.1 s actuator lag",
+         _FRICTION),
+    Rung("realistic", "friction (30 mN m, the same 6 1/m band) on a NiTi tendon-driven robot (Rao et al.) "
+         "with a 5 g payload; tip sensed with 1 mm noise, 1 step (0.1 s) late; curvatures known only as commanded",
+         dict(_FRICTION, material="niti_tdcr", tip_mass=0.005, tendon_friction=0.03),
+         dict(tip_noise=1.0, latency=1, curvature="commanded")),
+)
+
+RUNGS: dict[str, Rung] = {rung.name: rung for rung in LADDER}
+NAMES: tuple[str, ...] = tuple(RUNGS)
+
+
+def rung(name: str) -> Rung:
+    if name not in RUNGS:
+        raise ValueError(f"unknown MuJoCo preset {name!r}; choose one of {list(NAMES)}")
+    return RUNGS[name]
+
+
+def in_ladder_order(names) -> list[str]:
+    """``names`` (each checked) sorted easiest first, duplicates removed."""
+    names = list(dict.fromkeys(names))
+    for name in names:
+        rung(name)
+    return sorted(names, key=NAMES.index)

@@ -1,0 +1,144 @@
+"""The sensor model: what the policy is shown of the robot, on every backend.
+
+It sits between a backend's true readouts and the task's observation, so the
+single and the vectorised env, on the kinematic and the MuJoCo model, get it
+from this one place.  ``info["tip"]``, ``info["distance"]``,
+``info["is_success"]`` and the reward stay the true values: success is always
+judged on the real tip.
+
+    SensingConfig(tip_noise=1.0, latency=1, curvature="commanded")
+
+* ``tip_noise``: the tip is measured with Gaussian noise of this standard
+  deviation (mm) on each axis, drawn afresh every control step;
+* ``latency``: the tip (and measured curvatures) reach the policy this many
+  control steps late; at reset the sensor has seen the robot at rest;
+* ``curvature``: ``"measured"`` (a robot with shape sensing) or
+  ``"commanded"`` (one without: it knows only its own command, at once).
+
+Noise is reproducible: each episode's noise comes from its own generator,
+seeded by a number the env draws from its ``np_random`` at reset, so a
+vectorised sub-env sees exactly the noise of a single env seeded alike.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Literal, Mapping
+
+import numpy as np
+
+from continuum_mj.backends.mujoco_model import check_field
+
+_FIELDS = {
+    "tip_noise": ("float", 0.0, True, 1000.0, "mm, standard deviation per axis"),
+    "latency": ("int", 0, True, 100, "control steps"),
+    "curvature": (("measured", "commanded"),),
+}
+# Noise rows drawn per generator call: one call per robot every this many steps.
+NOISE_BLOCK = 64
+SEED_RANGE = 2**53  # a uniform draw u in [0, 1) seeds the episode's noise as int(u * SEED_RANGE)
+
+
+@dataclasses.dataclass(frozen=True)
+class SensingConfig:
+    """What the policy is shown (see the module docstring); the defaults are a perfect sensor."""
+
+    tip_noise: float = 0.0
+    latency: int = 0
+    curvature: Literal["measured", "commanded"] = "measured"
+
+    def __post_init__(self) -> None:
+        for name, rule in _FIELDS.items():
+            object.__setattr__(self, name, check_field("SensingConfig", name, getattr(self, name), rule))
+
+    @classmethod
+    def from_fields(cls, fields: Mapping[str, Any] | "SensingConfig" | None) -> "SensingConfig":
+        if isinstance(fields, SensingConfig):
+            return fields
+        fields = dict(fields or {})
+        unknown = sorted(set(fields) - set(_FIELDS))
+        if unknown:
+            raise ValueError(f"unknown sensing key(s) {unknown}; known: {sorted(_FIELDS)}")
+        return cls(**fields)
+
+    @property
+    def ideal(self) -> bool:
+        """The true readouts, unchanged: no sensor model needed."""
+        return self.tip_noise == 0 and self.latency == 0 and self.curvature == "measured"
+
+    @property
+    def noisy(self) -> bool:
+        return self.tip_noise > 0
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+def resolve_sensing(preset: Any, sensing: Mapping[str, Any] | SensingConfig | None) -> SensingConfig:
+    """A rung's sensing (``preset`` a ladder name) updated by the caller's fields."""
+    from continuum_mj.ladder import RUNGS
+
+    if isinstance(sensing, SensingConfig):
+        return sensing
+    base = dict(RUNGS[preset].sensing) if isinstance(preset, str) and preset in RUNGS else {}
+    return SensingConfig.from_fields({**base, **dict(sensing or {})})
+
+
+class Sensor:
+    """The sensor of ``num`` robots: a latency line and per-episode noise streams.
+
+    `reset` (robots starting an episode) fills their latency line with the
+    current readout and seeds their noise; `sense` (after every reset and step)
+    pushes the current readouts and returns what the policy sees.
+    """
+
+    def __init__(self, config: SensingConfig, num: int, n_sections: int):
+        self.config = config
+        self.num = int(num)
+        depth = config.latency + 1
+        self._tips = np.zeros((depth, self.num, 2))
+        self._kappas = np.zeros((depth, self.num, n_sections))
+        self._sigma = config.tip_noise * 1e-3  # m
+        self._rngs: list[np.random.Generator | None] = [None] * self.num
+        self._noise = np.zeros((self.num, NOISE_BLOCK, 2))
+        self._next = np.full(self.num, NOISE_BLOCK)
+
+    def reset(self, indices, tip: np.ndarray, kappa: np.ndarray, noise_seeds=None) -> None:
+        indices = np.asarray(indices, dtype=np.intp).reshape(-1)
+        self._tips[:, indices] = tip
+        self._kappas[:, indices] = kappa
+        if self.config.noisy:
+            for i, seed in zip(indices.tolist(), np.asarray(noise_seeds).reshape(-1).tolist()):
+                self._rngs[i] = np.random.default_rng(int(seed))
+                self._next[i] = NOISE_BLOCK
+
+    def sense(self, tip: np.ndarray, kappa: np.ndarray, kappa_cmd: np.ndarray,
+              rows: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(tip, curvatures) as the policy sees them, for ``rows`` (default: every robot)."""
+        rows = np.arange(self.num) if rows is None else np.asarray(rows, dtype=np.intp)
+        if self.config.latency:
+            self._tips[:-1, rows] = self._tips[1:, rows]
+            self._kappas[:-1, rows] = self._kappas[1:, rows]
+        self._tips[-1, rows] = tip
+        self._kappas[-1, rows] = kappa
+        seen_tip = self._tips[0, rows]
+        if self.config.noisy:
+            seen_tip = seen_tip + self._sigma * self._draw(rows)
+        seen_kappa = kappa_cmd if self.config.curvature == "commanded" else self._kappas[0, rows]
+        return seen_tip, np.array(seen_kappa)
+
+    def _draw(self, rows: np.ndarray) -> np.ndarray:
+        """The next standard-normal (x, y) pair of each robot in ``rows``."""
+        for i in rows[self._next[rows] >= NOISE_BLOCK].tolist():
+            if self._rngs[i] is None:
+                raise RuntimeError("Sensor.sense() before reset(): the noise streams are not seeded")
+            self._noise[i] = self._rngs[i].standard_normal((NOISE_BLOCK, 2))
+            self._next[i] = 0
+        out = self._noise[rows, self._next[rows]]
+        self._next[rows] += 1
+        return out
+
+
+def noise_seed(unit: np.ndarray) -> np.ndarray:
+    """Noise-stream seeds from uniform [0, 1) draws (one per episode)."""
+    return (np.asarray(unit) * SEED_RANGE).astype(np.int64)

@@ -10,7 +10,8 @@
     continuum-mj export-mjcf [--out PATH]
     continuum-mj main                    (train -> evaluate on both -> gap report -> video)
 
-MODEL_OR_RUN is a run directory, a model .zip, or ``shipped`` (the pretrained policy).
+MODEL_OR_RUN is a run directory, a model .zip, ``shipped`` (the pretrained ddpg_fast) or ``shipped:NAME``
+(a policy in assets/policies, e.g. shipped:td3_precise).
 evaluate, gap, sweep, render and main take ``--physics key=value`` (MujocoConfig fields or
 ``material=NAME``; every MuJoCo rung) and ``--sensing key=value`` (tip_noise in mm, latency in
 control steps, curvature=measured|commanded), each repeatable; ``continuum-mj info`` lists them.

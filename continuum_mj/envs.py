@@ -75,10 +75,18 @@ class ContinuumReachEnv(gym.Env):
     the observation are the sensed ones (noise, latency, commanded
     curvatures; `continuum_mj.sensing`); ``info`` keeps the true values.
 
+    ``observation="precise"``: ``Box((8 + N,), float32)``, the default
+    observation plus the error on a log scale (sign(e) ln(1 + |e| / 0.5 mm) /
+    ln(1 + L / 0.5 mm) per axis), so the last millimetres stay visible.
+
     ## Rewards
     Computed on the state after the action.  ``reward="distance"`` (default):
-    -d / L with d the tip-to-goal distance.  ``reward="paper"``: -d^2 (m^2).
-    The terms are in ``info`` (``reward_distance``).
+    -d / L with d the tip-to-goal distance.  ``reward="bonus"``: -d / L + 0.5
+    inside the tolerance.  ``reward="precise"``: -ln(1 + d / 0.5 mm) /
+    ln(1 + L / 0.5 mm), whose slope grows toward the goal (the last
+    millimetres keep paying); ``"precise_bonus"``: that + 0.5 inside the
+    tolerance.  ``reward="paper"``: -d^2 (m^2).  The terms are in ``info``
+    (``reward_distance``, ``reward_success``).
 
     ## Starting State
     Start curvatures ~ U(limits) per section; goal = the tip of another
@@ -104,8 +112,8 @@ class ContinuumReachEnv(gym.Env):
     ## Arguments
     ``gym.make("ContinuumReach-v0", backend="kinematic" | "mujoco",
     preset=None | "ideal" | "default" | "gravity" | "payload" | "open_loop" | "friction" | "realistic",
-    mujoco_options=None, sensing=None, robot=None, observation="default",
-    reward="distance", tolerance=0.01, terminate_on_success=False,
+    mujoco_options=None, sensing=None, robot=None, observation="default" | "precise" | "paper",
+    reward="distance" | "bonus" | "precise" | "precise_bonus" | "paper", tolerance=0.01, terminate_on_success=False,
     render_mode=None | "rgb_array", width=640, height=480, camera="overview")``.
     ``robot`` is a `RobotSpec` or its fields as a dict; ``preset`` (a rung of
     the gap ladder, `continuum_mj.ladder`) and ``mujoco_options`` (fields of

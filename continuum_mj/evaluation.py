@@ -43,6 +43,8 @@ from continuum_mj.vector_env import ContinuumReachVectorEnv
 
 Z95 = 1.959963984540054
 BOOTSTRAP_SAMPLES = 2000
+# Success at the final step is also reported at these tolerances (m), beside the headline one.
+PRECISION_TOLERANCES = (0.01, 0.005, 0.002, 0.001)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -55,6 +57,11 @@ class EvalProtocol:
     def __post_init__(self) -> None:
         if self.episodes < 1 or self.horizon < 1:
             raise ValueError(f"episodes and horizon must be positive, got {self.episodes}, {self.horizon}")
+
+    @property
+    def tolerances(self) -> tuple[float, ...]:
+        """The headline tolerance and the precision ones (1 cm, 5, 2, 1 mm), largest first."""
+        return tuple(sorted({self.tolerance, *PRECISION_TOLERANCES}, reverse=True))
 
     def episodes_for(self, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
         """(start curvatures (E, N), goals (E, 2)): the same for every backend and policy."""
@@ -128,6 +135,10 @@ class EvaluationResult:
     def success_final(self) -> np.ndarray:
         return (self.final_distance < self.protocol.tolerance) & (self.failures == "")
 
+    def success_within(self, tolerance: float) -> np.ndarray:
+        """Success at the final step judged at another tolerance (m)."""
+        return (self.final_distance < tolerance) & (self.failures == "")
+
     @property
     def reached(self) -> np.ndarray:
         return (self.distance[:, 1:] < self.protocol.tolerance).any(axis=1)
@@ -157,6 +168,8 @@ class EvaluationResult:
             "horizon": self.protocol.horizon, "tolerance_m": self.protocol.tolerance,
             "protocol_seed": self.protocol.seed,
             "success_final": {"value": float(success.mean()), "ci95": wilson_interval(int(success.sum()), n)},
+            "success_final_at": {_tolerance_key(t): {"value": float(ok.mean()), "ci95": wilson_interval(int(ok.sum()), n)}
+                                 for t in self.protocol.tolerances for ok in [self.success_within(t)]},
             "reached_any": {"value": float(reached.mean()), "ci95": wilson_interval(int(reached.sum()), n)},
             "final_distance_mm": {
                 "mean": float(mm.mean()), "mean_ci95": bootstrap_interval(mm, np.mean),
@@ -311,6 +324,11 @@ def _run_batch(policy, env: ContinuumReachVectorEnv, starts, goals, horizon: int
     return out
 
 
+def _tolerance_key(tolerance: float) -> str:
+    """A tolerance as a short label: "10 mm", "2 mm", "0.5 mm"."""
+    return f"{tolerance * 1000:g} mm"
+
+
 def _reach_text(summary: Mapping[str, Any]) -> str:
     """Goals reachable by the model: 100 % by construction on kinematic, '-' when not searched."""
     entry = summary.get("goals_reachable")
@@ -328,14 +346,18 @@ def format_summary_table(summaries: list[Mapping[str, Any]]) -> str:
         lo, hi = entry["ci95"]
         return f"{entry['value'] * 100:.1f}% [{lo * 100:.1f}, {hi * 100:.1f}]"
 
-    lines = ["| model | episodes | success (final) | reached (any) | final dist. mean mm | median mm | p95 mm "
-             "| steps to reach | model error mm | goals reachable |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    headline = _tolerance_key(summaries[0]["tolerance_m"]) if summaries else ""
+    extra = [k for k in (summaries[0].get("success_final_at", {}) if summaries else {}) if k != headline]
+    lines = ["| model | episodes | success (final) | " + "".join(f"final ≤ {k} | " for k in extra)
+             + "reached (any) | final dist. mean mm | median mm | p95 mm | steps to reach | model error mm "
+             "| goals reachable |",
+             "|---|---|---|" + "---|" * len(extra) + "---|---|---|---|---|---|---|"]
     for s in summaries:
         d = s["final_distance_mm"]
         label = s["backend"] if s["preset"] is None else f"{s['backend']}:{s['preset']}"
         lo, hi = d["mean_ci95"]
-        lines.append(f"| {label} | {s['episodes']} | {pct(s['success_final'])} | {pct(s['reached_any'])} | "
+        at = "".join(f"{s['success_final_at'][k]['value'] * 100:.1f}% | " for k in extra)
+        lines.append(f"| {label} | {s['episodes']} | {pct(s['success_final'])} | {at}{pct(s['reached_any'])} | "
                      f"{d['mean']:.2f} [{lo:.2f}, {hi:.2f}] | {d['median']:.2f} | {d['p95']:.2f} | "
                      f"{s['steps_to_first_reach']['mean']:.1f} | {s['model_error_mm']['mean']:.2f} | "
                      f"{_reach_text(s)} |")

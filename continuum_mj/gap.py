@@ -101,6 +101,11 @@ def aggregate_runs(reports: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
+def _other_tolerances(summary: dict[str, Any]) -> list[str]:
+    headline = f"{summary['tolerance_m'] * 1000:g} mm"
+    return [key for key in summary.get("success_final_at", {}) if key != headline]
+
+
 def _rung_lines(summaries: list[dict[str, Any]]) -> list[str]:
     """One line per MuJoCo rung in the report: what it models (`continuum_mj.ladder`)."""
     from continuum_mj.ladder import RUNGS
@@ -114,7 +119,8 @@ def markdown_report(report: dict[str, Any], title: str, aggregate: dict[str, Any
     lines = [f"# Sim-to-sim gap: {title}", ""]
     s0 = report["summaries"][0]
     lines += [f"Protocol: {s0['episodes']} held-out episodes (seed {s0['protocol_seed']}), "
-              f"T = {s0['horizon']} steps, tolerance {s0['tolerance_m'] * 100:g} cm; "
+              f"T = {s0['horizon']} steps, tolerance {s0['tolerance_m'] * 100:g} cm (success at the final step "
+              f"also judged at {', '.join(_other_tolerances(s0))}); "
               "95% intervals: Wilson (rates), bootstrap (distances); model error = tip distance from the "
               "analytic tip of the commanded curvatures, mean over steps.", "",
               format_summary_table(report["summaries"]), "", *_rung_lines(report["summaries"]),

@@ -130,8 +130,11 @@ def error_vs_step(results: Sequence[EvaluationResult], out: str | Path) -> list[
         steps = np.arange(mm.shape[1])
         ax.plot(steps, mean, color=_colour(result.label), label=result.label)
         ax.fill_between(steps, mean - half, mean + half, color=_colour(result.label), alpha=0.25)
-    tol = results[0].protocol.tolerance * 1000
-    ax.axhline(tol, color="tab:red", ls="--", lw=1, label=f"tolerance {tol:g} mm")
+    headline = results[0].protocol.tolerance
+    for tolerance in results[0].protocol.tolerances:
+        main = tolerance == headline
+        ax.axhline(tolerance * 1000, color="tab:red", ls="--" if main else ":", lw=1 if main else 0.8,
+                   label=f"tolerance {tolerance * 1000:g} mm" + (" (headline)" if main else ""))
     ax.set(xlabel="step", ylabel="distance to goal (mm)", yscale="log",
            title=f"Error vs step, mean and 95% CI over {results[0].distance.shape[0]} episodes")
     ax.grid(alpha=0.3, which="both")

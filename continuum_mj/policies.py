@@ -11,7 +11,7 @@ import yaml
 
 from continuum_mj.assets_io import assets_dir
 
-SHIPPED_POLICY = "ddpg_fast"
+SHIPPED_POLICY = "ddpg_fast"  # what "shipped" names; "shipped:NAME" names assets/policies/NAME
 
 
 @dataclasses.dataclass
@@ -30,14 +30,22 @@ class LoadedPolicy:
         return self.path.parent.name if self.path.name in ("model.zip", "best_model.zip") else self.path.stem
 
 
-def shipped_policy_dir() -> Path:
-    return assets_dir() / "policies" / SHIPPED_POLICY
+def shipped_policy_dir(name: str = SHIPPED_POLICY) -> Path:
+    return assets_dir() / "policies" / name
+
+
+def shipped_names() -> list[str]:
+    return sorted(p.name for p in (assets_dir() / "policies").iterdir() if (p / "model.zip").is_file())
 
 
 def resolve_model_path(model_or_run: str | Path) -> tuple[Path, Path | None]:
-    """(model file, config file or None) from a run directory, a model .zip, or 'shipped'."""
-    if str(model_or_run) == "shipped":
-        model_or_run = shipped_policy_dir()
+    """(model file, config file or None) from a run directory, a model .zip, 'shipped' or 'shipped:NAME'."""
+    text = str(model_or_run)
+    if text == "shipped" or text.startswith("shipped:"):
+        name = text.partition(":")[2] or SHIPPED_POLICY
+        if name not in shipped_names():
+            raise FileNotFoundError(f"no shipped policy {name!r}; shipped: {shipped_names()}")
+        model_or_run = shipped_policy_dir(name)
     path = Path(model_or_run)
     if path.is_dir():
         # A run's best_model.zip (chosen on validation episodes) is its policy; model.zip the last.
@@ -49,7 +57,8 @@ def resolve_model_path(model_or_run: str | Path) -> tuple[Path, Path | None]:
     if path.is_file():
         config = path.parent / "config.yaml"
         return path, config if config.is_file() else None
-    raise FileNotFoundError(f"no policy at {path}: give a run directory, a model .zip, or 'shipped'")
+    raise FileNotFoundError(f"no policy at {path}: give a run directory, a model .zip, 'shipped' or "
+                            f"'shipped:NAME' (NAME one of {shipped_names()})")
 
 
 def load_policy(model_or_run: str | Path) -> LoadedPolicy:

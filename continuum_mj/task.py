@@ -17,14 +17,19 @@ import numpy as np
 from continuum_mj import kinematics
 from continuum_mj.spec import RobotSpec
 
-ObservationMode = Literal["default", "paper"]
-RewardMode = Literal["distance", "bonus", "paper"]
+ObservationMode = Literal["default", "precise", "paper"]
+RewardMode = Literal["distance", "bonus", "precise", "precise_bonus", "paper"]
+OBSERVATIONS = ("default", "precise", "paper")
+REWARDS = ("distance", "bonus", "precise", "precise_bonus", "paper")
 
 # The goal-minus-tip observation is scaled by ERROR_GAIN / L: errors of a few
 # millimetres, which decide success, must be visible to the policy.
 ERROR_GAIN = 10.0
 # Reward "bonus": added on every step the tip is within tolerance.
 SUCCESS_BONUS = 0.5
+# Reward "precise" and the log-scaled error of observation "precise": ln(1 + d / PRECISION_SCALE),
+# a slope of 1 / PRECISION_SCALE at the goal where -d / L has only 1 / L.
+PRECISION_SCALE = 5e-4  # m
 
 # A goal whose closest reachable tip is farther than this is outside the task space.
 REACHABLE_WITHIN = 1e-5  # m
@@ -53,10 +58,19 @@ class ReachTask:
             curvatures scaled to [-1, 1] by the limits (L = total length);
             6 + N numbers of about unit scale (the error gain of 10 makes the
             last centimetres visible).  Markov for the redundant robot.
+        "precise": "default" plus the error on a log scale, per axis
+            sign(e) ln(1 + |e| / s) / ln(1 + L / s), s = 0.5 mm: the last
+            millimetres span a quarter of its range.  8 + N numbers.
         "paper": the paper's (x, y, x_goal, y_goal) in metres.
     reward:
         "distance": -d / L, d = tip-to-goal distance (m) after the action.
         "bonus": -d / L + 0.5 on every step with d < tolerance.
+        "precise": -ln(1 + d / s) / ln(1 + L / s), s = 0.5 mm: 0 on the goal,
+            -1 at d = L, and a slope that grows toward the goal, so the last
+            millimetres keep paying (-0.17 at 1 mm, -0.48 at 1 cm).
+        "precise_bonus": "precise" + 0.5 on every step with d < tolerance
+            (the bonus pays for getting there; the log term inside, unlike
+            "bonus"'s -d / L, still pays for each millimetre).
         "paper": -d^2 in m^2 (the paper's Eq. 17-18), also after the action.
     tolerance: success when d < tolerance (m); the paper-era code used 0.01.
     """
@@ -67,17 +81,18 @@ class ReachTask:
     tolerance: float = 0.01
 
     def __post_init__(self) -> None:
-        if self.observation not in ("default", "paper"):
-            raise ValueError(f"observation must be 'default' or 'paper', got {self.observation!r}")
-        if self.reward not in ("distance", "bonus", "paper"):
-            raise ValueError(f"reward must be 'distance', 'bonus' or 'paper', got {self.reward!r}")
+        if self.observation not in OBSERVATIONS:
+            raise ValueError(f"observation must be one of {list(OBSERVATIONS)}, got {self.observation!r}")
+        if self.reward not in REWARDS:
+            raise ValueError(f"reward must be one of {list(REWARDS)}, got {self.reward!r}")
         if not (np.isfinite(self.tolerance) and self.tolerance > 0):
             raise ValueError(f"tolerance must be a positive number of metres, got {self.tolerance!r}")
 
     # -- derived ---------------------------------------------------------
     @property
     def observation_size(self) -> int:
-        return 4 if self.observation == "paper" else 6 + self.spec.n_sections
+        return {"paper": 4, "default": 6, "precise": 8}[self.observation] + (self.observation != "paper") * \
+            self.spec.n_sections
 
     def observation_bounds(self, tip_noise: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Bounds of the observation; ``tip_noise`` (m, a sensor's standard deviation) widens
@@ -90,6 +105,9 @@ class ReachTask:
         tip = 1.0 + margin / reach
         bound = np.concatenate([np.full(2, tip), np.full(2, 1.0), np.full(2, ERROR_GAIN * (2.0 + margin / reach)),
                                 np.full(self.spec.n_sections, 1.0)])
+        if self.observation == "precise":  # |log error| <= ln(1 + (2 L + margin) / s) / ln(1 + L / s)
+            bound = np.concatenate([bound, np.full(2, np.log1p((2 * reach + margin) / PRECISION_SCALE)
+                                                   / np.log1p(reach / PRECISION_SCALE))])
         return -bound, bound
 
     # -- episode start ---------------------------------------------------
@@ -165,7 +183,10 @@ class ReachTask:
             return np.concatenate((tip, goal)).astype(np.float32)
         scale, offset = self._observation_affine
         raw = np.concatenate((tip, goal, delta, kappa))
-        return (raw * scale + offset).astype(np.float32)
+        obs = raw * scale + offset
+        if self.observation == "precise":
+            obs = np.concatenate((obs, self._log_error(delta)))
+        return obs.astype(np.float32)
 
     def _observe_columns(self, tip_c, goal_c, delta_c, kappa_c) -> np.ndarray:
         """Observation of a batch from component-first readouts, returned as an ordinary
@@ -185,8 +206,16 @@ class ReachTask:
             # The curvature limits are the same for every section: one scale, one offset.
             curvature = kappa_c * scale[6]
             curvature += offset[6]
-            obs[6:] = curvature
+            n = kappa_c.shape[0]
+            obs[6:6 + n] = curvature
+            if self.observation == "precise":
+                obs[6 + n:] = self._log_error(delta_c)
         return np.ascontiguousarray(obs.T if obs.ndim == 2 else np.moveaxis(obs, 0, -1))
+
+    def _log_error(self, delta):
+        """sign(e) ln(1 + |e| / s) / ln(1 + L / s) of each error component (observation "precise")."""
+        return np.sign(delta) * np.log1p(np.abs(delta) / PRECISION_SCALE) / math.log1p(
+            self.spec.total_length / PRECISION_SCALE)
 
     @functools.cached_property
     def _observation_affine(self) -> tuple[np.ndarray, np.ndarray]:
@@ -201,11 +230,11 @@ class ReachTask:
         return scale, offset
 
     def decode(self, observation) -> dict[str, np.ndarray]:
-        """The readouts behind a default-mode observation: tip, goal, goal - tip (m), kappa (1/m)."""
-        if self.observation != "default":
-            raise ValueError("decode() reads the 'default' observation only")
+        """The readouts behind a default or precise observation: tip, goal, goal - tip (m), kappa (1/m)."""
+        if self.observation == "paper":
+            raise ValueError("decode() reads the 'default' and 'precise' observations only")
         scale, offset = self._observation_affine
-        raw = (np.asarray(observation, dtype=np.float64) - offset) / scale
+        raw = (np.asarray(observation, dtype=np.float64)[..., :len(scale)] - offset) / scale
         return {"tip": raw[..., 0:2], "goal": raw[..., 2:4], "error": raw[..., 4:6], "kappa": raw[..., 6:]}
 
     def readout(self, tip: np.ndarray, goal: np.ndarray, kappa: np.ndarray, kappa_cmd: np.ndarray,
@@ -247,8 +276,12 @@ class ReachTask:
         if self.reward == "paper":
             value = -distance * distance
             return value, {"reward_distance": value}
-        value = -distance / self.spec.total_length
-        if self.reward == "bonus":
+        if self.reward in ("precise", "precise_bonus"):
+            scale = math.log1p(self.spec.total_length / PRECISION_SCALE)
+            value = -np.log1p(distance / PRECISION_SCALE) / scale
+        else:
+            value = -distance / self.spec.total_length
+        if self.reward in ("bonus", "precise_bonus"):
             bonus = SUCCESS_BONUS * self.is_success(distance)
             return value + bonus, {"reward_distance": value, "reward_success": bonus}
         return value, {"reward_distance": value}

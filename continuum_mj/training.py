@@ -36,7 +36,7 @@ ALGOS = ("ddpg", "td3", "sac")
 # Periodic evaluation during training (and the choice of best_model.zip) uses
 # episodes from this seed, distinct from the held-out test protocol's.
 VALIDATION_SEED = 7
-PRESETS = ("paper", "fast")
+PRESETS = ("paper", "fast", "precise")
 # Keys of a config that are ours; everything else goes to the SB3 algorithm.
 _OWN_KEYS = {"env_kwargs", "n_envs", "n_timesteps", "policy", "noise_type", "noise_std", "noise_theta",
              "net_arch", "activation_fn", "actor_learning_rate", "critic_learning_rate"}

@@ -1,11 +1,14 @@
-"""Training wall time of the `fast` preset to 95% held-out success, and where the time goes.
+"""Training wall time of a preset to its held-out target, and where the time goes.
 
-    python scripts/bench_training.py [--algo ddpg] [--seed 0] [--steps 150000] [--check-every 10000]
+    python scripts/bench_training.py [--algo ddpg] [--preset fast|precise] [--seed 0] [--steps N]
+                                     [--check-every 10000] [--torch-threads 1]
 
 Every --check-every steps the current policy runs the held-out protocol (1,000 episodes,
 T = 200, 1 cm; its time is excluded from the training time). The time is split into the
 environment (VecEnv steps), gradient steps (model.train) and the rest (action selection,
-replay buffer, logging).  Target (issue 6): 95% in <= 10 minutes on 2 cores.
+replay buffer, logging).  Targets, on 2 cores in <= 10 minutes: `fast` (issue 6) 95 %
+success at 1 cm; `precise` (issue 13) 99 % at 1 cm, median final distance <= 1 mm and
+90 % of the episodes ending within 2 mm.
 """
 
 from __future__ import annotations
@@ -41,10 +44,19 @@ def wrap(obj, name, timers, field):
     setattr(obj, name, timed)
 
 
+TARGETS = {
+    "fast": ("95% at 1 cm", lambda s: s["success_final"]["value"] >= 0.95),
+    "precise": ("99% at 1 cm, median <= 1 mm, 90% within 2 mm",
+                lambda s: s["success_final"]["value"] >= 0.99 and s["final_distance_mm"]["median"] <= 1.0
+                and s["success_final_at"]["2 mm"]["value"] >= 0.90),
+}
+
+
 class HeldOutCheck(BaseCallback):
-    def __init__(self, every, timers, started, env_kwargs):
+    def __init__(self, every, timers, started, env_kwargs, target):
         super().__init__()
         self.every, self.timers, self.started, self.env_kwargs = every, timers, started, env_kwargs
+        self.target = target
         self.last, self.rows, self.reached_at = 0, [], None
 
     def _on_step(self) -> bool:
@@ -58,10 +70,13 @@ class HeldOutCheck(BaseCallback):
         self.timers.eval += time.perf_counter() - start
         wall = time.perf_counter() - self.started - self.timers.eval
         success = summary["success_final"]["value"]
-        self.rows.append([f"{self.num_timesteps:,}", f"{wall:.0f}", f"{success * 100:.1f}%",
-                          f"{summary['final_distance_mm']['median']:.2f}"])
-        print(f"  {self.num_timesteps:>8,} steps  {wall:6.0f} s  success {success * 100:5.1f}%", flush=True)
-        if success >= 0.95 and self.reached_at is None:
+        within2 = summary["success_final_at"]["2 mm"]["value"]
+        median = summary["final_distance_mm"]["median"]
+        self.rows.append([f"{self.num_timesteps:,}", f"{wall:.0f}", f"{success * 100:.1f}%", f"{within2 * 100:.1f}%",
+                          f"{median:.2f}"])
+        print(f"  {self.num_timesteps:>8,} steps  {wall:6.0f} s  success {success * 100:5.1f}%  "
+              f"within 2 mm {within2 * 100:5.1f}%  median {median:.2f} mm", flush=True)
+        if self.target(summary) and self.reached_at is None:
             self.reached_at = (self.num_timesteps, wall)
             return False
         return True
@@ -70,29 +85,34 @@ class HeldOutCheck(BaseCallback):
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--algo", default="ddpg")
+    parser.add_argument("--preset", default="fast", choices=sorted(TARGETS))
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--steps", type=int, default=150_000)
+    parser.add_argument("--steps", type=int, default=None, help="at most this many steps (default: the preset's)")
     parser.add_argument("--check-every", type=int, default=10_000)
     parser.add_argument("--torch-threads", type=int, default=1)
     args = parser.parse_args()
     print(f"machine: {machine_line()}, torch threads {args.torch_threads}")
     torch.set_num_threads(args.torch_threads)
-    config = TrainConfig.resolve(args.algo, "fast", seed=args.seed, total_timesteps=args.steps)
+    config = TrainConfig.resolve(args.algo, args.preset, seed=args.seed, total_timesteps=args.steps)
+    steps = config.total_timesteps
+    label, target = TARGETS[args.preset]
     env = make_vec_env(config, None)
     model = make_model(config, env, None)
     timers = Timers()
     wrap(env, "step_wait", timers, "env")
     wrap(model, "train", timers, "grad")
     started = time.perf_counter()
-    check = HeldOutCheck(args.check_every, timers, started, config.env_kwargs())
-    model.learn(args.steps, callback=check)
+    check = HeldOutCheck(args.check_every, timers, started, config.env_kwargs(), target)
+    model.learn(steps, callback=check)
     total = time.perf_counter() - started - timers.eval
     print()
-    print_table(["steps", "training wall time (s)", "held-out success", "median final distance (mm)"], check.rows)
+    print_table(["steps", "training wall time (s)", "held-out success (1 cm)", "within 2 mm",
+                 "median final distance (mm)"], check.rows)
     if check.reached_at:
-        print(f"\n95% held-out success after {check.reached_at[0]:,} steps, {check.reached_at[1]:.0f} s of training")
+        print(f"\n{args.algo} {args.preset}: target ({label}) reached after {check.reached_at[0]:,} steps, "
+              f"{check.reached_at[1]:.0f} s of training")
     else:
-        print(f"\n95% held-out success not reached within {args.steps:,} steps")
+        print(f"\n{args.algo} {args.preset}: target ({label}) not reached within {steps:,} steps")
     other = total - timers.env - timers.grad
     print_table(["where the time goes", "seconds", "share"],
                 [[name, f"{value:.1f}", f"{value / total * 100:.0f}%"] for name, value in

@@ -24,6 +24,33 @@ BLOCKS = {
     "sweep_tip_mass": ("sweep_tip_mass/sweep.md", (0,)),
     "sweep_latency": ("sweep_latency/sweep.md", (0,)),
 }
+# Blocks built from a folder of runs: each subfolder holds about.txt (a description line, then
+# the training command), evaluations.csv (the run's validation log: its last wall time is the
+# training time) and the `continuum-mj evaluate` summaries (kinematic.json, mujoco_default.json).
+FOLDER_BLOCKS = {"precision": "precision"}
+
+
+def precision_table(folder: Path) -> str:
+    import json
+
+    lines = ["| variant | model | success 1 cm | final ≤ 5 mm | final ≤ 2 mm | final ≤ 1 mm | median mm | "
+             "p95 mm | training |", "|---|---|---|---|---|---|---|---|---|"]
+    for run in sorted(p for p in folder.iterdir() if p.is_dir()):
+        about = (run / "about.txt").read_text().splitlines()
+        wall = (run / "evaluations.csv").read_text().strip().splitlines()[-1].split(",")
+        training = f"{int(wall[0]):,} steps, {float(wall[1]):.0f} s"
+        for name in ("kinematic", "mujoco_default"):
+            path = run / f"{name}.json"
+            if not path.is_file():
+                continue
+            s = json.loads(path.read_text())
+            at = s["success_final_at"]
+            label = s["backend"] + (f":{s['preset']}" if s["preset"] else "")
+            lines.append(f"| {about[0]} | {label} | {s['success_final']['value'] * 100:.1f}% | "
+                         + " | ".join(f"{at[k]['value'] * 100:.1f}%" for k in ("5 mm", "2 mm", "1 mm"))
+                         + f" | {s['final_distance_mm']['median']:.2f} | {s['final_distance_mm']['p95']:.2f} | "
+                         f"{training} |")
+    return "\n".join(lines)
 
 
 def tables(markdown: str) -> list[str]:
@@ -38,17 +65,22 @@ def tables(markdown: str) -> list[str]:
     return found
 
 
+def replace_block(readme: str, name: str, body: str) -> str:
+    pattern = re.compile(rf"(<!-- generated: {name} -->\n)(?:.*?\n)?(<!-- end: {name} -->)", re.S)
+    if not pattern.search(readme):
+        raise SystemExit(f"update_readme: README.md has no block {name!r}")
+    return pattern.sub(lambda m: m.group(1) + body + "\n" + m.group(2), readme)
+
+
 def render(readme: str) -> str:
     for name, (report, which) in BLOCKS.items():
         path = RESULTS / report
         if not path.is_file():
             raise SystemExit(f"update_readme: {path} is missing (run the command recorded in the README)")
         found = tables(path.read_text())
-        body = "\n\n".join(found[i] for i in which)
-        pattern = re.compile(rf"(<!-- generated: {name} -->\n)(?:.*?\n)?(<!-- end: {name} -->)", re.S)
-        if not pattern.search(readme):
-            raise SystemExit(f"update_readme: README.md has no block {name!r}")
-        readme = pattern.sub(lambda m: m.group(1) + body + "\n" + m.group(2), readme)
+        readme = replace_block(readme, name, "\n\n".join(found[i] for i in which))
+    for name, folder in FOLDER_BLOCKS.items():
+        readme = replace_block(readme, name, precision_table(RESULTS / folder))
     return readme
 
 

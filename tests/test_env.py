@@ -225,3 +225,34 @@ def test_kappa_from_unit_draws_what_uniform_draws():
     ours = task.sample_kappa(np.random.default_rng(11), (500,))
     theirs = np.random.default_rng(11).uniform(task.spec.kappa_min, task.spec.kappa_max, (500, 3))
     np.testing.assert_array_equal(ours, theirs)
+
+
+def test_precise_reward_keeps_paying_near_the_goal():
+    from continuum_mj.task import ReachTask
+
+    task = ReachTask(reward="precise")
+    d = np.array([0.0, 0.0005, 0.001, 0.002, 0.005, 0.01, 0.1, 0.3])
+    reward, terms = task.reward_terms(d)
+    assert reward[0] == 0.0 and reward[-1] == pytest.approx(-1.0)
+    assert np.all(np.diff(reward) < 0)
+    # Its slope between 1 and 2 mm is far steeper than the linear reward's (1 / L per m).
+    slope = (reward[2] - reward[3]) / 0.001
+    assert slope > 20 / 0.3
+    np.testing.assert_array_equal(terms["reward_distance"], reward)
+
+
+@pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
+def test_precise_observation_adds_a_log_scaled_error(backend):
+    from continuum_mj.task import ReachTask
+
+    env = gym.make("ContinuumReach-v0", backend=backend, observation="precise", reward="precise")
+    obs, info = env.reset(seed=2)
+    assert obs.shape == (11,) and env.observation_space.contains(obs)
+    task = ReachTask(observation="precise")
+    seen = task.decode(obs)
+    np.testing.assert_allclose(seen["tip"], info["tip"], atol=1e-6)
+    error = info["goal"] - info["tip"]
+    expected = np.sign(error) * np.log1p(np.abs(error) / 5e-4) / np.log1p(0.3 / 5e-4)
+    np.testing.assert_allclose(obs[9:], expected, rtol=1e-5, atol=1e-7)
+    # The last millimetre spans a good part of the log scale: 1 mm is 17 % of the way to L.
+    assert task._log_error(np.array([0.001]))[0] == pytest.approx(0.17, abs=0.01)

@@ -212,15 +212,16 @@ def test_cli_bad_physics_and_sensing_exit_2_with_one_line_and_write_nothing(tmp_
 
 
 def test_cli_sweep_writes_table_figure_and_pairs_values(tmp_path):
-    result = cli("sweep", "shipped", "--param", "latency", "--values", "0", "3", "--preset", "default",
-                 "--episodes", "4", "--horizon", "20", "--out", str(tmp_path))
+    result = cli("sweep", "shipped", "shipped:ddpg_precise", "--param", "latency", "--values", "0", "3",
+                 "--preset", "default", "--episodes", "4", "--horizon", "20", "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
     document = json.loads((tmp_path / "sweep.json").read_text())
-    assert document["values"] == [0, 3] and len(document["rows"]) == 2
+    assert document["values"] == [0, 3] and len(document["rows"]) == 4  # two runs overlaid
+    assert [r["run"] for r in document["rows"]] == ["ddpg_fast"] * 2 + ["ddpg_precise"] * 2
     assert document["rows"][0]["success_diff_vs_first"] == 0.0
     assert (tmp_path / "figures" / "sweep_latency.png").is_file()
     header, *lines = (tmp_path / "sweep.csv").read_text().splitlines()
-    assert header.startswith("run,param,value,success") and len(lines) == 2 and ",latency,3," in lines[1]
+    assert header.startswith("run,param,value,success") and len(lines) == 4 and ",latency,3," in lines[1]
 
 
 def test_info_lists_every_preset_on_one_line():

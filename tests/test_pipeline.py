@@ -10,6 +10,7 @@ import pytest
 import yaml
 from stable_baselines3.common.callbacks import BaseCallback
 
+from continuum_mj import RobotSpec
 from continuum_mj.baselines import JacobianController
 from continuum_mj.evaluation import EvalProtocol, EvaluationResult, evaluate_policy
 from continuum_mj.gap import run_gap, write_gap_report
@@ -203,3 +204,36 @@ def test_model_error_is_zero_on_kinematic_and_grows_with_gravity():
         errors[preset] = summary["model_error_mm"]["mean"]
     assert errors[None] < 1e-9
     assert errors["default"] < errors["gravity"]
+
+
+def test_success_is_reported_at_every_precision_tolerance():
+    from continuum_mj.evaluation import format_summary_table
+
+    protocol = EvalProtocol(episodes=40, horizon=60)
+    result = evaluate_policy(JacobianController(RobotSpec()), protocol)
+    summary = result.summary()
+    assert list(summary["success_final_at"]) == ["10 mm", "5 mm", "2 mm", "1 mm"]
+    values = [summary["success_final_at"][k]["value"] for k in summary["success_final_at"]]
+    assert values[0] == summary["success_final"]["value"] and values == sorted(values, reverse=True)
+    final = result.final_distance
+    assert values[2] == pytest.approx(np.mean(final < 0.002))
+    header = format_summary_table([summary]).splitlines()[0]
+    assert "final ≤ 5 mm" in header and "final ≤ 1 mm" in header and "final ≤ 10 mm" not in header
+    # Another headline tolerance joins the list.
+    assert EvalProtocol(tolerance=0.003).tolerances == (0.01, 0.005, 0.003, 0.002, 0.001)
+
+
+def test_shipped_policies_load_by_name_and_the_precise_one_ends_on_the_goal():
+    from continuum_mj.policies import shipped_names
+
+    assert {"ddpg_fast", "ddpg_precise"} <= set(shipped_names())
+    fast, precise = load_policy("shipped"), load_policy("shipped:ddpg_precise")
+    assert fast.name == "ddpg_fast" and precise.name == "ddpg_precise"
+    assert precise.env_kwargs == {"observation": "precise", "reward": "precise"}
+    protocol = EvalProtocol(episodes=30)
+    summary = evaluate_policy(precise.model, protocol, **precise.env_kwargs).summary()
+    # 30 held-out episodes: the shipped precise policy ends within 2 mm on most of them.
+    assert summary["success_final_at"]["2 mm"]["value"] >= 0.8
+    assert summary["final_distance_mm"]["median"] < 1.0
+    with pytest.raises(FileNotFoundError, match="no shipped policy 'nope'"):
+        load_policy("shipped:nope")

@@ -41,3 +41,23 @@ ContinuumReach-v0:
     noise_std: 0.2
     net_arch: [256, 256]
     activation_fn: relu
+  # `fast` that keeps paying for precision (issue 13): the log-scaled error in the observation
+  # and the log-distance reward ("precise" in ReachTask, no success bonus), with gamma 0.99.
+  # The variants tried and their held-out numbers: README, "Precision".
+  precise:
+    env_kwargs: {observation: precise, reward: precise}
+    n_envs: 16
+    n_timesteps: 150000
+    policy: MlpPolicy
+    learning_rate: 1.0e-3
+    gamma: 0.99
+    batch_size: 256
+    buffer_size: 300000
+    tau: 0.005
+    learning_starts: 5000
+    train_freq: 1
+    gradient_steps: 4
+    noise_type: normal
+    noise_std: 0.2
+    net_arch: [256, 256]
+    activation_fn: relu

@@ -25,6 +25,15 @@ def robot_from(robot: RobotSpec | Mapping[str, Any] | None) -> RobotSpec:
     return RobotSpec.from_dict(robot)
 
 
+# Reset options of the single env; `goal` and `goal_kappa` are two ways to give the goal.
+RESET_OPTIONS = ("kappa", "goal", "goal_kappa")
+
+
+def check_goal_options(options) -> None:
+    if options.get("goal") is not None and options.get("goal_kappa") is not None:
+        raise ValueError("reset options 'goal' and 'goal_kappa' both give the goal: pass one of them")
+
+
 def make_sensor(backend: str | Backend, preset: Any, sensing: Any, num: int, n_sections: int):
     """(SensingConfig, Sensor or None): the rung's sensing on the MuJoCo backend, updated by ``sensing``."""
     config = resolve_sensing(preset if backend == "mujoco" else None, sensing)
@@ -93,7 +102,10 @@ class ContinuumReachEnv(gym.Env):
     shape with curvatures ~ U(limits) (as in the paper's code), so every goal
     is reachable.  ``reset(options={"kappa": [...], "goal": [x, y]})`` sets
     either exactly; curvatures outside the limits or a goal outside the
-    reachable task space raise ``ValueError``.  The robot starts at rest.
+    reachable task space raise ``ValueError`` (the reachability check is a
+    bound-aware search, `kinematics.inverse`).  ``"goal_kappa": [...]``
+    instead of ``"goal"`` gives the goal as the tip of those curvatures (its
+    own witness: checked against the limits, never searched).  The robot starts at rest.
 
     ## Episode End
     Truncation after ``max_episode_steps`` (200 at registration, the
@@ -163,9 +175,10 @@ class ContinuumReachEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
         super().reset(seed=seed)
         options = dict(options or {})
-        unknown = set(options) - {"kappa", "goal"}
+        check_goal_options(options)
+        unknown = set(options) - set(RESET_OPTIONS)
         if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: 'kappa', 'goal'")
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: {', '.join(map(repr, RESET_OPTIONS))}")
         # Always draw both, so the random stream does not depend on which options are given.
         kappa = self.task.sample_kappa(self.np_random)
         goal = self.task.sample_goal(self.np_random)
@@ -175,6 +188,8 @@ class ContinuumReachEnv(gym.Env):
             kappa = self.robot.check_kappa(options["kappa"], "reset option 'kappa'")
         if options.get("goal") is not None:
             goal = self.task.check_goal(options["goal"])
+        if options.get("goal_kappa") is not None:
+            goal = self.task.goal_of(self.robot.check_kappa(options["goal_kappa"], "reset option 'goal_kappa'"))
         self._goal = np.array(goal, dtype=np.float64)  # our own copy: the caller may reuse theirs
         self.backend.reset(kappa)
         if sensor is not None:

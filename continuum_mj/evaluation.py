@@ -68,10 +68,9 @@ class EvalProtocol:
         starts, goals, _ = self._draw(robot)
         return starts, goals
 
-    def goals_with_witnesses(self, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
-        """(goals (E, 2), witnesses (E, N)): each goal with the curvatures it is the tip of."""
-        _, goals, witnesses = self._draw(robot)
-        return goals, witnesses
+    def episodes_with_witnesses(self, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(starts, goals, witnesses): each goal with the curvatures whose tip it is."""
+        return self._draw(robot)
 
     def _draw(self, robot: RobotSpec):
         # The env's draws: a start shape, then the shape whose tip is the goal (`ReachTask.sample_goal`).
@@ -267,7 +266,7 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
     """
     protocol = protocol or EvalProtocol()
     robot = robot or RobotSpec()
-    starts, goals = protocol.episodes_for(robot)
+    starts, goals, witnesses = protocol.episodes_with_witnesses(robot)
     batch = min(batch_size or protocol.episodes, protocol.episodes)
     if backend == "kinematic":
         preset = None
@@ -281,7 +280,7 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
                                       max_episode_steps=protocol.horizon, threads=threads, **env_kwargs)
         check_policy_matches(policy, env)
         # Episode e's env is seeded with protocol.seed + e (its sensor noise), whatever the batching.
-        chunks.append(_run_batch(policy, env, starts[begin:end], goals[begin:end], protocol.horizon,
+        chunks.append(_run_batch(policy, env, starts[begin:end], witnesses[begin:end], protocol.horizon,
                                  f"{backend}{':' + preset if preset else ''}" if progress else None,
                                  seed=protocol.seed + begin))
         env.close()
@@ -301,9 +300,10 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
                             lengths=robot.lengths_array, reachable=reachable, setup=setup, **stacked)
 
 
-def _run_batch(policy, env: ContinuumReachVectorEnv, starts, goals, horizon: int,
+def _run_batch(policy, env: ContinuumReachVectorEnv, starts, witnesses, horizon: int,
                progress_label: str | None = None, seed: int | None = None) -> dict[str, np.ndarray]:
-    obs, info = env.reset(seed=seed, options={"kappa": starts, "goal": goals})
+    # The goals are given by their witnesses: reachable by construction, never searched again.
+    obs, info = env.reset(seed=seed, options={"kappa": starts, "goal_kappa": witnesses})
     record = {"distance": [info["distance"]], "tip": [info["tip"]], "kappa": [info["kappa"]],
               "kappa_cmd": [info["kappa_cmd"]]}
     failures = np.full(env.num_envs, "", dtype=object)

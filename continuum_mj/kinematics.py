@@ -293,14 +293,23 @@ def backbone(kappa, lengths, points_per_section: int = 20) -> np.ndarray:
     return np.concatenate([base, points], axis=-2)
 
 
+def _damped_step(jac: np.ndarray, err: np.ndarray, damping: np.ndarray, eye: np.ndarray) -> np.ndarray:
+    """The Levenberg-Marquardt step (J^T J + lambda I)^-1 J^T e, batched."""
+    jt = np.swapaxes(jac, -1, -2)
+    return np.linalg.solve(jt @ jac + damping[..., None, None] * eye, (jt @ err[..., None]))[..., 0]
+
+
 def inverse(goal, lengths, kappa_min: float, kappa_max: float, *, starts: int = 64,
             iterations: int = 60, seed: int = 0) -> tuple[np.ndarray, np.ndarray | float]:
     """Curvatures within [kappa_min, kappa_max] whose tip is closest to ``goal``.
 
     Damped least squares (Levenberg-Marquardt on the closed-form Jacobian),
-    projected onto the curvature box, from ``starts`` seeded starting points
-    at once.  Returns (kappa, residual distance in m).  A residual above a
-    few micrometres means the goal is outside the reachable task space.
+    bound-aware: a curvature at a limit that the step would push further out
+    is held there for that step while the others move (an active set), so
+    solutions on the faces and edges of the curvature box are found; from
+    ``starts`` seeded starting points at once.  Returns (kappa, residual
+    distance in m).  A residual above a few micrometres means the goal is
+    outside the reachable task space.
 
     ``goal`` may be a batch (..., 2): every goal is solved at once, from the
     same starting points, giving kappa (..., N) and residuals (...).  Each
@@ -320,8 +329,11 @@ def inverse(goal, lengths, kappa_min: float, kappa_max: float, *, starts: int = 
     eye = np.eye(n)
     for _ in range(iterations):
         jac = jacobian(kappa, lengths)  # (G, S, 2, N)
-        jt = np.swapaxes(jac, -1, -2)
-        step = np.linalg.solve(jt @ jac + damping[..., None, None] * eye, (jt @ err[..., None]))[..., 0]
+        step = _damped_step(jac, err, damping, eye)
+        # Curvatures on a limit that the step pushes outward are held; the rest solve again.
+        held = ((kappa <= kappa_min) & (step < 0)) | ((kappa >= kappa_max) & (step > 0))
+        if held.any():
+            step = np.where(held, 0.0, _damped_step(jac * ~held[..., None, :], err, damping, eye))
         trial = np.clip(kappa + step, kappa_min, kappa_max)
         trial_err = goals - forward(trial, lengths)[..., :2]
         trial_cost = np.einsum("...i,...i->...", trial_err, trial_err)

@@ -137,5 +137,5 @@ def _cached(robot: RobotSpec, config, goals: bytes, witnesses: bytes, within: fl
 def protocol_reach(robot: RobotSpec, config, protocol, within: float = REACH_WITHIN) -> ReachResult:
     """`physical_reach` for the goals of an evaluation protocol, cached per static physics
     (rungs that differ only in friction, lag or sensing share one search)."""
-    goals, witnesses = protocol.goals_with_witnesses(robot)
+    _, goals, witnesses = protocol.episodes_with_witnesses(robot)
     return _cached(robot, static_config(config), goals.tobytes(), witnesses.tobytes(), within)

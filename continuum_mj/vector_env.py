@@ -27,7 +27,8 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from continuum_mj.backends import make_backend
-from continuum_mj.envs import DEFAULT_MAX_EPISODE_STEPS, action_to_rate, make_sensor, robot_from
+from continuum_mj.envs import (DEFAULT_MAX_EPISODE_STEPS, RESET_OPTIONS, action_to_rate, check_goal_options,
+                               make_sensor, robot_from)
 from continuum_mj.sensing import noise_seed
 from continuum_mj.task import ReachTask
 
@@ -88,8 +89,9 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
     autoreset_mode: "next_step" (Gymnasium's default), "same_step" or "disabled".
     threads: native threads of the MuJoCo rollout (default: the CPU count).
 
-    Reset options: ``kappa`` of shape (N_sections,) or (num_envs, N_sections)
-    and ``goal`` of shape (2,) or (num_envs, 2), checked as in the single env;
+    Reset options: ``kappa`` of shape (N_sections,) or (num_envs, N_sections),
+    ``goal`` of shape (2,) or (num_envs, 2), or ``goal_kappa`` (the goals as
+    tips of curvatures, shaped like ``kappa``), checked as in the single env;
     ``reset_mask`` (num_envs,) bool resets only those sub-envs (Gymnasium's
     convention for the disabled autoreset mode).
     """
@@ -172,6 +174,9 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         if options.get("goal") is not None:
             given = self._per_env("goal", options["goal"], 2, indices)
             goal = self.task.check_goals(given)
+        if options.get("goal_kappa") is not None:
+            given = self._per_env("goal_kappa", options["goal_kappa"], n, indices)
+            goal = self.task.goal_of(np.array([self.robot.check_kappa(k, "reset option 'goal_kappa'") for k in given]))
         self._goal_cols[:, indices] = np.asarray(goal).T
         self._elapsed[indices] = 0
         self._ended[indices] = False
@@ -182,9 +187,11 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
 
     def reset(self, *, seed=None, options: Mapping[str, Any] | None = None):
         options = dict(options or {})
-        unknown = set(options) - {"kappa", "goal", "reset_mask"}
+        check_goal_options(options)
+        known = RESET_OPTIONS + ("reset_mask",)
+        unknown = set(options) - set(known)
         if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: 'kappa', 'goal', 'reset_mask'")
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: {', '.join(map(repr, known))}")
         self._seed(seed)
         mask = options.get("reset_mask")
         indices = np.arange(self.num_envs) if mask is None else np.flatnonzero(np.asarray(mask, dtype=bool))

@@ -256,3 +256,60 @@ def test_precise_observation_adds_a_log_scaled_error(backend):
     np.testing.assert_allclose(obs[9:], expected, rtol=1e-5, atol=1e-7)
     # The last millimetre spans a good part of the log scale: 1 mm is 17 % of the way to L.
     assert task._log_error(np.array([0.001]))[0] == pytest.approx(0.17, abs=0.01)
+
+
+def boundary_shapes(rng, count):
+    """Curvatures on the faces and edges of the limit box and just inside them."""
+    kappa = rng.uniform(-4, 16, (count, 3))
+    rows = np.arange(count)
+    face = rng.integers(0, 3, count)
+    kappa[rows, face] = np.where(rng.random(count) < 0.5, 16.0, -4.0)
+    edge = rng.random(count) < 0.3
+    kappa[edge, (face[edge] + 1) % 3] = np.where(rng.random(edge.sum()) < 0.5, 16.0, -4.0)
+    near = rng.random(count) < 0.3
+    kappa[near] = np.clip(kappa[near] - np.sign(kappa[near] - 6) * rng.uniform(0, 1e-3, (near.sum(), 3)), -4, 16)
+    return kappa
+
+
+def test_no_reachable_goal_is_refused_even_on_the_faces_of_the_box():
+    from continuum_mj.task import ReachTask
+
+    task = ReachTask()
+    # Refused before the bound-aware search (issue 14): kappa = [16, 15.497, -0.638] reaches it to 1e-11 m.
+    task.check_goal([-0.1293503750989335, -0.10250496577260557])
+    goals = task.goal_of(boundary_shapes(np.random.default_rng(7), 10_000))
+    np.testing.assert_array_equal(task.check_goals(goals), goals)  # none of the 10,000 refused
+
+
+def test_truly_unreachable_goals_are_all_refused():
+    from scipy.spatial import cKDTree
+
+    from continuum_mj.task import ReachTask
+
+    task = ReachTask()
+    rng = np.random.default_rng(3)
+    tips = task.goal_of(np.concatenate([rng.uniform(-4, 16, (400_000, 3)), boundary_shapes(rng, 200_000)]))
+    candidates = rng.uniform(-0.3, 0.3, (20_000, 2))
+    candidates = candidates[np.hypot(*candidates.T) < 0.3]
+    far, _ = cKDTree(tips).query(candidates)
+    outside = candidates[far > 0.01][:200]  # more than 1 cm from every sampled tip
+    assert len(outside) >= 50
+    for goal in outside:
+        with pytest.raises(ValueError, match="outside the reachable task space"):
+            task.check_goal(goal)
+
+
+def test_goal_given_by_its_witness_curvatures():
+    from continuum_mj.vector_env import ContinuumReachVectorEnv
+
+    witness = np.array([16.0, 15.497, -0.638])
+    env = gym.make("ContinuumReach-v0").unwrapped
+    _, info = env.reset(options={"kappa": [1, 2, 3], "goal_kappa": witness})
+    np.testing.assert_allclose(info["goal"], kinematics.forward(witness, 0.1)[:2], atol=1e-15)
+    with pytest.raises(ValueError, match="'goal' and 'goal_kappa' both give the goal"):
+        env.reset(options={"goal": [0, 0.3], "goal_kappa": witness})
+    with pytest.raises(ValueError, match="goal_kappa.*outside the curvature limits"):
+        env.reset(options={"goal_kappa": [17, 0, 0]})
+    vec = ContinuumReachVectorEnv(2)
+    _, info = vec.reset(options={"goal_kappa": np.stack([witness, np.zeros(3)])})
+    np.testing.assert_allclose(info["goal"][0], kinematics.forward(witness, 0.1)[:2], atol=1e-15)

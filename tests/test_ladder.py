@@ -151,7 +151,7 @@ def test_reachability_finds_loaded_goals_and_rejects_what_a_limp_robot_cannot_re
     limp = protocol_reach(ROBOT, preset_config("open_loop", material="silicone_br2"), protocol)
     assert limp.fraction < 0.5
     # A goal the kinematic model reaches only through a shape the loaded robot sags away from:
-    goals, witnesses = protocol.goals_with_witnesses(ROBOT)
+    _, goals, witnesses = protocol.episodes_with_witnesses(ROBOT)
     heavy = physical_reach(ROBOT, preset_config("open_loop", tip_mass=0.2), goals[:6], witnesses[:6])
     assert heavy.fraction < 1.0
 

@@ -27,7 +27,7 @@ from typing import Any, Literal, Mapping
 
 import numpy as np
 
-from continuum_mj.backends.mujoco_model import check_field
+from continuum_mj.validation import check_field
 
 _FIELDS = {
     "tip_noise": ("float", 0.0, True, 1000.0, "mm, standard deviation per axis"),

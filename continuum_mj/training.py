@@ -13,7 +13,9 @@ installed), ``evaluations.csv`` (periodic held-out evaluation),
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import shlex
+import shutil
 import sys
 import time
 from importlib import resources
@@ -31,6 +33,7 @@ from stable_baselines3.common.vec_env import VecMonitor
 from continuum_mj.envs import ENV_ID
 from continuum_mj.io import atomic_output, atomic_write_text
 from continuum_mj.sb3_vec import Sb3VecEnv
+from continuum_mj.validation import check_field
 
 ALGOS = ("ddpg", "td3", "sac")
 # Periodic evaluation during training (and the choice of best_model.zip) uses
@@ -40,6 +43,70 @@ PRESETS = ("paper", "fast", "precise")
 # Keys of a config that are ours; everything else goes to the SB3 algorithm.
 _OWN_KEYS = {"env_kwargs", "n_envs", "n_timesteps", "policy", "noise_type", "noise_std", "noise_theta",
              "net_arch", "activation_fn", "actor_learning_rate", "critic_learning_rate"}
+
+
+# Rules (`continuum_mj.validation`) for our keys and the ones every algorithm here shares;
+# any other key must be a parameter of the algorithm's constructor (SB3 checks its value).
+_RATE = ("float", 0.0, False, 1.0, "")
+_HYPER_RULES: dict[str, tuple] = {
+    "n_envs": ("int", 1, True, 65536, "envs"),
+    "n_timesteps": ("int", 1, True, None, "steps"),
+    "learning_rate": _RATE, "actor_learning_rate": _RATE, "critic_learning_rate": _RATE,
+    "gamma": ("float", 0.0, False, 1.0, ""),
+    "tau": ("float", 0.0, False, 1.0, ""),
+    "batch_size": ("int", 1, True, None, "samples"),
+    "buffer_size": ("int", 1, True, None, "transitions"),
+    "learning_starts": ("int", 0, True, None, "steps"),
+    "train_freq": ("int", 1, True, None, "steps"),
+    "noise_std": ("float", 0.0, True, None, ""),
+    "noise_theta": ("float", 0.0, True, None, ""),
+    "noise_type": (("normal", "ornstein-uhlenbeck"),),
+    "activation_fn": (("relu", "tanh"),),
+    "policy": (("MlpPolicy",),),
+}
+_ENV_KEYS = ("observation", "reward", "tolerance", "terminate_on_success", "sensing")
+# Constructor parameters that training sets itself: not hyperparameters.
+_SET_BY_TRAINING = {"self", "policy", "env", "seed", "policy_kwargs", "tensorboard_log", "verbose", "device",
+                    "_init_setup_model", "action_noise"}
+
+
+def check_hyperparams(algo: str, hyper: dict[str, Any]) -> None:
+    """Every key known, every value of the right type and range, before anything is created;
+    one ValueError line naming the key otherwise."""
+    accepted = set(inspect.signature(ALGO_CLASSES[algo].__init__).parameters) - _SET_BY_TRAINING
+    known = sorted(accepted | _OWN_KEYS)
+    for key, value in hyper.items():
+        if key not in accepted and key not in _OWN_KEYS:
+            raise ValueError(f"unknown hyperparameter {key!r} for {algo}; known: {known}")
+        if key == "gradient_steps" and value != -1:
+            check_field("hyperparameter", key, value, ("int", 1, True, None, "per env step, or -1"))
+        elif key == "net_arch":
+            if not isinstance(value, list) or not value:
+                raise ValueError(f"hyperparameter.net_arch must be a list of layer widths, e.g. [256, 256], got {value!r}")
+            for width in value:
+                check_field("hyperparameter", "net_arch width", width, ("int", 1, True, None, "units"))
+        elif key == "env_kwargs":
+            _check_env_kwargs(value)
+        elif key == "noise_type" and value is None:
+            continue
+        elif key in _HYPER_RULES:
+            check_field("hyperparameter", key, value, _HYPER_RULES[key])
+
+
+def _check_env_kwargs(value: Any) -> None:
+    from continuum_mj.sensing import SensingConfig
+    from continuum_mj.task import ReachTask
+
+    if not isinstance(value, dict):
+        raise ValueError(f"hyperparameter.env_kwargs must be a mapping, got {value!r}")
+    unknown = sorted(set(value) - set(_ENV_KEYS))
+    if unknown:
+        raise ValueError(f"unknown env_kwargs key(s) {unknown}; known: {list(_ENV_KEYS)}")
+    tolerance = value.get("tolerance", 0.01)
+    check_field("env_kwargs", "tolerance", tolerance, ("float", 0.0, False, None, "m"))
+    ReachTask(observation=value.get("observation", "default"), reward=value.get("reward", "distance"),
+              tolerance=tolerance)
+    SensingConfig.from_fields(value.get("sensing"))
 
 
 class _SplitLearningRate:
@@ -115,6 +182,7 @@ class TrainConfig:
                 hyper["env_kwargs"] = {**hyper.get("env_kwargs", {}), **value}
             else:
                 hyper[key] = value
+        check_hyperparams(algo, hyper)
         config = cls(algo=algo, preset=preset, hyperparams=hyper, **fields)
         if config.total_timesteps is None:
             config.total_timesteps = int(hyper["n_timesteps"])
@@ -319,6 +387,7 @@ def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: 
     elif config is None:
         raise ValueError("train() needs a config, or resume= a run directory")
     else:
+        check_hyperparams(config.algo, config.hyperparams)
         run_dir = Path(runs_dir) / run_name(config)
         run_dir.mkdir(parents=True, exist_ok=False)
         atomic_write_text(run_dir / "config.yaml", yaml.safe_dump(config.to_dict(), sort_keys=False))
@@ -327,13 +396,18 @@ def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: 
     with open(run_dir / "command.txt", "a") as handle:
         handle.write(cmd + "\n")
 
-    env = make_vec_env(config, run_dir, resume=resume is not None)
-    checkpoint = latest_checkpoint(run_dir) if resume is not None else None
-    if checkpoint is not None:
-        model = ALGO_CLASSES[config.algo].load(checkpoint, env=env, device="cpu")
-        model.load_replay_buffer(run_dir / "checkpoints" / f"buffer_{_steps_of(checkpoint)}.pkl")
-    else:
-        model = make_model(config, env, run_dir)
+    try:
+        env = make_vec_env(config, run_dir, resume=resume is not None)
+        checkpoint = latest_checkpoint(run_dir) if resume is not None else None
+        if checkpoint is not None:
+            model = ALGO_CLASSES[config.algo].load(checkpoint, env=env, device="cpu")
+            model.load_replay_buffer(run_dir / "checkpoints" / f"buffer_{_steps_of(checkpoint)}.pkl")
+        else:
+            model = make_model(config, env, run_dir)
+    except Exception as error:  # SB3 raises many kinds for a setting it cannot build
+        if resume is None:  # a new run that could not start leaves no directory behind
+            shutil.rmtree(run_dir, ignore_errors=True)
+        raise ValueError(f"training could not start: {type(error).__name__}: {error}") from None
     remaining = config.total_timesteps - model.num_timesteps
     evaluation = PeriodicEvaluation(config, run_dir)
     evaluation.last = model.num_timesteps

@@ -237,3 +237,28 @@ def test_shipped_policies_load_by_name_and_the_precise_one_ends_on_the_goal():
     assert summary["final_distance_mm"]["median"] < 1.0
     with pytest.raises(FileNotFoundError, match="no shipped policy 'nope'"):
         load_policy("shipped:nope")
+
+
+@pytest.mark.parametrize("override, message", [
+    ("learning_rate=abc", "hyperparameter.learning_rate must be a number > 0"),
+    ("foo=1", "unknown hyperparameter 'foo' for ddpg"),
+    ("batch_size=-3", "hyperparameter.batch_size must be an integer >= 1"),
+    ("net_arch=[0]", "hyperparameter.net_arch width must be an integer >= 1"),
+    ("gamma=2", "hyperparameter.gamma must be a number > 0 and <= 1"),
+    ("env_kwargs={reward: magic}", "reward must be one of"),
+])
+def test_train_overrides_are_checked_before_a_run_directory_exists(tmp_path, override, message):
+    result = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "train", "--set", override,
+                             "--runs-dir", str(tmp_path / "runs")], capture_output=True, text=True)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], result.stderr
+    assert not (tmp_path / "runs").exists()
+
+
+def test_a_run_that_cannot_start_leaves_no_directory(tmp_path):
+    config = tiny_config(200)
+    config.hyperparams["replay_buffer_kwargs"] = 5  # accepted by name, refused by SB3 when building
+    with pytest.raises(ValueError, match="training could not start"):
+        train(config, tmp_path, progress=False)
+    assert list(tmp_path.iterdir()) == []

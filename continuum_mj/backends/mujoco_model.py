@@ -42,6 +42,7 @@ import numpy as np
 
 from continuum_mj.backends.materials import MATERIALS, expand_material
 from continuum_mj.ladder import LADDER, rung
+from continuum_mj.validation import check_field
 from continuum_mj.spec import RobotSpec
 
 GRAVITY = 9.81
@@ -56,8 +57,8 @@ SECTION_RGBA = (
 )
 
 
-# Each field's kind, allowed range and unit: the one table the validation and its messages read.
-# (kind, low, low_inclusive, high, unit); kind "int" | "float", or a tuple of allowed strings.
+# Each field's kind, allowed range and unit: the one table the validation and its messages read
+# (`continuum_mj.validation.check_field`).
 _FIELDS: dict[str, tuple] = {
     "links_per_section": ("int", 1, True, 50, ""),
     "radius": ("float", 0.0, False, None, "m"),
@@ -80,25 +81,6 @@ _FIELDS: dict[str, tuple] = {
     "tip_mass": ("float", 0.0, True, None, "kg"),
     "settle_time": ("float", 0.0, True, None, "s"),
 }
-
-
-def check_field(owner: str, name: str, value: Any, rule: tuple) -> Any:
-    """``value`` checked against ``rule`` (see `_FIELDS`), or a one-line ValueError naming the field."""
-    if len(rule) == 1:
-        if not isinstance(value, str) or value not in rule[0]:
-            raise ValueError(f"{owner}.{name} must be one of {list(rule[0])}, got {value!r}")
-        return value
-    kind, low, low_inclusive, high, unit = rule
-    unit = f" ({unit})" if unit else ""
-    bound = f"{'>=' if low_inclusive else '>'} {low:g}" + (f" and <= {high:g}" if high is not None else "")
-    wanted = "an integer" if kind == "int" else "a number"
-    integral = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
-    number = integral or (isinstance(value, (float, np.floating)) and kind == "float")
-    if not number or (kind == "float" and not math.isfinite(value)):
-        raise ValueError(f"{owner}.{name} must be {wanted} {bound}{unit}, got {value!r}")
-    if (value < low or (value == low and not low_inclusive)) or (high is not None and value > high):
-        raise ValueError(f"{owner}.{name} must be {wanted} {bound}{unit}, got {value!r}")
-    return int(value) if kind == "int" else float(value)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,0 +1,33 @@
+"""Checking a configuration value against its rule, with one clear line when it is wrong.
+
+A rule is ``(kind, low, low_inclusive, high, unit)`` with kind ``"int"`` or
+``"float"`` (``high`` may be None), or ``(choices,)``, a tuple of allowed
+strings.  `MujocoConfig`, `SensingConfig` and the training hyperparameters
+each keep one table of rules and check every field through `check_field`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+
+def check_field(owner: str, name: str, value: Any, rule: tuple) -> Any:
+    """``value`` checked against ``rule`` (see the module docstring), or a one-line ValueError naming the field."""
+    if len(rule) == 1:
+        if not isinstance(value, str) or value not in rule[0]:
+            raise ValueError(f"{owner}.{name} must be one of {list(rule[0])}, got {value!r}")
+        return value
+    kind, low, low_inclusive, high, unit = rule
+    unit = f" ({unit})" if unit else ""
+    bound = f"{'>=' if low_inclusive else '>'} {low:g}" + (f" and <= {high:g}" if high is not None else "")
+    wanted = "an integer" if kind == "int" else "a number"
+    integral = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+    number = integral or (isinstance(value, (float, np.floating)) and kind == "float")
+    if not number or (kind == "float" and not math.isfinite(value)):
+        raise ValueError(f"{owner}.{name} must be {wanted} {bound}{unit}, got {value!r}")
+    if (value < low or (value == low and not low_inclusive)) or (high is not None and value > high):
+        raise ValueError(f"{owner}.{name} must be {wanted} {bound}{unit}, got {value!r}")
+    return int(value) if kind == "int" else float(value)

@@ -168,7 +168,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     if args.backend == "kinematic" and (args.preset or args.physics):
         raise ValueError("--preset and --physics apply to the MuJoCo backend (use --backend mujoco)")
     physics, sensing = _overrides(args, [args.preset or "default"] if args.backend == "mujoco" else [])
-    policy = load_policy(args.model)
+    policy = load_policy(args.model, trust_pickle=args.trust_pickle)
     protocol = _protocol(args)
     start = time.time()
     extra = {"mujoco_options": physics} if physics else {}
@@ -190,7 +190,7 @@ def _cmd_gap(args: argparse.Namespace) -> int:
 
     physics, sensing = _overrides(args, args.presets)
     protocol = _protocol(args)
-    policies = [load_policy(m) for m in args.models]
+    policies = [load_policy(m, trust_pickle=args.trust_pickle) for m in args.models]
     per_run = [run_gap(p.model, args.presets, protocol, p.env_kwargs, progress=_say, bars=True, physics=physics,
                        sensing=sensing) for p in policies]
     out = Path(args.out) if args.out else _out_dir(args, policies[0], "gap")
@@ -207,7 +207,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         raise ValueError("--preset and --physics apply to the MuJoCo backend (use --backend mujoco or --side-by-side)")
     mujoco_used = args.backend == "mujoco" or args.side_by_side
     physics, sensing = _overrides(args, [args.preset or "default"] if mujoco_used else [])
-    policy = load_policy(args.model)
+    policy = load_policy(args.model, trust_pickle=args.trust_pickle)
     written = render_videos(policy, args.backend, args.preset, _protocol(args), args.episodes_to_render,
                             _out_dir(args, policy, "videos"), args.format, args.side_by_side,
                             args.frames_per_step, args.width, args.height, progress=not args.no_progress,
@@ -271,7 +271,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if kind == "physics" and args.param in physics or kind == "sensing" and args.param in sensing:
         raise ValueError(f"--{kind} sets {args.param}, the swept parameter; leave it out")
     protocol = _protocol(args)
-    policies = [load_policy(m) for m in args.models]
+    policies = [load_policy(m, trust_pickle=args.trust_pickle) for m in args.models]
     out = Path(args.out) if args.out else _out_dir(args, policies[0], f"sweep_{args.param}")
     runs = {p.name: run_sweep(p.model, args.param, values, protocol, backend=args.backend, preset=args.preset,
                               env_kwargs=p.env_kwargs, physics=physics, sensing=sensing,
@@ -337,6 +337,9 @@ def _add_protocol_args(p: argparse.ArgumentParser, out_default: str | None = Non
     p.add_argument("--tolerance", type=float, default=0.01, help="success tolerance in m (default %(default)s)")
     p.add_argument("--eval-seed", type=int, default=20240901, help="seed of the held-out episode set")
     p.add_argument("--out", default=out_default, help="output folder" + (" (default %(default)s)" if out_default else ""))
+    p.add_argument("--trust-pickle", action="store_true",
+                   help="load a model .zip that has no config.yaml beside it with stable-baselines3, which "
+                        "unpickles its fields (runs code from the file: only for files you trust)")
     p.add_argument("--physics", action="append", metavar="KEY=VALUE",
                    help="a MuJoCo physics field on every MuJoCo rung, e.g. tip_mass=0.02 or material=niti_tdcr "
                         "(repeatable; `continuum-mj info` lists the keys)")
@@ -449,7 +452,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (ValueError, FileNotFoundError, RuntimeError) as error:
+    except (ValueError, OSError, RuntimeError) as error:  # OSError: missing, existing or unwritable paths
         print(f"continuum-mj {args.command}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -61,19 +62,89 @@ def resolve_model_path(model_or_run: str | Path) -> tuple[Path, Path | None]:
                             f"'shipped:NAME' (NAME one of {shipped_names()})")
 
 
-def load_policy(model_or_run: str | Path) -> LoadedPolicy:
-    from continuum_mj.training import ALGO_CLASSES
+def load_policy(model_or_run: str | Path, *, trust_pickle: bool = False) -> LoadedPolicy:
+    """A trained policy, loaded without running any code from the file.
 
+    The architecture comes from the run's ``config.yaml`` (beside the model: a
+    run directory, a shipped policy); the weights are the zip's ``policy.pth``,
+    read with ``torch.load(..., weights_only=True)``.  None of the zip's
+    pickled fields (stable-baselines3 writes the policy class, spaces, noise,
+    schedules with cloudpickle) is ever deserialised.  A model with no config
+    beside it has its architecture only in those pickles: it is refused unless
+    ``trust_pickle=True`` (``--trust-pickle``), which loads it with
+    stable-baselines3 itself, running whatever the file contains.
+    """
     model_path, config_path = resolve_model_path(model_or_run)
-    config = yaml.safe_load(config_path.read_text()) if config_path else {}
+    config = _read_config(config_path) if config_path else {}
     if not zipfile.is_zipfile(model_path):
         raise ValueError(f"{model_path} is not a stable-baselines3 model file (corrupt or not a .zip)")
+    if trust_pickle:
+        return LoadedPolicy(_load_with_pickle(model_path, config), model_path, config)
+    if not config:
+        raise ValueError(f"{model_path} has no config.yaml beside it, so its architecture is only in pickled "
+                         "fields; load it with --trust-pickle if you trust the file (that runs code from it)")
+    return LoadedPolicy(_load_weights_only(model_path, config), model_path, config)
+
+
+def _read_config(path: Path) -> dict[str, Any]:
+    try:
+        config = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        raise ValueError(f"{path} is not a valid run config (YAML: {str(error).splitlines()[0]})") from None
+    if not isinstance(config, dict) or "algo" not in config or "hyperparams" not in config:
+        raise ValueError(f"{path} is not a continuum_mj run config (no algo / hyperparams)")
+    return config
+
+
+def _load_weights_only(model_path: Path, config: dict[str, Any]):
+    """Build the algorithm from the config (one env, a one-transition buffer), then load the weights."""
+    import io
+
+    import torch
+
+    from continuum_mj.training import ALGOS, TrainConfig, make_model
+    from continuum_mj.sb3_vec import Sb3VecEnv
+
+    if config.get("algo") not in ALGOS:
+        raise ValueError(f"run config of {model_path}: unknown algo {config.get('algo')!r}; known: {list(ALGOS)}")
+    try:
+        train_config = TrainConfig.from_dict(dict(config))
+    except TypeError as error:
+        raise ValueError(f"run config of {model_path} has unknown fields ({error})") from None
+    hyper = {**train_config.hyperparams, "n_envs": 1, "buffer_size": 1, "learning_starts": 0}
+    train_config = dataclasses.replace(train_config, hyperparams=hyper, backend="kinematic")
+    env = Sb3VecEnv(1, **train_config.env_kwargs())
+    try:
+        model = make_model(train_config, env, None)
+        with zipfile.ZipFile(model_path) as archive:
+            if "policy.pth" not in archive.namelist():
+                raise ValueError(f"{model_path} has no policy.pth (not a stable-baselines3 model?)")
+            state = torch.load(io.BytesIO(archive.read("policy.pth")), map_location="cpu", weights_only=True)
+            data = json.loads(archive.read("data")) if "data" in archive.namelist() else {}
+        model.policy.load_state_dict(state)
+        # The plain JSON fields only (the pickled ones are never read): how far it was trained.
+        if isinstance(data.get("num_timesteps"), int):
+            model.num_timesteps = data["num_timesteps"]
+    except (RuntimeError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as error:
+        raise ValueError(f"could not load the weights of {model_path} safely: {str(error).splitlines()[0]}") from None
+    except Exception as error:  # torch's unpickler refusing a payload, among others
+        if "weights_only" in str(error) or "Unpickl" in type(error).__name__:
+            raise ValueError(f"{model_path}: policy.pth holds more than plain tensors (refused: "
+                             "weights are loaded with weights_only=True)") from None
+        raise
+    finally:
+        env.close()
+    return model
+
+
+def _load_with_pickle(model_path: Path, config: dict[str, Any]):
+    from continuum_mj.training import ALGO_CLASSES
+
     algos = [config["algo"]] if config.get("algo") in ALGO_CLASSES else list(ALGO_CLASSES)
     errors = []
     for algo in algos:
         try:
-            model = ALGO_CLASSES[algo].load(model_path, device="cpu")
-            return LoadedPolicy(model, model_path, config)
+            return ALGO_CLASSES[algo].load(model_path, device="cpu")
         except Exception as error:  # SB3 raises many kinds for a file of another algorithm
             errors.append(f"{algo}: {error}")
     raise ValueError(f"could not load {model_path} as a policy ({'; '.join(errors)})")

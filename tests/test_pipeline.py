@@ -160,11 +160,11 @@ def test_mismatched_policy_is_a_clear_error(tmp_path):
 
     paper_policy = DDPG("MlpPolicy", Sb3VecEnv(1, observation="paper"), policy_kwargs={"net_arch": [8]})
     paper_policy.save(tmp_path / "paper.zip")
-    loaded = load_policy(tmp_path / "paper.zip")
+    loaded = load_policy(tmp_path / "paper.zip", trust_pickle=True)  # a bare zip: our own file here
     with pytest.raises(ValueError, match=r"policy/env mismatch.*\(4,\).*\(9,\)"):
         evaluate_policy(loaded.model, PROTOCOL)
     out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "evaluate", str(tmp_path / "paper.zip"),
-                          "--episodes", "2"], capture_output=True, text=True)
+                          "--episodes", "2", "--trust-pickle"], capture_output=True, text=True)
     assert out.returncode == 2 and "policy/env mismatch" in out.stderr and "Traceback" not in out.stderr
 
 
@@ -176,8 +176,10 @@ def test_missing_and_corrupt_policy_files(tmp_path):
         load_policy(tmp_path / "bad.zip")
     with zipfile.ZipFile(tmp_path / "empty.zip", "w") as archive:
         archive.writestr("x.txt", "x")
-    with pytest.raises(ValueError, match="could not load"):
+    with pytest.raises(ValueError, match="no config.yaml beside it"):
         load_policy(tmp_path / "empty.zip")
+    with pytest.raises(ValueError, match="could not load"):
+        load_policy(tmp_path / "empty.zip", trust_pickle=True)
 
 
 def test_cli_train_evaluate_gap(tmp_path):
@@ -262,3 +264,81 @@ def test_a_run_that_cannot_start_leaves_no_directory(tmp_path):
     with pytest.raises(ValueError, match="training could not start"):
         train(config, tmp_path, progress=False)
     assert list(tmp_path.iterdir()) == []
+
+
+class _Payload:
+    """Unpickling this runs a shell command that leaves a marker file."""
+
+    def __init__(self, marker):
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        import os
+
+        return (os.system, (f"touch {self.marker}",))
+
+
+def _copy_zip(source, target, replace):
+    with zipfile.ZipFile(source) as src, zipfile.ZipFile(target, "w") as dst:
+        for name in src.namelist():
+            dst.writestr(name, replace.get(name, src.read(name)))
+
+
+def test_loading_a_policy_runs_no_code_from_the_file(tmp_path):
+    import base64
+    import io
+    import pickle
+    import shutil
+
+    from continuum_mj.policies import shipped_policy_dir
+
+    marker = tmp_path / "pwned"
+    payload = base64.b64encode(pickle.dumps(_Payload(marker))).decode()
+    shipped = shipped_policy_dir()
+    data = json.loads(zipfile.ZipFile(shipped / "model.zip").read("data"))
+    for field in data.values():  # a payload in every deserialised field
+        if isinstance(field, dict) and ":serialized:" in field:
+            field[":serialized:"] = payload
+    run = tmp_path / "run"
+    run.mkdir()
+    shutil.copy(shipped / "config.yaml", run / "config.yaml")
+    _copy_zip(shipped / "model.zip", run / "model.zip", {"data": json.dumps(data)})
+    policy = load_policy(run)  # the weights and the config are all it reads
+    assert not marker.exists()
+    reference = load_policy("shipped")
+    obs = np.zeros((4, 9), np.float32)
+    np.testing.assert_array_equal(policy.model.predict(obs, deterministic=True)[0],
+                                  reference.model.predict(obs, deterministic=True)[0])
+    # A payload in policy.pth: torch's weights-only loader refuses it.
+    evil = io.BytesIO()
+    pickle.dump({"actor.mu.0.weight": _Payload(marker)}, evil)
+    _copy_zip(shipped / "model.zip", run / "model.zip", {"policy.pth": evil.getvalue()})
+    with pytest.raises(ValueError, match="policy.pth holds more than plain tensors"):
+        load_policy(run)
+    assert not marker.exists()
+    # A bare zip (no config beside it) is refused unless trusted, from the command line too.
+    bare = tmp_path / "bare.zip"
+    _copy_zip(shipped / "model.zip", bare, {"data": json.dumps(data)})
+    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "evaluate", str(bare), "--episodes", "2",
+                          "--out", str(tmp_path / "out")], capture_output=True, text=True)
+    assert out.returncode == 2 and "--trust-pickle" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+    assert not marker.exists() and not (tmp_path / "out").exists()
+
+
+def test_corrupt_config_and_an_existing_file_as_out_are_one_line_errors(tmp_path):
+    import shutil
+
+    from continuum_mj.policies import shipped_policy_dir
+
+    run = tmp_path / "run"
+    run.mkdir()
+    shutil.copy(shipped_policy_dir() / "model.zip", run / "model.zip")
+    (run / "config.yaml").write_text("algo: [unclosed")
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    for args, message in ((["evaluate", str(run)], "config.yaml is not a valid run config"),
+                          (["evaluate", "shipped", "--out", str(blocker)], "File exists")):
+        out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", *args, "--episodes", "2"],
+                             capture_output=True, text=True)
+        lines = out.stderr.strip().splitlines()
+        assert out.returncode == 2 and len(lines) == 1 and message in lines[0], out.stderr

@@ -85,7 +85,8 @@ def test_cli_render_side_by_side(tmp_path):
     DDPG("MlpPolicy", Sb3VecEnv(1), policy_kwargs={"net_arch": [8]}).save(tmp_path / "p.zip")
     out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "render", str(tmp_path / "p.zip"),
                           "--side-by-side", "--horizon", "3", "--frames-per-step", "2", "--width", "160",
-                          "--height", "120", "--out", str(tmp_path / "v"), "--no-progress", "--format", "gif"],
+                          "--height", "120", "--out", str(tmp_path / "v"), "--no-progress", "--format", "gif",
+                          "--trust-pickle"],  # a bare zip this test wrote itself
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     (video,) = (tmp_path / "v").glob("episode0000_side_by_side_default.gif")

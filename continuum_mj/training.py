@@ -205,6 +205,20 @@ class TrainConfig:
         return cls(**data)
 
 
+def new_run_dir(runs_dir: Path, name: str) -> Path:
+    """A fresh run directory ``name`` (or ``name-2``, ``name-3``, ...): created atomically, so two
+    trainings started in the same second with the same seed never share one."""
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    for attempt in range(1, 1000):
+        candidate = runs_dir / (name if attempt == 1 else f"{name}-{attempt}")
+        try:
+            candidate.mkdir()
+            return candidate
+        except FileExistsError:
+            continue
+    raise RuntimeError(f"no free run directory name for {name} in {runs_dir}")
+
+
 def run_name(config: TrainConfig) -> str:
     """CleanRL-style: {env}__{algo}__{seed}__{time}."""
     return f"{ENV_ID}__{config.algo}__{config.seed}__{time.strftime('%Y%m%d-%H%M%S')}"
@@ -388,8 +402,7 @@ def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: 
         raise ValueError("train() needs a config, or resume= a run directory")
     else:
         check_hyperparams(config.algo, config.hyperparams)
-        run_dir = Path(runs_dir) / run_name(config)
-        run_dir.mkdir(parents=True, exist_ok=False)
+        run_dir = new_run_dir(Path(runs_dir), run_name(config))
         atomic_write_text(run_dir / "config.yaml", yaml.safe_dump(config.to_dict(), sort_keys=False))
     torch.set_num_threads(max(1, int(config.torch_threads)))
     cmd = " ".join(shlex.quote(a) for a in (command or sys.argv))

@@ -342,3 +342,25 @@ def test_corrupt_config_and_an_existing_file_as_out_are_one_line_errors(tmp_path
                              capture_output=True, text=True)
         lines = out.stderr.strip().splitlines()
         assert out.returncode == 2 and len(lines) == 1 and message in lines[0], out.stderr
+
+
+def test_runs_started_together_get_their_own_directories(tmp_path):
+    from concurrent.futures import ThreadPoolExecutor
+
+    from continuum_mj.training import new_run_dir
+
+    with ThreadPoolExecutor(8) as pool:
+        dirs = list(pool.map(lambda _: new_run_dir(tmp_path, "ContinuumReach-v0__ddpg__0__same-second"), range(16)))
+    assert len(set(dirs)) == 16 and all(d.is_dir() for d in dirs)
+
+
+@pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
+def test_evaluation_is_bit_identical_whatever_the_batch_and_thread_count(backend):
+    policy = JacobianController()
+    preset = "realistic" if backend == "mujoco" else None  # noise, latency, friction: all seeded
+    kwargs = {} if backend == "mujoco" else {"sensing": {"tip_noise": 1.0, "latency": 1}}
+    runs = [evaluate_policy(policy, PROTOCOL, backend=backend, preset=preset, batch_size=b, threads=t, **kwargs)
+            for b, t in ((None, 2), (None, 1), (4, 2), (1, 1))]
+    for other in runs[1:]:
+        for key in ("distance", "tip", "kappa", "kappa_cmd"):
+            np.testing.assert_array_equal(getattr(runs[0], key), getattr(other, key))

@@ -208,8 +208,6 @@ class EvaluationResult:
         writer.writeheader()
         writer.writerows(rows)
         paths = {"json": folder / f"{name}.json", "csv": folder / f"{name}.csv", "npz": folder / f"{name}.npz"}
-        atomic_write_json(paths["json"], self.summary())
-        atomic_write_text(paths["csv"], buffer.getvalue())
         npz = io.BytesIO()
         np.savez_compressed(npz, distance=self.distance, tip=self.tip, goal=self.goal, kappa=self.kappa,
                             kappa_cmd=self.kappa_cmd, failures=self.failures.astype(str), lengths=self.lengths,
@@ -217,9 +215,12 @@ class EvaluationResult:
                             protocol=json.dumps(dataclasses.asdict(self.protocol)),
                             reachable=np.zeros(0, bool) if self.reachable is None else self.reachable,
                             setup=json.dumps(self.setup))
-        from continuum_mj.io import atomic_write_bytes
+        from continuum_mj.io import atomic_write_bytes, folder_lock
 
-        atomic_write_bytes(paths["npz"], npz.getvalue())
+        with folder_lock(folder):  # the three files of one result land together
+            atomic_write_json(paths["json"], self.summary())
+            atomic_write_text(paths["csv"], buffer.getvalue())
+            atomic_write_bytes(paths["npz"], npz.getvalue())
         return paths
 
     @classmethod

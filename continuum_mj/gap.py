@@ -18,7 +18,7 @@ import numpy as np
 
 from continuum_mj.evaluation import (BOOTSTRAP_SAMPLES, EvalProtocol, EvaluationResult, evaluate_policy,
                                      format_summary_table)
-from continuum_mj.io import atomic_write_json, atomic_write_text
+from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
 from continuum_mj.ladder import NAMES, in_ladder_order
 
 GAP_PRESETS = NAMES
@@ -150,18 +150,19 @@ def write_gap_report(results_per_run: list[list[EvaluationResult]], out_dir: str
     from continuum_mj import plots
 
     out_dir = Path(out_dir)
-    reports = []
-    for results, title in zip(results_per_run, titles):
-        run_dir = out_dir / title if len(results_per_run) > 1 else out_dir
-        for result in results:
-            result.save(run_dir / "evaluations")
-        reports.append(gap_report(results))
-    aggregate = aggregate_runs(reports) if len(reports) > 1 else None
-    document = {"runs": list(titles), "reports": reports, "aggregate": aggregate}
-    paths = {"json": out_dir / "gap.json", "md": out_dir / "gap.md"}
-    atomic_write_json(paths["json"], document)
-    atomic_write_text(paths["md"], "\n".join(markdown_report(r, t, aggregate if i == len(reports) - 1 else None)
-                                             for i, (r, t) in enumerate(zip(reports, titles))))
-    figures = plots.gap_figures(results_per_run[0], out_dir / "figures")
-    paths.update({f"figure:{name}": p for name, p in figures.items()})
+    with folder_lock(out_dir):  # another command writing here waits: the report's files land together
+        reports = []
+        for results, title in zip(results_per_run, titles):
+            run_dir = out_dir / title if len(results_per_run) > 1 else out_dir
+            for result in results:
+                result.save(run_dir / "evaluations")
+            reports.append(gap_report(results))
+        aggregate = aggregate_runs(reports) if len(reports) > 1 else None
+        document = {"runs": list(titles), "reports": reports, "aggregate": aggregate}
+        paths = {"json": out_dir / "gap.json", "md": out_dir / "gap.md"}
+        atomic_write_json(paths["json"], document)
+        atomic_write_text(paths["md"], "\n".join(markdown_report(r, t, aggregate if i == len(reports) - 1 else None)
+                                                 for i, (r, t) in enumerate(zip(reports, titles))))
+        figures = plots.gap_figures(results_per_run[0], out_dir / "figures")
+        paths.update({f"figure:{name}": p for name, p in figures.items()})
     return paths

@@ -1,8 +1,14 @@
-"""Atomic file output: a result is either complete on disk or not there at all."""
+"""Atomic file output: a result is either complete on disk or not there at all.
+
+`atomic_output` makes one file appear whole or not at all; `folder_lock` makes a set of
+files (a result's JSON, CSV and NPZ, a report and its figures) appear together: two
+commands writing into the same ``--out`` take turns, so the folder never mixes their files.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
 import os
 import tempfile
@@ -36,6 +42,25 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+LOCK_NAME = ".continuum-mj.lock"
+
+
+@contextlib.contextmanager
+def folder_lock(folder: str | os.PathLike) -> Iterator[Path]:
+    """Hold an exclusive lock on ``folder`` (created if needed) while writing a set of files into it.
+
+    An advisory ``flock`` on a hidden file in the folder: another continuum-mj process writing
+    there waits; the lock goes with the process, so a killed writer never leaves it held."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / LOCK_NAME, "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield folder
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:

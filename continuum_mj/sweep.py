@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from continuum_mj.evaluation import EvalProtocol, EvaluationResult, evaluate_policy
-from continuum_mj.io import atomic_write_json, atomic_write_text
+from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
 
 
 def resolve_sweep(param: str, values: Sequence[Any], backend: str, preset: str | None) -> str:
@@ -136,11 +136,12 @@ def write_sweep(runs: dict[str, list[EvaluationResult]], param: str, values: Seq
     writer.writeheader()
     writer.writerows(rows)
     paths = {"json": out_dir / "sweep.json", "csv": out_dir / "sweep.csv", "md": out_dir / "sweep.md"}
-    figure = plots.sweep_curve(rows, axis_label(param), out_dir / "figures" / f"sweep_{param}", title=title)
-    atomic_write_json(paths["json"], {"param": param, "values": values, **meta, "rows": rows,
-                                      "summaries": {run: [r.summary() for r in results]
-                                                    for run, results in runs.items()}})
-    atomic_write_text(paths["csv"], buffer.getvalue())
-    atomic_write_text(paths["md"], text)
+    with folder_lock(out_dir):  # another command writing here waits: the sweep's files land together
+        figure = plots.sweep_curve(rows, axis_label(param), out_dir / "figures" / f"sweep_{param}", title=title)
+        atomic_write_json(paths["json"], {"param": param, "values": values, **meta, "rows": rows,
+                                          "summaries": {run: [r.summary() for r in results]
+                                                        for run, results in runs.items()}})
+        atomic_write_text(paths["csv"], buffer.getvalue())
+        atomic_write_text(paths["md"], text)
     paths["figure"] = figure[0]
     return paths

@@ -4,7 +4,7 @@ import os
 
 import pytest
 
-from continuum_mj.io import atomic_output, atomic_write_text
+from continuum_mj.io import atomic_output, atomic_write_text, folder_lock
 
 
 def test_written_files_get_the_usual_permissions(tmp_path):
@@ -40,3 +40,40 @@ def test_progress_in_a_log_prints_a_line_now_and_then_not_every_refresh():
     lines = log.getvalue().splitlines()
     assert 1 <= len(lines) <= 3 and "\r" not in log.getvalue()
     assert "100000/100000" in lines[-1]
+
+
+def test_two_writers_into_one_folder_never_mix_their_files(tmp_path):
+    """Two processes saving different results into the same folder, many times at once: every
+    time, the JSON, CSV and NPZ on disk come from one and the same result."""
+    import json
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    script = f"""
+import sys
+from continuum_mj.baselines import JacobianController
+from continuum_mj.evaluation import EvalProtocol, evaluate_policy
+seed = int(sys.argv[1])
+result = evaluate_policy(JacobianController(), EvalProtocol(episodes=3, horizon=4, seed=seed))
+for _ in range(15):
+    result.save({str(tmp_path)!r}, name="same")
+"""
+    writers = [subprocess.Popen([sys.executable, "-c", script, str(seed)]) for seed in (1, 2)]
+
+    def consistent() -> bool:
+        with folder_lock(tmp_path):  # a reader takes the lock too: a snapshot between two saves
+            summary = json.loads((tmp_path / "same.json").read_text())
+            goal_x = float((tmp_path / "same.csv").read_text().splitlines()[1].split(",")[2])
+            npz = np.load(tmp_path / "same.npz")
+            return (summary["protocol_seed"] == json.loads(str(npz["protocol"]))["seed"]
+                    and abs(goal_x - float(npz["goal"][0, 0])) < 1e-6)
+
+    checked = 0
+    while any(w.poll() is None for w in writers):
+        if (tmp_path / "same.npz").exists():
+            assert consistent()
+            checked += 1
+    assert all(w.returncode == 0 for w in writers)
+    assert consistent() and checked > 0

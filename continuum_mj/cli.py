@@ -448,7 +448,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    try:
+        parser = build_parser()  # imports MuJoCo, which refuses a bad MUJOCO_GL at import time
+    except RuntimeError as error:
+        print(f"continuum-mj: error: {error}", file=sys.stderr)
+        return 2
     args = parser.parse_args(argv)
     try:
         return args.func(args)

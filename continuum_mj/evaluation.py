@@ -236,8 +236,9 @@ class EvaluationResult:
                        failures=data["failures"].astype(object), lengths=data["lengths"],
                        reachable=(data["reachable"] if "reachable" in data and len(data["reachable"]) else None),
                        setup=json.loads(str(data["setup"])) if "setup" in data else {})
-        except (KeyError, ValueError, OSError) as error:
-            raise ValueError(f"{path} is not a continuum_mj evaluation file (corrupt or incomplete): {error}") from None
+        except Exception as error:  # numpy/zipfile raise many kinds for a cut or foreign file
+            first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+            raise ValueError(f"{path} is not a continuum_mj evaluation file (corrupt or incomplete): {first}") from None
 
 
 def check_policy_matches(policy, env) -> None:

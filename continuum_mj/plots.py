@@ -75,12 +75,16 @@ def training_curve(monitor_csv: str | Path, out: str | Path, window: int = 250) 
     path = Path(monitor_csv)
     if not path.is_file():
         raise FileNotFoundError(f"no monitor log at {path}")
-    data = np.genfromtxt(path, delimiter=",", names=True, skip_header=1)
-    data = np.atleast_1d(data)
-    if data.size == 0:
-        raise ValueError(f"{path} has no finished episodes yet")
-    rewards = data["r"]
-    steps = np.cumsum(data["l"])
+    try:
+        data = np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True, skip_header=1))
+        if data.size == 0:
+            raise ValueError(f"{path} has no finished episodes yet")
+        rewards = data["r"]
+        lengths = data["l"]
+    except (ValueError, KeyError, IndexError, TypeError) as error:
+        first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise ValueError(f"{path} is not a complete monitor log ({first})") from None
+    steps = np.cumsum(lengths)
     fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
     axes[0].plot(steps, rewards, color="0.75", lw=0.5, label="episode")
     w = min(window, len(rewards))

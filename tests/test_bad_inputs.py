@@ -1,0 +1,177 @@
+"""The bad-input battery: every case is one clear line naming the problem, and nothing written.
+
+One table, one parametrised test per layer: the Python API (env arguments, reset options,
+actions, RobotSpec, MujocoConfig, sensing, result files) raises a one-line ValueError /
+FileNotFoundError; every command exits 2 with one line on stderr and leaves no ``--out``.
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from continuum_mj import RobotSpec
+from continuum_mj.backends.mujoco_model import MujocoConfig, preset_config
+from continuum_mj.evaluation import EvaluationResult
+from continuum_mj.envs import ContinuumReachEnv
+from continuum_mj.policies import shipped_policy_dir
+from continuum_mj.vector_env import ContinuumReachVectorEnv
+
+
+def make(**kwargs):
+    return gym.make("ContinuumReach-v0", **kwargs).unwrapped
+
+
+def reset(options, **kwargs):
+    return make(**kwargs).reset(seed=0, options=options)
+
+
+def step(action):
+    env = make()
+    env.reset(seed=0)
+    return env.step(action)
+
+
+API = [
+    ("backend name", lambda: make(backend="quantum"), "unknown backend 'quantum'"),
+    ("observation mode", lambda: make(observation="pixels"), "observation must be one of"),
+    ("reward mode", lambda: make(reward="joy"), "reward must be one of"),
+    ("tolerance", lambda: make(tolerance=-0.01), "tolerance must be a positive number"),
+    ("preset on kinematic", lambda: make(preset="gravity"), "takes no MuJoCo preset"),
+    ("unknown preset", lambda: make(backend="mujoco", preset="wobbly"), "unknown MuJoCo preset 'wobbly'"),
+    ("render mode", lambda: ContinuumReachEnv(render_mode="human"), "render_mode must be one of"),
+    ("physics key", lambda: make(backend="mujoco", mujoco_options={"wobble": 1}), "unknown physics key(s)"),
+    ("physics value", lambda: make(backend="mujoco", mujoco_options={"tip_mass": -1}), "tip_mass must be"),
+    ("sensing key", lambda: make(sensing={"blur": 1}), "unknown sensing key(s) ['blur']"),
+    ("sensing latency", lambda: make(sensing={"latency": -1}), "latency must be an integer >= 0"),
+    ("sensing curvature", lambda: make(sensing={"curvature": "guessed"}), "curvature must be one of"),
+    ("sensing noise", lambda: make(sensing={"tip_noise": float("nan")}), "tip_noise must be a number"),
+    ("reset kappa limits", lambda: reset({"kappa": [99, 0, 0]}), "outside the curvature limits"),
+    ("reset kappa shape", lambda: reset({"kappa": [1, 2]}), "must have shape (3,)"),
+    ("reset goal unreachable", lambda: reset({"goal": [1.0, 1.0]}), "outside the reachable task space"),
+    ("reset goal NaN", lambda: reset({"goal": [float("nan"), 0.1]}), "goal must be finite"),
+    ("reset goal shape", lambda: reset({"goal": [0.1, 0.1, 0.1]}), "goal must have shape (2,)"),
+    ("reset option name", lambda: reset({"wobble": 1}), "unknown reset option(s) ['wobble']"),
+    ("goal twice", lambda: reset({"goal": [0, 0.3], "goal_kappa": [0, 0, 0]}), "both give the goal"),
+    ("goal_kappa limits", lambda: reset({"goal_kappa": [0, 0, 30]}), "goal_kappa"),
+    ("action NaN", lambda: step(np.array([np.nan, 0, 0], np.float32)), "action must be finite"),
+    ("action shape", lambda: step(np.zeros(2, np.float32)), "action must have shape (3,)"),
+    ("robot sections", lambda: RobotSpec(n_sections=0), "n_sections must be >= 1"),
+    ("robot lengths", lambda: RobotSpec(lengths=-0.1), "lengths must be positive"),
+    ("robot limits", lambda: RobotSpec(kappa_min=5, kappa_max=1), "must be below kappa_max"),
+    ("robot dt", lambda: RobotSpec(dt=0), "dt must be positive"),
+    ("robot field", lambda: make(robot={"colour": "red"}), "unknown field(s) ['colour']"),
+    ("links", lambda: MujocoConfig(links_per_section=0), "links_per_section must be an integer >= 1"),
+    ("integrator", lambda: MujocoConfig(integrator="verlet"), "integrator must be one of"),
+    ("material", lambda: preset_config("default", material="unobtainium"), "unknown material"),
+    ("vector num_envs", lambda: ContinuumReachVectorEnv(0), "num_envs must be >= 1"),
+    ("vector seeds", lambda: ContinuumReachVectorEnv(2).reset(seed=[1, 2, 3]), "seed must be an int or 2 seeds"),
+    ("vector goal shape", lambda: ContinuumReachVectorEnv(2).reset(options={"goal": np.zeros((3, 2))}),
+     "reset option 'goal' must have shape"),
+]
+
+
+@pytest.mark.parametrize("call, message", [c[1:] for c in API], ids=[c[0] for c in API])
+def test_api_bad_input_is_one_clear_line(call, message):
+    with pytest.raises((ValueError, FileNotFoundError)) as caught:
+        call()
+    text = str(caught.value)
+    assert message in text and "\n" not in text, text
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    """Broken inputs on disk: model zips, run configs, result files."""
+    root = tmp_path_factory.mktemp("bad")
+    shipped = shipped_policy_dir()
+    (root / "notzip.zip").write_bytes(b"definitely not a zip")
+    (root / "truncated.zip").write_bytes((shipped / "model.zip").read_bytes()[:100_000])
+    (root / "bare").mkdir()
+    shutil.copy(shipped / "model.zip", root / "bare" / "model.zip")  # no config.yaml beside it
+    for name, config in (("corrupt_config", "algo: [unclosed"), ("config_no_algo", "seed: 0\n"),
+                         ("mismatched", None)):
+        run = root / name
+        run.mkdir()
+        shutil.copy(shipped / "model.zip", run / "model.zip")
+        if config is None:  # a config for the 11-number observation beside 9-number weights
+            text = (shipped / "config.yaml").read_text().replace("observation: default", "observation: precise")
+            assert "observation: precise" in text
+            (run / "config.yaml").write_text(text)
+        else:
+            (run / "config.yaml").write_text(config)
+    (root / "a_file").write_text("in the way")
+    (root / "no_monitor").mkdir()
+    (root / "cut_monitor").mkdir()
+    (root / "cut_monitor" / "monitor.csv").write_text('#{"t_start": 0}\nr,l,t,is_success\n1.0,200')
+    (root / "cut.npz").write_bytes(b"PK\x03\x04 cut short")
+    return root
+
+
+def run_cli(args, env=None):
+    return subprocess.run([sys.executable, "-m", "continuum_mj.cli", *args], capture_output=True, text=True,
+                          env={**os.environ, **(env or {})})
+
+
+CLI = [
+    ("train unknown key", ["train", "--set", "foo=1"], "unknown hyperparameter 'foo'"),
+    ("train gamma", ["train", "--set", "gamma=2"], "gamma must be a number > 0 and <= 1"),
+    ("train rate type", ["train", "--set", "learning_rate=abc"], "learning_rate must be a number"),
+    ("train layer width", ["train", "--set", "net_arch=[0]"], "net_arch width must be an integer >= 1"),
+    ("train set syntax", ["train", "--set", "gamma"], "--set takes key=value"),
+    ("train sensing", ["train", "--sensing", "latency=x"], "latency must be an integer"),
+    ("train resume", ["train", "--resume", "{root}/nothing_here"], "cannot resume"),
+    ("evaluate no policy", ["evaluate", "{root}/nothing.zip"], "no policy at"),
+    ("evaluate not a zip", ["evaluate", "{root}/notzip.zip"], "not a stable-baselines3 model file"),
+    ("evaluate truncated zip", ["evaluate", "{root}/truncated.zip"], "not a stable-baselines3 model file"),
+    ("evaluate bare zip", ["evaluate", "{root}/bare/model.zip"], "no config.yaml beside it"),
+    ("evaluate corrupt config", ["evaluate", "{root}/corrupt_config"], "is not a valid run config"),
+    ("evaluate config without algo", ["evaluate", "{root}/config_no_algo"], "not a continuum_mj run config"),
+    ("evaluate mismatched model", ["evaluate", "{root}/mismatched"], "could not load the weights"),
+    ("evaluate unknown shipped", ["evaluate", "shipped:nope"], "no shipped policy 'nope'"),
+    ("evaluate existing file as out", ["evaluate", "shipped", "--out", "{root}/a_file"], "File exists"),
+    ("evaluate out under a file", ["evaluate", "shipped", "--out", "{root}/a_file/sub"], "Not a directory"),
+    ("evaluate physics on kinematic", ["evaluate", "shipped", "--physics", "tip_mass=0.01"],
+     "apply to the MuJoCo backend"),
+    ("evaluate physics NaN", ["evaluate", "shipped", "--backend", "mujoco", "--physics", "damping_time=nan"],
+     "damping_time must be a number"),
+    ("gap physics key", ["gap", "shipped", "--physics", "wobble=1"], "unknown physics key(s) ['wobble']"),
+    ("gap sensing key", ["gap", "shipped", "--sensing", "blur=1"], "unknown sensing key(s) ['blur']"),
+    ("sweep parameter", ["sweep", "shipped", "--param", "wobble", "--values", "1"], "unknown sweep parameter"),
+    ("sweep value", ["sweep", "shipped", "--param", "tip_mass", "--values", "-1"], "tip_mass must be"),
+    ("sweep the swept one set twice", ["sweep", "shipped", "--param", "tip_mass", "--values", "0",
+                                       "--physics", "tip_mass=0.01"], "the swept parameter"),
+    ("render sensing", ["render", "shipped", "--backend", "mujoco", "--sensing", "latency=-2"],
+     "latency must be an integer >= 0"),
+    ("render no GL", ["render", "shipped", "--horizon", "2"], "MUJOCO_GL", {"MUJOCO_GL": "nonsense"}),
+    ("main sensing", ["main", "--use-shipped", "--sensing", "blur=2"], "unknown sensing key(s) ['blur']"),
+    ("figures no monitor", ["figures", "{root}/no_monitor"], "no monitor log"),
+    ("figures cut monitor", ["figures", "{root}/cut_monitor"], "not a complete monitor log"),
+    ("export-mjcf links", ["export-mjcf", "--links", "99"], "links_per_section must be an integer"),
+]
+
+
+@pytest.mark.parametrize("args, message, env", [(c[1], c[2], c[3] if len(c) > 3 else None) for c in CLI],
+                         ids=[c[0] for c in CLI])
+def test_cli_bad_input_exits_2_with_one_line_and_writes_nothing(files, tmp_path, args, message, env):
+    args = [a.format(root=files, shipped=shipped_policy_dir()) for a in args]
+    out = tmp_path / "out"
+    if "--out" not in args and args[0] in ("evaluate", "gap", "sweep", "render", "main", "figures", "export-mjcf"):
+        args += ["--out", str(out / "model.xml" if args[0] == "export-mjcf" else out)]
+    if args[0] == "train":
+        args += ["--runs-dir", str(out)]
+    before = sorted(p.name for p in files.iterdir())
+    result = run_cli(args, env)
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2 and len(lines) == 1 and message in lines[0], result.stderr
+    assert not out.exists()
+    assert sorted(p.name for p in files.iterdir()) == before  # nothing written beside the inputs
+
+
+def test_a_cut_result_file_is_one_clear_line(files):
+    with pytest.raises(ValueError, match="not a continuum_mj evaluation file") as caught:
+        EvaluationResult.load(files / "cut.npz")
+    assert "\n" not in str(caught.value)

@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 
 from continuum_mj.io import atomic_write_text
+from continuum_mj.validation import parse_pairs, parse_value
 
 
 def _say(message: str) -> None:
@@ -112,26 +113,6 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
-def parse_value(text: str):
-    """A command-line value: an integer, a number, or else the string itself."""
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
-
-
-def parse_pairs(pairs: list[str] | None, option: str) -> dict:
-    out = {}
-    for pair in pairs or []:
-        key, sep, value = pair.partition("=")
-        if not sep or not key.strip():
-            raise ValueError(f"{option} takes key=value, got {pair!r}")
-        out[key.strip()] = parse_value(value.strip())
-    return out
-
-
 def _overrides(args: argparse.Namespace, presets) -> tuple[dict, dict]:
     """(physics, sensing) overrides, checked against every rung they will be used with,
     before anything runs or is written."""
@@ -162,7 +143,7 @@ def _out_dir(args: argparse.Namespace, policy, what: str) -> Path:
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    from continuum_mj.evaluation import evaluate_policy, format_summary_table
+    from continuum_mj.evaluation import evaluate_policy, format_summary_table, with_overrides
     from continuum_mj.policies import load_policy
 
     if args.backend == "kinematic" and (args.preset or args.physics):
@@ -171,12 +152,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     policy = load_policy(args.model, trust_pickle=args.trust_pickle)
     protocol = _protocol(args)
     start = time.time()
-    extra = {"mujoco_options": physics} if physics else {}
-    if sensing:
-        extra["sensing"] = sensing
     result = evaluate_policy(policy.model, protocol, backend=args.backend, preset=args.preset,
                              reachability=args.backend == "mujoco" and not args.no_reachability,
-                             **policy.env_kwargs, **extra)
+                             **with_overrides(policy.env_kwargs, args.backend, physics, sensing))
     elapsed = time.time() - start
     paths = result.save(_out_dir(args, policy, "evaluation"))
     print(format_summary_table([result.summary()]))
@@ -223,6 +201,8 @@ def render_videos(policy, backend, preset, protocol, count, out_dir: Path, fmt="
     """One video per held-out episode (episode i of the evaluation protocol = row i of its CSV,
     with the same sensor noise).  ``physics`` applies to the MuJoCo side, ``sensing`` to both."""
     import numpy as np
+
+    from continuum_mj.evaluation import with_overrides
     from continuum_mj.progress import progress_bar
     from continuum_mj.rendering import SceneRenderer, episode_frames, write_video
     from continuum_mj.spec import RobotSpec
@@ -234,8 +214,8 @@ def render_videos(policy, backend, preset, protocol, count, out_dir: Path, fmt="
     preset = preset or ("default" if backend == "mujoco" or side_by_side else None)
     written = []
     try:
-        kinematic_env = dict(policy.env_kwargs, **({"sensing": sensing} if sensing else {}))
-        mujoco_env = dict(kinematic_env, **({"mujoco_options": physics} if physics else {}))
+        kinematic_env = with_overrides(policy.env_kwargs, "kinematic", physics, sensing)
+        mujoco_env = with_overrides(policy.env_kwargs, "mujoco", physics, sensing)
         for episode in progress_bar(range(count), desc="render", unit="episode", disable=not progress):
             common = dict(horizon=protocol.horizon, frames_per_step=frames_per_step, tolerance=protocol.tolerance,
                           seed=protocol.seed + episode)

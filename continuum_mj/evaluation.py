@@ -254,6 +254,18 @@ def check_policy_matches(policy, env) -> None:
                          f"takes {tuple(env_act)} (a robot with another number of sections?)")
 
 
+def with_overrides(env_kwargs: Mapping[str, Any] | None, backend: str, physics: Mapping[str, Any] | None = None,
+                   sensing: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """``env_kwargs`` plus the caller's physics (``mujoco_options``, MuJoCo only) and sensing fields:
+    what every command that evaluates or renders passes to the env."""
+    kwargs = dict(env_kwargs or {})
+    if physics and backend == "mujoco":
+        kwargs["mujoco_options"] = dict(physics)
+    if sensing:
+        kwargs["sensing"] = dict(sensing)
+    return kwargs
+
+
 def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: str = "kinematic",
                     preset: str | None = None, robot: RobotSpec | None = None, batch_size: int | None = None,
                     threads: int | None = None, progress: bool = False, reachability: bool = False,

@@ -17,7 +17,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from continuum_mj.evaluation import (BOOTSTRAP_SAMPLES, EvalProtocol, EvaluationResult, evaluate_policy,
-                                     format_summary_table)
+                                     format_summary_table, with_overrides)
 from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
 from continuum_mj.ladder import NAMES, in_ladder_order
 
@@ -56,16 +56,13 @@ def run_gap(policy, presets: Sequence[str] = GAP_PRESETS, protocol: EvalProtocol
     (SensingConfig fields) every model, the kinematic one included.
     ``progress(message)`` is told which backend runs; ``bars`` shows progress bars."""
     protocol = protocol or EvalProtocol()
-    env_kwargs = dict(env_kwargs or {})
-    if sensing:
-        env_kwargs["sensing"] = dict(sensing)
     results = []
     for backend, preset in [("kinematic", None)] + [("mujoco", p) for p in in_ladder_order(presets)]:
         if progress:
             progress(f"evaluating on {backend}{':' + preset if preset else ''} ({protocol.episodes} episodes)")
-        extra = {"mujoco_options": dict(physics)} if physics and backend == "mujoco" else {}
         results.append(evaluate_policy(policy, protocol, backend=backend, preset=preset, progress=bars,
-                                       reachability=backend == "mujoco", **env_kwargs, **extra))
+                                       reachability=backend == "mujoco",
+                                       **with_overrides(env_kwargs, backend, physics, sensing)))
     return results
 
 

@@ -58,8 +58,6 @@ def static_config(config):
 def physical_reach(robot: RobotSpec, config, goals: np.ndarray, witnesses: np.ndarray, *,
                    within: float = REACH_WITHIN, threads: int | None = None) -> ReachResult:
     """The static search described in the module docstring, for all goals at once."""
-    from continuum_mj.backends.batched import MujocoBatch
-
     goals = np.asarray(goals, dtype=np.float64).reshape(-1, 2)
     kappa = np.asarray(witnesses, dtype=np.float64).reshape(len(goals), robot.n_sections).copy()
     if len(goals) == 0:

@@ -17,7 +17,7 @@ import io
 from pathlib import Path
 from typing import Any, Sequence
 
-from continuum_mj.evaluation import EvalProtocol, EvaluationResult, evaluate_policy
+from continuum_mj.evaluation import EvalProtocol, EvaluationResult, evaluate_policy, with_overrides
 from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
 
 
@@ -63,11 +63,7 @@ def run_sweep(policy, param: str, values: Sequence[Any], protocol: EvalProtocol 
     for value in values:
         fields = {"physics": dict(physics or {}), "sensing": dict(sensing or {})}
         fields[kind][param] = value
-        kwargs = dict(env_kwargs or {})
-        if backend == "mujoco" and fields["physics"]:
-            kwargs["mujoco_options"] = fields["physics"]
-        if fields["sensing"]:
-            kwargs["sensing"] = fields["sensing"]
+        kwargs = with_overrides(env_kwargs, backend, fields["physics"], fields["sensing"])
         if progress:
             progress(f"sweep {param}={value} on {backend}{':' + preset if backend == 'mujoco' else ''} "
                      f"({protocol.episodes} episodes)")

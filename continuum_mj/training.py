@@ -33,7 +33,7 @@ from stable_baselines3.common.vec_env import VecMonitor
 from continuum_mj.envs import ENV_ID
 from continuum_mj.io import atomic_output, atomic_write_text
 from continuum_mj.sb3_vec import Sb3VecEnv
-from continuum_mj.validation import check_field
+from continuum_mj.validation import check_field, parse_pairs
 
 ALGOS = ("ddpg", "td3", "sac")
 # Periodic evaluation during training (and the choice of best_model.zip) uses
@@ -149,14 +149,8 @@ def load_hyperparams(algo: str, preset: str, env_id: str = ENV_ID) -> dict[str, 
 
 
 def parse_overrides(pairs: list[str] | None) -> dict[str, Any]:
-    """``key=value`` strings (values parsed as YAML: numbers, lists, dicts) into a dict."""
-    out: dict[str, Any] = {}
-    for pair in pairs or []:
-        if "=" not in pair:
-            raise ValueError(f"--set takes key=value, got {pair!r}")
-        key, value = pair.split("=", 1)
-        out[key.strip()] = yaml.safe_load(value)
-    return out
+    """``--set key=value`` strings into a dict, values parsed as YAML (numbers, lists, dicts)."""
+    return parse_pairs(pairs, "--set", yaml.safe_load)
 
 
 @dataclasses.dataclass

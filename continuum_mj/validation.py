@@ -1,4 +1,7 @@
-"""Checking a configuration value against its rule, with one clear line when it is wrong.
+"""Reading and checking configuration values, with one clear line when one is wrong.
+
+`parse_pairs` reads the ``key=value`` options of the command line (``--set``,
+``--physics``, ``--sensing``); `check_field` checks a value against its rule.
 
 A rule is ``(kind, low, low_inclusive, high, unit)`` with kind ``"int"`` or
 ``"float"`` (``high`` may be None), or ``(choices,)``, a tuple of allowed
@@ -9,9 +12,30 @@ each keep one table of rules and check every field through `check_field`.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
+
+
+def parse_value(text: str):
+    """A command-line value: an integer, a number, or else the string itself."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def parse_pairs(pairs: list[str] | None, option: str, parse: Callable[[str], Any] = parse_value) -> dict:
+    """``key=value`` strings of a repeatable option into a dict, each value through ``parse``."""
+    out = {}
+    for pair in pairs or []:
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"{option} takes key=value, got {pair!r}")
+        out[key.strip()] = parse(value.strip())
+    return out
 
 
 def check_field(owner: str, name: str, value: Any, rule: tuple) -> Any:

@@ -106,6 +106,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
     from continuum_mj.training import train
 
     config = None if args.resume else _train_config(args)
+    if args.resume and (Path(args.resume) / "model.zip").is_file():
+        _say(f"{args.resume} is finished already (it has its model.zip); nothing to resume")
+        return 0
     start = time.time()
     run_dir = train(config, args.runs_dir, resume=args.resume, progress=not args.no_progress,
                     command=["continuum-mj"] + sys.argv[1:])

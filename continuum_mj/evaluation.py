@@ -36,7 +36,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from continuum_mj.io import atomic_write_json, atomic_write_text
+from continuum_mj.io import atomic_write_json
 from continuum_mj.spec import RobotSpec
 from continuum_mj.task import ReachTask
 from continuum_mj.vector_env import ContinuumReachVectorEnv
@@ -217,10 +217,14 @@ class EvaluationResult:
                             setup=json.dumps(self.setup))
         from continuum_mj.io import atomic_write_bytes, folder_lock
 
+        csv_bytes, npz_bytes = buffer.getvalue().encode("utf-8"), npz.getvalue()
         with folder_lock(folder):  # the three files of one result land together
-            atomic_write_json(paths["json"], self.summary())
-            atomic_write_text(paths["csv"], buffer.getvalue())
-            atomic_write_bytes(paths["npz"], npz.getvalue())
+            atomic_write_bytes(paths["csv"], csv_bytes)
+            atomic_write_bytes(paths["npz"], npz_bytes)
+            # The JSON last, with the others' digests: it exists only once they do, and a
+            # CSV or NPZ from another save (a writer killed between its files) is detected.
+            atomic_write_json(paths["json"], {**self.summary(), "files": {"csv": _digest(csv_bytes),
+                                                                          "npz": _digest(npz_bytes)}})
         return paths
 
     @classmethod
@@ -228,6 +232,7 @@ class EvaluationResult:
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"no evaluation results at {path}")
+        _check_companion(path)
         try:
             data = np.load(path, allow_pickle=False)
             return cls(backend=str(data["backend"]), preset=str(data["preset"]) or None,
@@ -239,6 +244,24 @@ class EvaluationResult:
         except Exception as error:  # numpy/zipfile raise many kinds for a cut or foreign file
             first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
             raise ValueError(f"{path} is not a continuum_mj evaluation file (corrupt or incomplete): {first}") from None
+
+
+def _digest(data: bytes) -> str:
+    import hashlib
+
+    return "sha256:" + hashlib.sha256(data).hexdigest()
+
+
+def _check_companion(npz_path: Path) -> None:
+    """An NPZ whose JSON (written after it) records another digest is from an interrupted save."""
+    summary_path = npz_path.with_suffix(".json")
+    try:
+        recorded = json.loads(summary_path.read_text()).get("files", {}).get("npz")
+    except (OSError, ValueError, AttributeError):
+        return  # no summary beside it (a copied NPZ), or not ours: the NPZ stands alone
+    if recorded and recorded != _digest(npz_path.read_bytes()):
+        raise ValueError(f"{npz_path} and {summary_path.name} are from different saves (a save was interrupted); "
+                         "run the evaluation again")
 
 
 def check_policy_matches(policy, env) -> None:

@@ -157,9 +157,9 @@ def write_gap_report(results_per_run: list[list[EvaluationResult]], out_dir: str
         aggregate = aggregate_runs(reports) if len(reports) > 1 else None
         document = {"runs": list(titles), "reports": reports, "aggregate": aggregate}
         paths = {"json": out_dir / "gap.json", "md": out_dir / "gap.md"}
-        atomic_write_json(paths["json"], document)
+        figures = plots.gap_figures(results_per_run[0], out_dir / "figures")
         atomic_write_text(paths["md"], "\n".join(markdown_report(r, t, aggregate if i == len(reports) - 1 else None)
                                                  for i, (r, t) in enumerate(zip(reports, titles))))
-        figures = plots.gap_figures(results_per_run[0], out_dir / "figures")
+        atomic_write_json(paths["json"], document)  # last: the report is complete once gap.json exists
         paths.update({f"figure:{name}": p for name, p in figures.items()})
     return paths

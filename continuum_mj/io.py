@@ -3,6 +3,12 @@
 `atomic_output` makes one file appear whole or not at all; `folder_lock` makes a set of
 files (a result's JSON, CSV and NPZ, a report and its figures) appear together: two
 commands writing into the same ``--out`` take turns, so the folder never mixes their files.
+
+A writer killed outright (SIGKILL, a power cut) cannot clean up; its temporary file is
+hidden and carries its process id (``.result.json.tmp-4242-x8f3.json``), and the next
+write into that folder deletes the temporaries of writers no longer running.  A set of
+files is written with its index last (a result's JSON, a report's ``gap.json``), so the
+index exists only once everything it describes does.
 """
 
 from __future__ import annotations
@@ -11,6 +17,7 @@ import contextlib
 import fcntl
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 from typing import Any, Iterator
@@ -30,7 +37,10 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix or ".tmp", dir=path.parent)
+    remove_stale_temporaries(path.parent)
+    # The suffix is kept: some writers (SB3's save, numpy's savez) append theirs otherwise.
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp-{os.getpid()}-", suffix=path.suffix or ".tmp",
+                               dir=path.parent)
     os.close(fd)
     # mkstemp creates the file private (0600); give it the permissions open() would
     # (0666 less the umask), so results on a shared machine are readable as usual.
@@ -42,6 +52,39 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+_TEMPORARY = re.compile(r"^\..+\.tmp-(\d+)-[^/]+$")
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def remove_stale_temporaries(folder: str | os.PathLike) -> list[Path]:
+    """Delete the temporary files in ``folder`` left by writers that are no longer running
+    (killed before they could clean up); returns what was deleted."""
+    removed = []
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return removed
+    for name in names:
+        match = _TEMPORARY.match(name)
+        if match and int(match.group(1)) != os.getpid() and not _running(int(match.group(1))):
+            path = Path(folder) / name
+            try:
+                path.unlink()
+                removed.append(path)
+            except OSError:  # a concurrent cleaner got it first, or it is not ours to delete
+                pass
+    return removed
 
 
 LOCK_NAME = ".continuum-mj.lock"
@@ -79,3 +122,82 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
 
 def atomic_write_json(path: str | os.PathLike, obj: Any) -> Path:
     return atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False) + "\n")
+
+
+# -- state files: nested dicts of arrays and plain values, as JSON, no pickle ----------------
+def _to_plain(value: Any) -> Any:
+    import base64
+
+    import numpy as np
+
+    if isinstance(value, np.ndarray):
+        if value.dtype.hasobject:
+            raise TypeError("a state file holds numeric and string arrays only, not object arrays")
+        data = np.ascontiguousarray(value)
+        return {"__ndarray__": base64.b64encode(data.tobytes()).decode("ascii"), "dtype": data.dtype.str,
+                "shape": list(data.shape)}
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, dict):
+        return {str(k): _to_plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_to_plain(v) for v in value]
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    raise TypeError(f"cannot store a {type(value).__name__} in a state file")
+
+
+def _from_plain(value: Any) -> Any:
+    import base64
+
+    import numpy as np
+
+    if isinstance(value, dict):
+        if "__ndarray__" in value:
+            dtype = np.dtype(value["dtype"])
+            if dtype.hasobject:
+                raise ValueError("object arrays are refused")
+            raw = base64.b64decode(value["__ndarray__"], validate=True)
+            return np.frombuffer(raw, dtype=dtype).reshape(value["shape"]).copy()
+        return {k: _from_plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_from_plain(v) for v in value]
+    return value
+
+
+def write_state(path: str | os.PathLike, state: dict[str, Any]) -> Path:
+    """``state`` (nested dicts/lists of numpy arrays, numbers, strings, None) as JSON, bit-exact:
+    arrays as base64 of their bytes with dtype and shape.  Read back with `read_state`; nothing
+    in the file is ever executed (unlike a pickle)."""
+    return atomic_write_text(path, json.dumps(_to_plain(state)) + "\n")
+
+
+def read_state(path: str | os.PathLike) -> dict[str, Any]:
+    """What `write_state` wrote; one ValueError line for a cut or foreign file."""
+    try:
+        return _from_plain(json.loads(Path(path).read_text()))
+    except (ValueError, TypeError, KeyError, UnicodeDecodeError) as error:
+        raise ValueError(f"{path} is not a continuum_mj state file (corrupt or incomplete): "
+                         f"{str(error).splitlines()[0] if str(error) else type(error).__name__}") from None
+
+
+_BIT_GENERATORS = ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64")
+
+
+def generator_state(rng) -> dict[str, Any] | None:
+    """A numpy Generator's full state (plain values, for `write_state`), None for None."""
+    return None if rng is None else dict(rng.bit_generator.state)
+
+
+def generator_from_state(state: dict[str, Any] | None):
+    """The Generator `generator_state` described, continuing exactly where it was."""
+    import numpy as np
+
+    if state is None:
+        return None
+    name = state.get("bit_generator")
+    if name not in _BIT_GENERATORS:
+        raise ValueError(f"unknown bit generator {name!r} in a state file")
+    bit_generator = getattr(np.random, name)()
+    bit_generator.state = state
+    return np.random.Generator(bit_generator)

@@ -75,7 +75,7 @@ def load_policy(model_or_run: str | Path, *, trust_pickle: bool = False) -> Load
     stable-baselines3 itself, running whatever the file contains.
     """
     model_path, config_path = resolve_model_path(model_or_run)
-    config = _read_config(config_path) if config_path else {}
+    config = read_run_config(config_path) if config_path else {}
     if not zipfile.is_zipfile(model_path):
         raise ValueError(f"{model_path} is not a stable-baselines3 model file (corrupt or not a .zip)")
     if trust_pickle:
@@ -86,7 +86,8 @@ def load_policy(model_or_run: str | Path, *, trust_pickle: bool = False) -> Load
     return LoadedPolicy(_load_weights_only(model_path, config), model_path, config)
 
 
-def _read_config(path: Path) -> dict[str, Any]:
+def read_run_config(path: Path) -> dict[str, Any]:
+    """A run's ``config.yaml`` as a dict; one ValueError line for a corrupt or foreign file."""
     try:
         config = yaml.safe_load(path.read_text())
     except yaml.YAMLError as error:
@@ -98,10 +99,6 @@ def _read_config(path: Path) -> dict[str, Any]:
 
 def _load_weights_only(model_path: Path, config: dict[str, Any]):
     """Build the algorithm from the config (one env, a one-transition buffer), then load the weights."""
-    import io
-
-    import torch
-
     from continuum_mj.training import ALGOS, TrainConfig, make_model
     from continuum_mj.sb3_vec import Sb3VecEnv
 
@@ -116,25 +113,41 @@ def _load_weights_only(model_path: Path, config: dict[str, Any]):
     env = Sb3VecEnv(1, **train_config.env_kwargs())
     try:
         model = make_model(train_config, env, None)
-        with zipfile.ZipFile(model_path) as archive:
-            if "policy.pth" not in archive.namelist():
-                raise ValueError(f"{model_path} has no policy.pth (not a stable-baselines3 model?)")
-            state = torch.load(io.BytesIO(archive.read("policy.pth")), map_location="cpu", weights_only=True)
-            data = json.loads(archive.read("data")) if "data" in archive.namelist() else {}
-        model.policy.load_state_dict(state)
-        # The plain JSON fields only (the pickled ones are never read): how far it was trained.
-        if isinstance(data.get("num_timesteps"), int):
+        data = load_weights(model, model_path)
+        if isinstance(data.get("num_timesteps"), int):  # how far it was trained
             model.num_timesteps = data["num_timesteps"]
-    except (RuntimeError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as error:
+    finally:
+        env.close()
+    return model
+
+
+def load_weights(model, model_path: Path) -> dict[str, Any]:
+    """Put the weights (and optimiser states) of the SB3 file ``model_path`` into ``model``, an
+    algorithm built with the same architecture, without unpickling anything: the ``.pth`` files
+    through ``torch.load(..., weights_only=True)``.  Returns the zip's plain JSON fields (the
+    pickled ones are never read).  One ValueError line for a file that does not fit."""
+    from stable_baselines3.common.save_util import load_from_zip_file
+
+    try:
+        with zipfile.ZipFile(model_path) as archive:
+            names = archive.namelist()
+            if "policy.pth" not in names:
+                raise ValueError(f"{model_path} has no policy.pth (not a stable-baselines3 model?)")
+            data = json.loads(archive.read("data")) if "data" in names else {}
+        _, params, variables = load_from_zip_file(model_path, load_data=False, device="cpu")
+        model.set_parameters(params, exact_match=True, device="cpu")
+        for name, value in (variables or {}).items():  # SAC's entropy coefficient
+            getattr(model, name).data.copy_(value.data)
+    except ValueError:
+        raise
+    except (RuntimeError, KeyError, AttributeError, zipfile.BadZipFile, json.JSONDecodeError) as error:
         raise ValueError(f"could not load the weights of {model_path} safely: {str(error).splitlines()[0]}") from None
     except Exception as error:  # torch's unpickler refusing a payload, among others
         if "weights_only" in str(error) or "Unpickl" in type(error).__name__:
             raise ValueError(f"{model_path}: policy.pth holds more than plain tensors (refused: "
                              "weights are loaded with weights_only=True)") from None
         raise
-    finally:
-        env.close()
-    return model
+    return {key: value for key, value in data.items() if not (isinstance(value, dict) and ":serialized:" in value)}
 
 
 def _load_with_pickle(model_path: Path, config: dict[str, Any]):

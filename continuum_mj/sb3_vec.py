@@ -55,6 +55,14 @@ class Sb3VecEnv(VecEnv):
     def close(self) -> None:
         self.venv.close()
 
+    def get_state(self) -> dict[str, Any]:
+        """For training checkpoints: the vectorised env's state (`ContinuumReachVectorEnv.get_state`)."""
+        return {"venv": self.venv.get_state(), "next_seed": self._next_seed}
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        self.venv.set_state(state["venv"])
+        self._next_seed = state["next_seed"]
+
     # The rest of SB3's VecEnv API: attributes of the shared env.
     def get_attr(self, attr_name: str, indices=None) -> list[Any]:
         return [getattr(self.venv, attr_name)] * len(self._get_indices(indices))

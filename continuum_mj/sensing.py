@@ -127,6 +127,19 @@ class Sensor:
         seen_kappa = kappa_cmd if self.config.curvature == "commanded" else self._kappas[0, rows]
         return seen_tip, np.array(seen_kappa)
 
+    def get_state(self) -> dict[str, Any]:
+        from continuum_mj.io import generator_state
+
+        return {"tips": self._tips.copy(), "kappas": self._kappas.copy(), "noise": self._noise.copy(),
+                "next": self._next.copy(), "rngs": [generator_state(r) for r in self._rngs]}
+
+    def set_state(self, state: Mapping[str, Any]) -> None:
+        from continuum_mj.io import generator_from_state
+
+        for name in ("tips", "kappas", "noise", "next"):
+            getattr(self, f"_{name}")[...] = state[name]
+        self._rngs = [generator_from_state(r) for r in state["rngs"]]
+
     def _draw(self, rows: np.ndarray) -> np.ndarray:
         """The next standard-normal (x, y) pair of each robot in ``rows``."""
         for i in rows[self._next[rows] >= NOISE_BLOCK].tolist():

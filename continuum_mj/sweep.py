@@ -134,10 +134,10 @@ def write_sweep(runs: dict[str, list[EvaluationResult]], param: str, values: Seq
     paths = {"json": out_dir / "sweep.json", "csv": out_dir / "sweep.csv", "md": out_dir / "sweep.md"}
     with folder_lock(out_dir):  # another command writing here waits: the sweep's files land together
         figure = plots.sweep_curve(rows, axis_label(param), out_dir / "figures" / f"sweep_{param}", title=title)
-        atomic_write_json(paths["json"], {"param": param, "values": values, **meta, "rows": rows,
-                                          "summaries": {run: [r.summary() for r in results]
-                                                        for run, results in runs.items()}})
         atomic_write_text(paths["csv"], buffer.getvalue())
         atomic_write_text(paths["md"], text)
+        atomic_write_json(paths["json"], {"param": param, "values": values, **meta, "rows": rows,  # last: the index
+                                          "summaries": {run: [r.summary() for r in results]
+                                                        for run, results in runs.items()}})
     paths["figure"] = figure[0]
     return paths

@@ -6,7 +6,8 @@ id then preset (rl-zoo3 style); any value is overridden with
 holds ``config.yaml`` (the resolved config), ``command.txt``,
 ``monitor.csv`` (episode reward, length, success), ``tb/`` (TensorBoard, when
 installed), ``evaluations.csv`` (periodic held-out evaluation),
-``checkpoints/`` (model + replay buffer), ``model.zip`` (the last) and
+``checkpoints/`` (`continuum_mj.checkpoints`: model, replay buffer and the full training
+state, so a resumed run equals the uninterrupted one), ``model.zip`` (the last) and
 ``best_model.zip`` (best success on the validation episodes, never the test set).
 """
 
@@ -30,8 +31,10 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise, VectorizedActionNoise
 from stable_baselines3.common.vec_env import VecMonitor
 
+from continuum_mj import checkpoints
 from continuum_mj.envs import ENV_ID
 from continuum_mj.io import atomic_output, atomic_write_text
+from continuum_mj.policies import read_run_config
 from continuum_mj.sb3_vec import Sb3VecEnv
 from continuum_mj.validation import check_field, parse_pairs
 
@@ -345,37 +348,57 @@ class PeriodicEvaluation(BaseCallback):
 
 
 class Checkpoint(BaseCallback):
-    """Model and replay buffer every ``freq`` steps, written atomically (for --resume)."""
+    """A checkpoint (`continuum_mj.checkpoints`) every ``freq`` steps, for --resume.
 
-    def __init__(self, freq: int, folder: Path):
+    Taken when a rollout starts: the previous step's gradient updates are done and nothing
+    is half-way, so a resumed run continues exactly as the uninterrupted one."""
+
+    def __init__(self, freq: int, run_dir: Path, evaluation: PeriodicEvaluation):
         super().__init__()
-        self.freq, self.folder, self.last = freq, folder, 0
+        self.freq, self.run_dir, self.evaluation, self.last = freq, run_dir, evaluation, 0
 
-    def _on_step(self) -> bool:
+    def _on_rollout_start(self) -> None:
         if self.num_timesteps - self.last >= self.freq:
             self.last = self.num_timesteps
-            save_checkpoint(self.model, self.folder)
+            self.save()
+
+    def save(self) -> None:
+        evaluations = self.run_dir / "evaluations.csv"
+        rows = {"monitor": int(self.model.env.episode_count),
+                "evaluations": max(0, len(evaluations.read_text().splitlines()) - 1) if evaluations.is_file() else 0}
+        callbacks = {"checkpoint_last": self.last, "evaluation_last": self.evaluation.last,
+                     "best": None if self.evaluation.best is None else list(self.evaluation.best)}
+        checkpoints.save(self.model, self.run_dir / "checkpoints", callbacks, rows, self.run_dir / "best_model.zip")
+
+    def _on_step(self) -> bool:
         return True
 
 
-def save_checkpoint(model, folder: Path) -> None:
-    steps = model.num_timesteps
-    with atomic_output(folder / f"buffer_{steps}.pkl") as tmp:
-        model.save_replay_buffer(tmp)
-    with atomic_output(folder / f"model_{steps}.zip") as tmp:  # the model last: it marks the checkpoint complete
-        model.save(tmp)
-    for old in sorted(folder.glob("model_*.zip"), key=_steps_of)[:-2]:
-        old.unlink()
-        (folder / f"buffer_{_steps_of(old)}.pkl").unlink(missing_ok=True)
-
-
-def _steps_of(path: Path) -> int:
-    return int(path.stem.split("_")[-1])
-
-
 def latest_checkpoint(run_dir: Path) -> Path | None:
-    models = sorted((run_dir / "checkpoints").glob("model_*.zip"), key=_steps_of)
-    return models[-1] if models else None
+    """The model file of the run's newest complete checkpoint (`continuum_mj.checkpoints.latest`)."""
+    return checkpoints.latest(run_dir)
+
+
+def _rewind(run_dir: Path, checkpoint: Path | None) -> dict[str, Any] | None:
+    """Put the run's logs back where the checkpoint was (or to nothing, without one) before
+    resuming; returns the checkpoint's state."""
+    if checkpoint is None:  # killed before its first checkpoint: the run starts again
+        for name in ("monitor.csv", "evaluations.csv", "best_model.zip"):
+            (run_dir / name).unlink(missing_ok=True)
+        checkpoints.forget_after(run_dir / "checkpoints", -1)
+        return None
+    state = checkpoints.read(checkpoint)
+    steps = checkpoints.steps_of(checkpoint)
+    checkpoints.keep_rows(run_dir / "monitor.csv", 2, state["rows"]["monitor"])
+    checkpoints.keep_rows(run_dir / "evaluations.csv", 1, state["rows"]["evaluations"])
+    best = run_dir / "checkpoints" / f"best_{steps}.zip"
+    if best.is_file():
+        with atomic_output(run_dir / "best_model.zip") as tmp:
+            shutil.copyfile(best, tmp)
+    else:
+        (run_dir / "best_model.zip").unlink(missing_ok=True)
+    checkpoints.forget_after(run_dir / "checkpoints", steps)
+    return state
 
 
 def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: str | Path | None = None,
@@ -390,38 +413,45 @@ def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: 
         run_dir = Path(resume)
         config_file = run_dir / "config.yaml"
         if not config_file.is_file():
-            raise FileNotFoundError(f"cannot resume: {config_file} does not exist (not a run directory?)")
-        config = TrainConfig.from_dict(yaml.safe_load(config_file.read_text()))
+            raise FileNotFoundError(f"cannot resume: {config_file} does not exist (not a run directory, or one "
+                                    "killed before it was set up: start a new run)")
+        config = TrainConfig.from_dict(read_run_config(config_file))
+        if (run_dir / "model.zip").is_file():
+            return run_dir  # finished: model.zip is written last
+        checkpoint = latest_checkpoint(run_dir)
+        state = _rewind(run_dir, checkpoint)
     elif config is None:
         raise ValueError("train() needs a config, or resume= a run directory")
     else:
         check_hyperparams(config.algo, config.hyperparams)
         run_dir = new_run_dir(Path(runs_dir), run_name(config))
         atomic_write_text(run_dir / "config.yaml", yaml.safe_dump(config.to_dict(), sort_keys=False))
+        checkpoint = state = None
     torch.set_num_threads(max(1, int(config.torch_threads)))
     cmd = " ".join(shlex.quote(a) for a in (command or sys.argv))
     with open(run_dir / "command.txt", "a") as handle:
         handle.write(cmd + "\n")
 
     try:
-        env = make_vec_env(config, run_dir, resume=resume is not None)
-        checkpoint = latest_checkpoint(run_dir) if resume is not None else None
-        if checkpoint is not None:
-            model = ALGO_CLASSES[config.algo].load(checkpoint, env=env, device="cpu")
-            model.load_replay_buffer(run_dir / "checkpoints" / f"buffer_{_steps_of(checkpoint)}.pkl")
-        else:
-            model = make_model(config, env, run_dir)
+        env = make_vec_env(config, run_dir, resume=state is not None)
+        model = make_model(config, env, run_dir)
+        if state is not None:
+            checkpoints.restore(model, checkpoint, state)
     except Exception as error:  # SB3 raises many kinds for a setting it cannot build
         if resume is None:  # a new run that could not start leaves no directory behind
             shutil.rmtree(run_dir, ignore_errors=True)
         raise ValueError(f"training could not start: {type(error).__name__}: {error}") from None
     remaining = config.total_timesteps - model.num_timesteps
     evaluation = PeriodicEvaluation(config, run_dir)
-    evaluation.last = model.num_timesteps
-    checkpoints = Checkpoint(config.checkpoint_freq, run_dir / "checkpoints")
-    checkpoints.last = model.num_timesteps
-    everything = CallbackList([ProgressCallback(config.total_timesteps, progress), evaluation, checkpoints,
-                               *(callbacks or [])])
+    checkpoint_callback = Checkpoint(config.checkpoint_freq, run_dir, evaluation)
+    first = []
+    if state is not None:
+        saved = state["callbacks"]
+        evaluation.last, checkpoint_callback.last = saved["evaluation_last"], saved["checkpoint_last"]
+        evaluation.best = None if saved["best"] is None else tuple(saved["best"])
+        first = [checkpoints.RestoreGenerators(state)]
+    everything = CallbackList([*first, ProgressCallback(config.total_timesteps, progress), evaluation,
+                               checkpoint_callback, *(callbacks or [])])
     if remaining > 0:
         model.learn(remaining, callback=everything, reset_num_timesteps=False, tb_log_name="tb",
                     progress_bar=False)
@@ -430,3 +460,4 @@ def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: 
         model.save(tmp)
     env.close()
     return run_dir
+

@@ -27,6 +27,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from continuum_mj.backends import make_backend
+from continuum_mj.io import generator_from_state, generator_state
 from continuum_mj.envs import (DEFAULT_MAX_EPISODE_STEPS, RESET_OPTIONS, action_to_rate, check_goal_options,
                                make_sensor, robot_from)
 from continuum_mj.sensing import noise_seed
@@ -79,6 +80,15 @@ class _EpisodeDraws:
         draws = self._buffer[indices, self._next[indices]]
         self._next[indices] += 1
         return draws
+
+    def get_state(self) -> dict[str, Any]:
+        return {"rngs": [generator_state(r) for r in self._rngs], "buffer": self._buffer.copy(),
+                "next": self._next.copy()}
+
+    def set_state(self, state: Mapping[str, Any]) -> None:
+        self._rngs = [generator_from_state(r) for r in state["rngs"]]
+        self._buffer[...] = state["buffer"]
+        self._next[...] = state["next"]
 
 
 class ContinuumReachVectorEnv(gym.vector.VectorEnv):
@@ -254,6 +264,26 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
     @property
     def goal(self) -> np.ndarray:
         return self._goal_cols.T.copy()
+
+    # -- checkpoints -----------------------------------------------------
+    def get_state(self) -> dict[str, Any]:
+        """Everything the coming steps depend on (robots, goals, clocks, generators, sensor):
+        `set_state` on an env built with the same arguments continues bit for bit."""
+        return {"goal": self._goal_cols.copy(), "elapsed": self._elapsed.copy(), "ended": self._ended.copy(),
+                "draws": self._draws.get_state(), "backend": self.backend.get_state(),
+                "sensor": None if self._sensor is None else self._sensor.get_state()}
+
+    def set_state(self, state: Mapping[str, Any]) -> None:
+        if np.shape(state["goal"]) != self._goal_cols.shape or (state["sensor"] is None) != (self._sensor is None):
+            raise ValueError("this env state is from an env with other arguments (number of envs, sections or "
+                             "sensing)")
+        self._goal_cols[...] = state["goal"]
+        self._elapsed[...] = state["elapsed"]
+        self._ended[...] = state["ended"]
+        self._draws.set_state(state["draws"])
+        self.backend.set_state(state["backend"])
+        if self._sensor is not None:
+            self._sensor.set_state(state["sensor"])
 
     def close_extras(self, **kwargs) -> None:
         self.backend.close()

@@ -77,3 +77,26 @@ for _ in range(15):
             checked += 1
     assert all(w.returncode == 0 for w in writers)
     assert consistent() and checked > 0
+
+
+def test_a_writer_killed_mid_write_leaves_no_file_and_its_temporary_is_swept(tmp_path):
+    """SIGKILL inside atomic_output: the target never appears half-written; the dead writer's
+    hidden temporary is deleted by the next write into the folder (a live writer's is kept)."""
+    import subprocess
+    import sys
+
+    script = f"""
+import os, signal
+from continuum_mj.io import atomic_output
+with atomic_output({str(tmp_path / 'result.json')!r}) as tmp:
+    tmp.write_text('{{"half": ')
+    os.kill(os.getpid(), signal.SIGKILL)
+"""
+    assert subprocess.run([sys.executable, "-c", script]).returncode == -9
+    leftovers = sorted(p.name for p in tmp_path.iterdir())
+    assert len(leftovers) == 1 and leftovers[0].startswith(".result.json.tmp-")  # hidden, and named for its pid
+    with atomic_output(tmp_path / "other.json") as tmp:  # a live writer's temporary survives the sweep
+        tmp.write_text("{}")
+        atomic_write_text(tmp_path / "third.json", "{}")
+        assert tmp.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["other.json", "third.json"]

@@ -8,7 +8,6 @@ import zipfile
 import numpy as np
 import pytest
 import yaml
-from stable_baselines3.common.callbacks import BaseCallback
 
 from continuum_mj import RobotSpec
 from continuum_mj.baselines import JacobianController
@@ -49,35 +48,6 @@ def test_training_is_reproducible(tmp_path):
     b = load_policy(train(tiny_config(300), tmp_path / "b", progress=False)).model
     for pa, pb in zip(a.policy.parameters(), b.policy.parameters()):
         assert np.array_equal(pa.detach().numpy(), pb.detach().numpy())
-
-
-class StopAt(BaseCallback):
-    def __init__(self, steps):
-        super().__init__()
-        self.steps = steps
-
-    def _on_step(self):
-        if self.num_timesteps >= self.steps:
-            raise KeyboardInterrupt
-        return True
-
-
-def test_resume_after_interruption(tmp_path):
-    with pytest.raises(KeyboardInterrupt):
-        train(tiny_config(800), tmp_path, progress=False, callbacks=[StopAt(500)])
-    (run,) = tmp_path.iterdir()
-    assert not (run / "model.zip").exists()
-    checkpoint = latest_checkpoint(run)
-    assert checkpoint is not None and 200 <= int(checkpoint.stem.split("_")[1]) <= 500
-    train(None, resume=run, progress=False)
-    model = load_policy(run).model
-    assert model.num_timesteps >= 800
-    assert len((run / "command.txt").read_text().strip().splitlines()) == 2
-
-
-def test_resume_needs_a_run_directory(tmp_path):
-    with pytest.raises(FileNotFoundError, match="config.yaml"):
-        train(None, resume=tmp_path, progress=False)
 
 
 @pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
@@ -125,6 +95,9 @@ def test_evaluation_files_round_trip(run_dir, tmp_path):
     assert json.loads(paths["json"].read_text())["episodes"] == 6
     assert len(paths["csv"].read_text().strip().splitlines()) == 7
     paths["npz"].write_bytes(b"garbage")
+    with pytest.raises(ValueError, match="from different saves"):  # the JSON records the NPZ's digest
+        EvaluationResult.load(paths["npz"])
+    paths["json"].unlink()
     with pytest.raises(ValueError, match="not a continuum_mj evaluation file"):
         EvaluationResult.load(paths["npz"])
 
@@ -266,34 +239,14 @@ def test_a_run_that_cannot_start_leaves_no_directory(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-class _Payload:
-    """Unpickling this runs a shell command that leaves a marker file."""
-
-    def __init__(self, marker):
-        self.marker = str(marker)
-
-    def __reduce__(self):
-        import os
-
-        return (os.system, (f"touch {self.marker}",))
-
-
-def _copy_zip(source, target, replace):
-    with zipfile.ZipFile(source) as src, zipfile.ZipFile(target, "w") as dst:
-        for name in src.namelist():
-            dst.writestr(name, replace.get(name, src.read(name)))
-
-
-def test_loading_a_policy_runs_no_code_from_the_file(tmp_path):
+def test_loading_a_policy_runs_no_code_from_the_file(tmp_path, crafted):
     import base64
-    import io
-    import pickle
     import shutil
 
     from continuum_mj.policies import shipped_policy_dir
 
-    marker = tmp_path / "pwned"
-    payload = base64.b64encode(pickle.dumps(_Payload(marker))).decode()
+    marker = crafted.marker
+    payload = base64.b64encode(crafted.pickle()).decode()
     shipped = shipped_policy_dir()
     data = json.loads(zipfile.ZipFile(shipped / "model.zip").read("data"))
     for field in data.values():  # a payload in every deserialised field
@@ -302,7 +255,7 @@ def test_loading_a_policy_runs_no_code_from_the_file(tmp_path):
     run = tmp_path / "run"
     run.mkdir()
     shutil.copy(shipped / "config.yaml", run / "config.yaml")
-    _copy_zip(shipped / "model.zip", run / "model.zip", {"data": json.dumps(data)})
+    crafted.copy_zip(shipped / "model.zip", run / "model.zip", {"data": json.dumps(data)})
     policy = load_policy(run)  # the weights and the config are all it reads
     assert not marker.exists()
     reference = load_policy("shipped")
@@ -310,15 +263,14 @@ def test_loading_a_policy_runs_no_code_from_the_file(tmp_path):
     np.testing.assert_array_equal(policy.model.predict(obs, deterministic=True)[0],
                                   reference.model.predict(obs, deterministic=True)[0])
     # A payload in policy.pth: torch's weights-only loader refuses it.
-    evil = io.BytesIO()
-    pickle.dump({"actor.mu.0.weight": _Payload(marker)}, evil)
-    _copy_zip(shipped / "model.zip", run / "model.zip", {"policy.pth": evil.getvalue()})
+    crafted.copy_zip(shipped / "model.zip", run / "model.zip",
+                     {"policy.pth": crafted.pickle(key="actor.mu.0.weight")})
     with pytest.raises(ValueError, match="policy.pth holds more than plain tensors"):
         load_policy(run)
     assert not marker.exists()
     # A bare zip (no config beside it) is refused unless trusted, from the command line too.
     bare = tmp_path / "bare.zip"
-    _copy_zip(shipped / "model.zip", bare, {"data": json.dumps(data)})
+    crafted.copy_zip(shipped / "model.zip", bare, {"data": json.dumps(data)})
     out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "evaluate", str(bare), "--episodes", "2",
                           "--out", str(tmp_path / "out")], capture_output=True, text=True)
     assert out.returncode == 2 and "--trust-pickle" in out.stderr and len(out.stderr.strip().splitlines()) == 1

@@ -87,6 +87,12 @@ class KinematicBatch:
 
     kappa_cmd = kappa
 
+    def get_state(self) -> dict[str, Any]:
+        return {"kappa": self._kappa_cols.copy()}
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        self._set(np.array(state["kappa"], dtype=np.float64).reshape(self._kappa_cols.shape))
+
     def close(self) -> None:
         pass
 
@@ -170,6 +176,15 @@ class MujocoBatch:
             robot = self.robots[i]
             mujoco.mj_setState(model, robot.data, final[row], self._STATE)
             robot.end_step(("reset by MuJoCo after an instability (bad qpos/qvel/qacc)",) if short[row] else ())
+
+    def get_state(self) -> dict[str, Any]:
+        return {"robots": [robot.get_state() for robot in self.robots]}
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        if len(state["robots"]) != self.num_robots:
+            raise ValueError(f"a state of {len(state['robots'])} robots for a batch of {self.num_robots}")
+        for robot, robot_state in zip(self.robots, state["robots"]):
+            robot.set_state(robot_state)
 
     @property
     def failures(self) -> np.ndarray:

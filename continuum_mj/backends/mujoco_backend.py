@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Sequence
 
 import mujoco
 import numpy as np
@@ -169,6 +169,24 @@ class MujocoBackend:
             self._failure = f"MuJoCo simulation diverged at t={d.time:.3f} s: {', '.join(problems)}"
             if self.raise_on_failure:
                 raise PhysicsDiverged(self._failure)
+
+    # -- checkpoints -----------------------------------------------------
+    _STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # physics, controls and the solver's warm start
+
+    def get_state(self) -> dict[str, Any]:
+        """The simulation state and the command: `set_state` continues bit for bit."""
+        physics = np.empty(mujoco.mj_stateSize(self.model, self._STATE))
+        mujoco.mj_getState(self.model, self.data, physics, self._STATE)
+        return {"physics": physics, "kappa_cmd": self._kappa_cmd.copy(), "failure": self._failure}
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        physics = np.asarray(state["physics"], dtype=np.float64)
+        if physics.shape != (mujoco.mj_stateSize(self.model, self._STATE),):
+            raise ValueError("this MuJoCo state is from another model (other links, sections or physics)")
+        mujoco.mj_setState(self.model, self.data, physics, self._STATE)
+        self._kappa_cmd = np.array(state["kappa_cmd"], dtype=np.float64)
+        self._failure = state["failure"]
+        mujoco.mj_kinematics(self.model, self.data)  # the readouts
 
     # -- readouts --------------------------------------------------------
     @property

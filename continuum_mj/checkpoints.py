@@ -193,6 +193,29 @@ def _load_buffer(buffer, path: Path) -> None:
     buffer.pos, buffer.full = pos, full
 
 
+def load_transitions(buffer, path: Path) -> int:
+    """Another run's replay buffer (``buffer_N.npz``) as the first transitions of ``buffer``,
+    whatever the two runs' numbers of envs (SB3 samples transitions independently); the newest
+    are kept when it holds more than fit.  Returns how many were loaded."""
+    n_envs = buffer.n_envs
+    with np.load(path, allow_pickle=False) as data:
+        flat = {}
+        for name in _BUFFER_ARRAYS:
+            target = getattr(buffer, name)
+            if target is None:
+                continue
+            rows = data[name]
+            if rows.shape[2:] != target.shape[2:] or rows.dtype != target.dtype:
+                raise ValueError(f"{path}: its {name} have shape {rows.shape[2:]} per transition, this run's "
+                                 f"{target.shape[2:]} (another observation mode or robot?)")
+            flat[name] = rows.reshape(-1, *rows.shape[2:])
+    count = min(len(next(iter(flat.values()))) // n_envs, buffer.buffer_size)
+    for name, rows in flat.items():
+        getattr(buffer, name)[:count] = rows[len(rows) - count * n_envs:].reshape(count, n_envs, *rows.shape[1:])
+    buffer.pos, buffer.full = count % buffer.buffer_size, count == buffer.buffer_size
+    return count * n_envs
+
+
 class RestoreGenerators(BaseCallback):
     """Sets the generators and the action noise from a checkpoint when training starts
     (after SB3's ``_setup_learn``, which resets the noise)."""

@@ -2,9 +2,11 @@
 
     continuum-mj info
     continuum-mj train --algo ddpg --preset fast --seed 0 [--steps N] [--set key=value ...] [--resume RUN]
+    continuum-mj train --init RUN --backend mujoco --mujoco-preset realistic [--steps N]   (fine-tune)
     continuum-mj evaluate MODEL_OR_RUN --backend kinematic|mujoco [--preset P] [--episodes N]
     continuum-mj gap MODEL_OR_RUN [MODEL_OR_RUN ...] [--presets ideal default ... realistic]
     continuum-mj sweep MODEL_OR_RUN [...] --param tip_mass --values 0 0.01 0.02 [--preset realistic]
+    continuum-mj methods --method NAME=RUN,RUN,RUN [--method ...]   (methods x ladder rungs, over seeds)
     continuum-mj render MODEL_OR_RUN --backend kinematic|mujoco [--episodes N] [--side-by-side]
     continuum-mj figures RUN             (training curve and task space from a run directory)
     continuum-mj export-mjcf [--out PATH]
@@ -95,11 +97,17 @@ def _train_config(args: argparse.Namespace):
 
         SensingConfig.from_fields(sensing)  # checked before the run directory exists
         overrides["env_kwargs"] = {**dict(overrides.get("env_kwargs") or {}), "sensing": sensing}
-    return TrainConfig.resolve(args.algo, args.preset, overrides, seed=args.seed,
-                               backend=args.backend, mujoco_preset=args.mujoco_preset,
-                               total_timesteps=args.steps, eval_freq=args.eval_freq,
-                               eval_episodes=args.eval_episodes, checkpoint_freq=args.checkpoint_freq,
-                               torch_threads=args.torch_threads)
+    fields = dict(seed=args.seed, backend=args.backend, mujoco_preset=args.mujoco_preset,
+                  total_timesteps=args.steps, eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
+                  checkpoint_freq=args.checkpoint_freq, torch_threads=args.torch_threads)
+    if args.init:
+        if args.algo or args.preset:
+            raise ValueError("--init takes the algorithm and hyperparameters of the policy it starts from; "
+                             "change them with --set")
+        return TrainConfig.resolve_from(args.init, overrides, init_buffer=args.init_buffer, **fields)
+    if args.init_buffer:
+        raise ValueError("--init-buffer needs --init RUN")
+    return TrainConfig.resolve(args.algo or "ddpg", args.preset or "fast", overrides, **fields)
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
@@ -173,11 +181,24 @@ def _cmd_gap(args: argparse.Namespace) -> int:
     protocol = _protocol(args)
     policies = [load_policy(m, trust_pickle=args.trust_pickle) for m in args.models]
     per_run = [run_gap(p.model, args.presets, protocol, p.env_kwargs, progress=_say, bars=True, physics=physics,
-                       sensing=sensing) for p in policies]
+                       sensing=sensing, reachability=not args.no_reachability) for p in policies]
     out = Path(args.out) if args.out else _out_dir(args, policies[0], "gap")
     paths = write_gap_report(per_run, out, [p.name for p in policies])
     print(paths["md"].read_text())
     _say(f"wrote {paths['md']}, {paths['json']} and figures in {out / 'figures'}")
+    return 0
+
+
+def _cmd_methods(args: argparse.Namespace) -> int:
+    from continuum_mj.methods import parse_method, run_methods, write_methods
+
+    methods = dict(parse_method(m) for m in args.method)
+    if len(methods) != len(args.method):
+        raise ValueError("--method names must differ")
+    table = run_methods(methods, args.presets, _protocol(args), progress=_say)
+    paths = write_methods(table, args.out)
+    print(paths["md"].read_text())
+    _say(f"wrote {paths['md']} and {paths['json']}")
     return 0
 
 
@@ -351,8 +372,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_export_mjcf)
 
     p = sub.add_parser("train", help="train a policy (stable-baselines3)")
-    p.add_argument("--algo", default="ddpg", choices=ALGOS)
-    p.add_argument("--preset", default="fast", choices=PRESETS, help="hyperparameter preset")
+    p.add_argument("--algo", default=None, choices=ALGOS, help="algorithm (default ddpg)")
+    p.add_argument("--preset", default=None, choices=PRESETS, help="hyperparameter preset (default fast)")
+    p.add_argument("--init", metavar="RUN", help="fine-tune: start from this policy (run directory, 'shipped', "
+                   "'shipped:NAME'), with its algorithm and hyperparameters (change them with --set)")
+    p.add_argument("--init-buffer", action="store_true",
+                   help="with --init: start with the replay buffer of that run's last checkpoint too")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=None, help="environment steps (default: the preset's)")
     p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
@@ -383,8 +408,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("models", nargs="+", help="run directories / model files / 'shipped' (several: seeds)")
     p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=list(MJ_PRESETS),
                    help="MuJoCo rungs (default: the whole ladder; reported in ladder order)")
+    p.add_argument("--no-reachability", action="store_true",
+                   help="skip the search for which goals each MuJoCo rung can reach")
     _add_protocol_args(p)
     p.set_defaults(func=_cmd_gap)
+
+    p = sub.add_parser("methods", help="the methods table: training methods (several runs each) on every rung")
+    p.add_argument("--method", action="append", required=True, metavar="NAME=RUN[,RUN...]",
+                   help="a method and its runs, one per seed (repeatable)")
+    p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=list(MJ_PRESETS),
+                   help="MuJoCo rungs (default: the whole ladder)")
+    _add_protocol_args(p, out_default="results/methods")
+    p.set_defaults(func=_cmd_methods)
 
     p = sub.add_parser("sweep", help="robustness curve: success and final distance while one parameter varies")
     p.add_argument("models", nargs="+", help="run directories / model files / 'shipped' (several: overlaid)")

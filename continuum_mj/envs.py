@@ -9,6 +9,8 @@ import numpy as np
 from gymnasium import spaces
 
 from continuum_mj.backends import Backend, make_backend
+from continuum_mj.history import make_history
+from continuum_mj.randomization import Randomization, draw, uniforms_per_episode
 from continuum_mj.sensing import Sensor, SensingConfig, noise_seed, resolve_sensing
 from continuum_mj.spec import RobotSpec
 from continuum_mj.task import ReachTask
@@ -34,10 +36,32 @@ def check_goal_options(options) -> None:
         raise ValueError("reset options 'goal' and 'goal_kappa' both give the goal: pass one of them")
 
 
-def make_sensor(backend: str | Backend, preset: Any, sensing: Any, num: int, n_sections: int):
-    """(SensingConfig, Sensor or None): the rung's sensing on the MuJoCo backend, updated by ``sensing``."""
+def make_sensor(backend: str | Backend, preset: Any, sensing: Any, num: int, n_sections: int,
+                randomization: Randomization | None = None):
+    """(SensingConfig, Sensor or None): the rung's sensing on the MuJoCo backend, updated by
+    ``sensing``; a sensor also whenever the randomisation varies the sensing."""
     config = resolve_sensing(preset if backend == "mujoco" else None, sensing)
-    return config, (None if config.ideal else Sensor(config, num, n_sections))
+    if config.ideal and not (randomization and randomization.senses):
+        return config, None
+    extra = {} if randomization is None else {"max_latency": randomization.max_latency,
+                                              "max_tip_noise": randomization.max_tip_noise}
+    return config, Sensor(config, num, n_sections, **extra)
+
+
+def make_randomization(backend: str | Backend, randomize: Any) -> Randomization | None:
+    """The ``randomize`` block checked (`continuum_mj.randomization`): the kinematic backend only."""
+    randomization = Randomization.from_fields(randomize)
+    if randomization is not None and backend != "kinematic":
+        raise ValueError("randomize applies to the kinematic backend; on MuJoCo the ladder's presets and "
+                         "--physics set the physics")
+    return randomization
+
+
+def sensor_parameters(randomization: Randomization, params: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The sensing effects the randomisation varies, from its draw (the others stay the config's)."""
+    varied = {"tip_noise": randomization.tip_noise is not None, "latency": randomization.latency is not None,
+              "commanded_curvature": randomization.commanded_curvature > 0}
+    return {key: params[key] for key, on in varied.items() if on}
 
 
 def action_to_rate(action, shape: tuple[int, ...], rate_max: float, name: str = "action") -> np.ndarray:
@@ -126,7 +150,12 @@ class ContinuumReachEnv(gym.Env):
     preset=None | "ideal" | "default" | "gravity" | "payload" | "open_loop" | "friction" | "realistic",
     mujoco_options=None, sensing=None, robot=None, observation="default" | "precise" | "paper",
     reward="distance" | "bonus" | "precise" | "precise_bonus" | "paper", tolerance=0.01, terminate_on_success=False,
-    render_mode=None | "rgb_array", width=640, height=480, camera="overview")``.
+    randomize=None, history=None, render_mode=None | "rgb_array", width=640, height=480, camera="overview")``.
+    ``history={"observations": k, "actions": m}`` appends the previous k observations and the
+    last m actions to the observation (`continuum_mj.history`).
+    ``randomize`` (kinematic backend) makes every episode's robot a different imperfect one:
+    lag, rate gain, offsets, backlash, length errors, sensor noise and latency drawn from
+    ranges (`continuum_mj.randomization`); ``info`` and the reward stay the true values.
     ``robot`` is a `RobotSpec` or its fields as a dict; ``preset`` (a rung of
     the gap ladder, `continuum_mj.ladder`) and ``mujoco_options`` (fields of
     `MujocoConfig`, or ``material=``) apply to the MuJoCo backend;
@@ -145,17 +174,24 @@ class ContinuumReachEnv(gym.Env):
                  sensing: Mapping[str, Any] | SensingConfig | None = None,
                  robot: RobotSpec | Mapping[str, Any] | None = None,
                  observation: str = "default", reward: str = "distance", tolerance: float = 0.01,
-                 terminate_on_success: bool = False, render_mode: str | None = None,
-                 width: int = 640, height: int = 480, camera: str = "overview"):
+                 terminate_on_success: bool = False, randomize: Mapping[str, Any] | None = None,
+                 history: Mapping[str, int] | None = None,
+                 render_mode: str | None = None, width: int = 640, height: int = 480, camera: str = "overview"):
         spec = robot_from(robot) if isinstance(backend, str) else backend.spec
-        self.backend = make_backend(backend, spec, preset, **dict(mujoco_options or {}))
+        self.randomization = make_randomization(backend, randomize)
+        self.backend = make_backend(backend, spec, preset, plant=self.randomization is not None,
+                                    **dict(mujoco_options or {}))
         self.robot = self.backend.spec
         self.task = ReachTask(self.robot, observation=observation, reward=reward, tolerance=tolerance)
         self.terminate_on_success = bool(terminate_on_success)
         n = self.robot.n_sections
-        self.sensing, self._sensor = make_sensor(self.backend.name, preset, sensing, 1, n)
+        self.sensing, self._sensor = make_sensor(self.backend.name, preset, sensing, 1, n, self.randomization)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        low, high = self.task.observation_bounds(self.sensing.tip_noise * 1e-3)
+        noise = max(self.sensing.tip_noise, self.randomization.max_tip_noise if self.randomization else 0.0)
+        low, high = self.task.observation_bounds(noise * 1e-3)
+        self._history = make_history(history, 1, len(low), n)
+        if self._history is not None:
+            low, high = self._history.bounds(low, high)
         self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
@@ -183,7 +219,12 @@ class ContinuumReachEnv(gym.Env):
         kappa = self.task.sample_kappa(self.np_random)
         goal = self.task.sample_goal(self.np_random)
         sensor = self._sensor
-        seed = noise_seed(self.np_random.random()) if sensor is not None and sensor.config.noisy else None
+        seed = noise_seed(self.np_random.random()) if sensor is not None and sensor.noisy else None
+        params = None
+        if self.randomization is not None:  # this episode's robot
+            unit = self.np_random.random(uniforms_per_episode(self.robot.n_sections))
+            params = draw(self.randomization, unit[None], self.robot.n_sections)
+            self.backend.set_next_parameters(params)
         if options.get("kappa") is not None:
             kappa = self.robot.check_kappa(options["kappa"], "reset option 'kappa'")
         if options.get("goal") is not None:
@@ -193,10 +234,14 @@ class ContinuumReachEnv(gym.Env):
         self._goal = np.array(goal, dtype=np.float64)  # our own copy: the caller may reuse theirs
         self.backend.reset(kappa)
         if sensor is not None:
-            sensor.reset([0], self.backend.tip_position, self.backend.kappa, [seed])
+            sensor.reset([0], self.backend.tip_position, self.backend.kappa, [seed],
+                         None if params is None else sensor_parameters(self.randomization, params))
         if self._renderer is not None:
             self._renderer.reset()
         obs, _, info = self._readout()
+        if self._history is not None:
+            self._history.reset([0], obs[None])
+            obs = self._history.view()[0]
         return obs, info
 
     def step(self, action):
@@ -207,6 +252,9 @@ class ContinuumReachEnv(gym.Env):
             frames, on_frame = self.frame_hook
             self.backend.step(rate, frames=frames, on_frame=on_frame)
         obs, reward, info = self._readout()
+        if self._history is not None:
+            self._history.push([0], obs, action)
+            obs = self._history.view()[0]
         truncated = False
         if self.backend.failure is not None:
             info["physics_failure"] = self.backend.failure

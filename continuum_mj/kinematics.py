@@ -140,10 +140,11 @@ def _pool() -> ThreadPoolExecutor:
 
 def _forward_blocks(kappa_cols: np.ndarray, lengths: np.ndarray, out: np.ndarray) -> None:
     """Tips of ``kappa_cols`` (N, B) into ``out`` (2 or 3, B): x, y[, theta]; either may be a strided view."""
-    lengths_col = _lengths_column(lengths, 2)
+    per_robot = lengths.ndim == 2
+    lengths_col = lengths if per_robot else _lengths_column(lengths, 2)
     for a in range(0, kappa_cols.shape[1], _BLOCK):
         block = kappa_cols[:, a:a + _BLOCK]
-        sec = _sections(block, lengths_col)
+        sec = _sections(block, lengths_col[:, a:a + _BLOCK] if per_robot else lengths_col)
         sec.tip_into(out[:2, a:a + _BLOCK])
         if len(out) == 3:  # Omega_N = Omega_{N-1} + 2 h_N
             np.add(sec.turn_before[-1], sec.h[-1] + sec.h[-1], out=out[2, a:a + _BLOCK])
@@ -156,7 +157,8 @@ def _forward_into(kappa_cols: np.ndarray, lengths: np.ndarray, out: np.ndarray) 
         _forward_blocks(kappa_cols, lengths, out)
         return
     bounds = np.linspace(0, n, workers + 1).astype(int)
-    jobs = [_pool().submit(_forward_blocks, kappa_cols[:, a:b], lengths, out[:, a:b])
+    jobs = [_pool().submit(_forward_blocks, kappa_cols[:, a:b], lengths[:, a:b] if lengths.ndim == 2 else lengths,
+                           out[:, a:b])
             for a, b in zip(bounds[:-1], bounds[1:])]
     for job in jobs:
         job.result()
@@ -167,12 +169,18 @@ def forward_columns(kappa_cols: np.ndarray, lengths, *, angle: bool = True) -> n
     or x, y (2, B) without ``angle``.
 
     The layout batched backends keep their state in: every row is contiguous,
-    so nothing is transposed per step.
+    so nothing is transposed per step.  ``lengths`` is (N,), or (N, B): each robot its own
+    section lengths (a randomised robot, `continuum_mj.randomization`).
     """
     kappa_cols = np.asarray(kappa_cols, dtype=np.float64)
     if kappa_cols.ndim != 2:
         raise ValueError(f"kappa_cols must have shape (N_sections, batch), got {kappa_cols.shape}")
-    lengths = _section_lengths(lengths, kappa_cols.shape[0])
+    lengths = np.asarray(lengths, dtype=np.float64)
+    if lengths.ndim == 2:
+        if lengths.shape != kappa_cols.shape:
+            raise ValueError(f"per-robot lengths must have shape {kappa_cols.shape}, got {lengths.shape}")
+    else:
+        lengths = _section_lengths(lengths, kappa_cols.shape[0])
     out = np.empty((3 if angle else 2, kappa_cols.shape[1]))
     _forward_into(kappa_cols, lengths, out)
     return out

@@ -90,24 +90,43 @@ class Sensor:
     `reset` (robots starting an episode) fills their latency line with the
     current readout and seeds their noise; `sense` (after every reset and step)
     pushes the current readouts and returns what the policy sees.
+
+    Every robot has its own noise, latency and curvature mode, from ``config`` unless
+    `reset` is given others (domain randomisation, `continuum_mj.randomization`): the
+    line is deep enough for ``max_latency`` and the noise streams are seeded whenever
+    ``max_tip_noise`` (mm) can make any robot noisy.
     """
 
-    def __init__(self, config: SensingConfig, num: int, n_sections: int):
+    def __init__(self, config: SensingConfig, num: int, n_sections: int, *, max_latency: int = 0,
+                 max_tip_noise: float = 0.0):
         self.config = config
         self.num = int(num)
-        depth = config.latency + 1
-        self._tips = np.zeros((depth, self.num, 2))
-        self._kappas = np.zeros((depth, self.num, n_sections))
-        self._sigma = config.tip_noise * 1e-3  # m
+        self._depth = max(config.latency, int(max_latency)) + 1
+        self._tips = np.zeros((self._depth, self.num, 2))
+        self._kappas = np.zeros((self._depth, self.num, n_sections))
+        self.noisy = config.noisy or max_tip_noise > 0
+        self._sigma = np.full(self.num, config.tip_noise * 1e-3)  # m
+        self._latency = np.full(self.num, config.latency, dtype=np.int64)
+        self._commanded = np.full(self.num, config.curvature == "commanded")
         self._rngs: list[np.random.Generator | None] = [None] * self.num
         self._noise = np.zeros((self.num, NOISE_BLOCK, 2))
         self._next = np.full(self.num, NOISE_BLOCK)
 
-    def reset(self, indices, tip: np.ndarray, kappa: np.ndarray, noise_seeds=None) -> None:
+    def reset(self, indices, tip: np.ndarray, kappa: np.ndarray, noise_seeds=None,
+              params: Mapping[str, np.ndarray] | None = None) -> None:
+        """Robots ``indices`` start an episode; ``params`` (``tip_noise`` mm, ``latency``,
+        ``commanded_curvature``, each per robot, any subset) replace the config's for it."""
         indices = np.asarray(indices, dtype=np.intp).reshape(-1)
         self._tips[:, indices] = tip
         self._kappas[:, indices] = kappa
-        if self.config.noisy:
+        params = params or {}
+        if "tip_noise" in params:
+            self._sigma[indices] = np.asarray(params["tip_noise"]) * 1e-3
+        if "latency" in params:
+            self._latency[indices] = params["latency"]
+        if "commanded_curvature" in params:
+            self._commanded[indices] = params["commanded_curvature"]
+        if self.noisy:
             for i, seed in zip(indices.tolist(), np.asarray(noise_seeds).reshape(-1).tolist()):
                 self._rngs[i] = np.random.default_rng(int(seed))
                 self._next[i] = NOISE_BLOCK
@@ -116,27 +135,28 @@ class Sensor:
               rows: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(tip, curvatures) as the policy sees them, for ``rows`` (default: every robot)."""
         rows = np.arange(self.num) if rows is None else np.asarray(rows, dtype=np.intp)
-        if self.config.latency:
+        if self._depth > 1:
             self._tips[:-1, rows] = self._tips[1:, rows]
             self._kappas[:-1, rows] = self._kappas[1:, rows]
         self._tips[-1, rows] = tip
         self._kappas[-1, rows] = kappa
-        seen_tip = self._tips[0, rows]
-        if self.config.noisy:
-            seen_tip = seen_tip + self._sigma * self._draw(rows)
-        seen_kappa = kappa_cmd if self.config.curvature == "commanded" else self._kappas[0, rows]
-        return seen_tip, np.array(seen_kappa)
+        age = self._depth - 1 - self._latency[rows]
+        seen_tip = self._tips[age, rows]
+        if self.noisy:
+            seen_tip = seen_tip + self._sigma[rows, None] * self._draw(rows)
+        seen_kappa = np.where(self._commanded[rows, None], kappa_cmd, self._kappas[age, rows])
+        return seen_tip, seen_kappa
 
     def get_state(self) -> dict[str, Any]:
         from continuum_mj.io import generator_state
 
-        return {"tips": self._tips.copy(), "kappas": self._kappas.copy(), "noise": self._noise.copy(),
-                "next": self._next.copy(), "rngs": [generator_state(r) for r in self._rngs]}
+        return {**{name: getattr(self, f"_{name}").copy() for name in _SENSOR_ARRAYS},
+                "rngs": [generator_state(r) for r in self._rngs]}
 
     def set_state(self, state: Mapping[str, Any]) -> None:
         from continuum_mj.io import generator_from_state
 
-        for name in ("tips", "kappas", "noise", "next"):
+        for name in _SENSOR_ARRAYS:
             getattr(self, f"_{name}")[...] = state[name]
         self._rngs = [generator_from_state(r) for r in state["rngs"]]
 
@@ -150,6 +170,9 @@ class Sensor:
         out = self._noise[rows, self._next[rows]]
         self._next[rows] += 1
         return out
+
+
+_SENSOR_ARRAYS = ("tips", "kappas", "noise", "next", "sigma", "latency", "commanded")
 
 
 def noise_seed(unit: np.ndarray) -> np.ndarray:

@@ -42,10 +42,10 @@ ALGOS = ("ddpg", "td3", "sac")
 # Periodic evaluation during training (and the choice of best_model.zip) uses
 # episodes from this seed, distinct from the held-out test protocol's.
 VALIDATION_SEED = 7
-PRESETS = ("paper", "fast", "precise")
+PRESETS = ("paper", "fast", "precise", "fast_dr")
 # Keys of a config that are ours; everything else goes to the SB3 algorithm.
 _OWN_KEYS = {"env_kwargs", "n_envs", "n_timesteps", "policy", "noise_type", "noise_std", "noise_theta",
-             "net_arch", "activation_fn", "actor_learning_rate", "critic_learning_rate"}
+             "net_arch", "activation_fn", "actor_learning_rate", "critic_learning_rate", "randomize"}
 
 
 # Rules (`continuum_mj.validation`) for our keys and the ones every algorithm here shares;
@@ -67,7 +67,7 @@ _HYPER_RULES: dict[str, tuple] = {
     "activation_fn": (("relu", "tanh"),),
     "policy": (("MlpPolicy",),),
 }
-_ENV_KEYS = ("observation", "reward", "tolerance", "terminate_on_success", "sensing")
+_ENV_KEYS = ("observation", "reward", "tolerance", "terminate_on_success", "sensing", "history")
 # Constructor parameters that training sets itself: not hyperparameters.
 _SET_BY_TRAINING = {"self", "policy", "env", "seed", "policy_kwargs", "tensorboard_log", "verbose", "device",
                     "_init_setup_model", "action_noise"}
@@ -90,6 +90,10 @@ def check_hyperparams(algo: str, hyper: dict[str, Any]) -> None:
                 check_field("hyperparameter", "net_arch width", width, ("int", 1, True, None, "units"))
         elif key == "env_kwargs":
             _check_env_kwargs(value)
+        elif key == "randomize":
+            from continuum_mj.randomization import Randomization
+
+            Randomization.from_fields(value)
         elif key == "noise_type" and value is None:
             continue
         elif key in _HYPER_RULES:
@@ -110,6 +114,9 @@ def _check_env_kwargs(value: Any) -> None:
     ReachTask(observation=value.get("observation", "default"), reward=value.get("reward", "distance"),
               tolerance=tolerance)
     SensingConfig.from_fields(value.get("sensing"))
+    from continuum_mj.history import history_lengths
+
+    history_lengths(value.get("history"))
 
 
 class _SplitLearningRate:
@@ -128,15 +135,30 @@ class _SplitLearningRate:
                 group["lr"] = self.actor_learning_rate
 
 
-class SplitDDPG(_SplitLearningRate, DDPG):
+class _WarmupWithPolicy:
+    """Fine-tuning: the first ``learning_starts`` steps act with the policy (and its exploration
+    noise), not uniformly at random, so the buffer starts with what the trained policy does on
+    the new model instead of noise that would drag it away from where it was."""
+
+    warmup_with_policy: bool = False
+
+    def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
+        return super()._sample_action(0 if self.warmup_with_policy else learning_starts, action_noise, n_envs)
+
+
+class SplitDDPG(_WarmupWithPolicy, _SplitLearningRate, DDPG):
     pass
 
 
-class SplitTD3(_SplitLearningRate, TD3):
+class SplitTD3(_WarmupWithPolicy, _SplitLearningRate, TD3):
     pass
 
 
-ALGO_CLASSES = {"ddpg": SplitDDPG, "td3": SplitTD3, "sac": SAC}
+class WarmSAC(_WarmupWithPolicy, SAC):
+    pass
+
+
+ALGO_CLASSES = {"ddpg": SplitDDPG, "td3": SplitTD3, "sac": WarmSAC}
 
 
 def load_hyperparams(algo: str, preset: str, env_id: str = ENV_ID) -> dict[str, Any]:
@@ -152,8 +174,19 @@ def load_hyperparams(algo: str, preset: str, env_id: str = ENV_ID) -> dict[str, 
 
 
 def parse_overrides(pairs: list[str] | None) -> dict[str, Any]:
-    """``--set key=value`` strings into a dict, values parsed as YAML (numbers, lists, dicts)."""
-    return parse_pairs(pairs, "--set", yaml.safe_load)
+    """``--set key=value`` strings into a dict, values parsed as YAML (numbers, lists, dicts);
+    ``1e-4`` is a number too (YAML 1.1 reads it as a string)."""
+    return parse_pairs(pairs, "--set", _yaml_value)
+
+
+def _yaml_value(text: str) -> Any:
+    value = yaml.safe_load(text)
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            pass
+    return value
 
 
 @dataclasses.dataclass
@@ -169,11 +202,41 @@ class TrainConfig:
     checkpoint_freq: int = 25_000
     torch_threads: int = 1
     hyperparams: dict[str, Any] = dataclasses.field(default_factory=dict)
+    # Fine-tuning: the policy this run starts from (as given, e.g. "shipped" or a run directory)
+    # and its model file; with init_buffer, that run's replay buffer too.
+    init: str | None = None
+    init_model: str | None = None
+    init_buffer: bool = False
 
     @classmethod
     def resolve(cls, algo: str = "ddpg", preset: str = "fast", overrides: dict[str, Any] | None = None,
                 **fields: Any) -> "TrainConfig":
-        hyper = load_hyperparams(algo, preset)
+        return cls._build(algo, preset, load_hyperparams(algo, preset), overrides, fields)
+
+    @classmethod
+    def resolve_from(cls, init: str | Path, overrides: dict[str, Any] | None = None, *, init_buffer: bool = False,
+                     **fields: Any) -> "TrainConfig":
+        """A fine-tuning run: the algorithm and hyperparameters of the policy ``init`` (a run
+        directory, a model beside its config.yaml, "shipped" or "shipped:NAME") updated by
+        ``overrides``; training starts from its weights (and optimiser states)."""
+        from continuum_mj.policies import resolve_model_path
+
+        model, config_path = resolve_model_path(init)
+        if config_path is None:
+            raise ValueError(f"--init {init}: no config.yaml beside {model}, so its architecture is unknown")
+        source = cls.from_dict(read_run_config(config_path))
+        if init_buffer and checkpoints.latest(config_path.parent) is None:
+            raise ValueError(f"--init-buffer: {config_path.parent} has no checkpoint with a replay buffer")
+        hyper = {**source.hyperparams, "n_timesteps": fields.pop("total_timesteps", None)
+                 or source.hyperparams["n_timesteps"]}
+        if fields.get("backend", "kinematic") != "kinematic":
+            hyper.pop("randomize", None)  # the kinematic model's randomisation: MuJoCo has its own physics
+        return cls._build(source.algo, source.preset, hyper, overrides,
+                          {**fields, "init": str(init), "init_model": str(model), "init_buffer": init_buffer})
+
+    @classmethod
+    def _build(cls, algo: str, preset: str, hyper: dict[str, Any], overrides: dict[str, Any] | None,
+               fields: dict[str, Any]) -> "TrainConfig":
         for key, value in (overrides or {}).items():
             if key == "env_kwargs" and isinstance(value, dict):
                 hyper["env_kwargs"] = {**hyper.get("env_kwargs", {}), **value}
@@ -181,6 +244,9 @@ class TrainConfig:
                 hyper[key] = value
         check_hyperparams(algo, hyper)
         config = cls(algo=algo, preset=preset, hyperparams=hyper, **fields)
+        if hyper.get("randomize") and config.backend != "kinematic":
+            raise ValueError("hyperparameter.randomize applies to the kinematic backend; on MuJoCo the ladder's "
+                             "presets set the physics (drop it with --set randomize=null)")
         if config.total_timesteps is None:
             config.total_timesteps = int(hyper["n_timesteps"])
         if config.total_timesteps < 1:
@@ -188,8 +254,12 @@ class TrainConfig:
         return config
 
     def env_kwargs(self) -> dict[str, Any]:
+        """The training (and validation) env's arguments: the policy's env_kwargs, the backend, and
+        the randomisation (never part of a loaded policy's env_kwargs: evaluation is nominal)."""
         kwargs = dict(self.hyperparams.get("env_kwargs", {}))
         kwargs["backend"] = self.backend
+        if self.hyperparams.get("randomize"):
+            kwargs["randomize"] = self.hyperparams["randomize"]
         if self.backend == "mujoco":
             kwargs["preset"] = self.mujoco_preset or "default"
         return kwargs
@@ -401,6 +471,17 @@ def _rewind(run_dir: Path, checkpoint: Path | None) -> dict[str, Any] | None:
     return state
 
 
+def _start_from(model, config: TrainConfig) -> None:
+    """Fine-tuning: the weights and optimiser states of ``config.init_model``, and with
+    ``init_buffer`` the transitions of its run's last checkpoint."""
+    from continuum_mj.policies import load_weights
+
+    load_weights(model, Path(config.init_model))
+    if config.init_buffer:
+        source = checkpoints.latest(Path(config.init_model).parent)
+        checkpoints.load_transitions(model.replay_buffer, source.parent / f"buffer_{checkpoints.steps_of(source)}.npz")
+
+
 def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: str | Path | None = None,
           progress: bool = True, command: list[str] | None = None,
           callbacks: list[BaseCallback] | None = None) -> Path:
@@ -437,6 +518,9 @@ def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: 
         model = make_model(config, env, run_dir)
         if state is not None:
             checkpoints.restore(model, checkpoint, state)
+        elif config.init_model:
+            _start_from(model, config)
+        model.warmup_with_policy = bool(config.init_model)
     except Exception as error:  # SB3 raises many kinds for a setting it cannot build
         if resume is None:  # a new run that could not start leaves no directory behind
             shutil.rmtree(run_dir, ignore_errors=True)

@@ -29,7 +29,9 @@ from gymnasium.vector.utils import batch_space
 from continuum_mj.backends import make_backend
 from continuum_mj.io import generator_from_state, generator_state
 from continuum_mj.envs import (DEFAULT_MAX_EPISODE_STEPS, RESET_OPTIONS, action_to_rate, check_goal_options,
-                               make_sensor, robot_from)
+                               make_randomization, make_sensor, robot_from, sensor_parameters)
+from continuum_mj.history import make_history
+from continuum_mj.randomization import draw, uniforms_per_episode
 from continuum_mj.sensing import noise_seed
 from continuum_mj.task import ReachTask
 
@@ -112,7 +114,8 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
                  max_episode_steps: int = DEFAULT_MAX_EPISODE_STEPS, preset: Any = None,
                  mujoco_options: Mapping[str, Any] | None = None, sensing: Any = None, robot: Any = None,
                  observation: str = "default", reward: str = "distance", tolerance: float = 0.01,
-                 terminate_on_success: bool = False, autoreset_mode: str | AutoresetMode = "next_step",
+                 terminate_on_success: bool = False, randomize: Mapping[str, Any] | None = None,
+                 history: Mapping[str, int] | None = None, autoreset_mode: str | AutoresetMode = "next_step",
                  threads: int | None = None, render_mode: str | None = None):
         if render_mode is not None:
             raise ValueError("the vectorised env does not render; use the single env with render_mode='rgb_array'")
@@ -122,8 +125,9 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
             raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
         self.num_envs = int(num_envs)
         self.robot = robot_from(robot)
+        self.randomization = make_randomization(backend, randomize)
         self.backend = make_backend(backend, self.robot, preset, batch=self.num_envs, threads=threads,
-                                    **dict(mujoco_options or {}))
+                                    plant=self.randomization is not None, **dict(mujoco_options or {}))
         self.task = ReachTask(self.robot, observation=observation, reward=reward, tolerance=tolerance)
         self.terminate_on_success = bool(terminate_on_success)
         self.max_episode_steps = int(max_episode_steps)
@@ -131,17 +135,22 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode,
                          "render_fps": round(1.0 / self.robot.dt)}
         n = self.robot.n_sections
-        self.sensing, self._sensor = make_sensor(backend, preset, sensing, self.num_envs, n)
+        self.sensing, self._sensor = make_sensor(backend, preset, sensing, self.num_envs, n, self.randomization)
         self.single_action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        low, high = self.task.observation_bounds(self.sensing.tip_noise * 1e-3)
+        noise = max(self.sensing.tip_noise, self.randomization.max_tip_noise if self.randomization else 0.0)
+        low, high = self.task.observation_bounds(noise * 1e-3)
+        self._history = make_history(history, self.num_envs, len(low), n)
+        if self._history is not None:
+            low, high = self._history.bounds(low, high)
         self.single_observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32),
                                                    dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        # Per reset: the start shape's and the goal shape's uniforms (and the noise seed's, with a
-        # noisy sensor), as the single env draws them.
-        self._noisy = self._sensor is not None and self.sensing.noisy
-        self._draws = _EpisodeDraws(self.num_envs, 2 * n + self._noisy)
+        # Per reset: the start shape's and the goal shape's uniforms (then the noise seed's, with a
+        # noisy sensor, then the randomised robot's), as the single env draws them.
+        self._noisy = self._sensor is not None and self._sensor.noisy
+        self._n_random = uniforms_per_episode(n) if self.randomization is not None else 0
+        self._draws = _EpisodeDraws(self.num_envs, 2 * n + self._noisy + self._n_random)
         self._goal_cols = np.zeros((2, self.num_envs))  # x row, y row: the layout the readout works in
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._ended = np.zeros(self.num_envs, dtype=bool)
@@ -190,10 +199,16 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         self._goal_cols[:, indices] = np.asarray(goal).T
         self._elapsed[indices] = 0
         self._ended[indices] = False
-        self.backend.reset(indices, kappa)
+        params = sensed = None
+        if self.randomization is not None:
+            params = draw(self.randomization, draws[:, 2 * n + self._noisy:], n)
+            sensed = sensor_parameters(self.randomization, params)
+            self.backend.reset(indices, kappa, params)
+        else:
+            self.backend.reset(indices, kappa)
         if self._sensor is not None:
             self._sensor.reset(indices, self.backend.tip_position[indices], self.backend.kappa[indices],
-                               noise_seed(draws[:, -1]) if self._noisy else None)
+                               noise_seed(draws[:, 2 * n]) if self._noisy else None, sensed)
 
     def reset(self, *, seed=None, options: Mapping[str, Any] | None = None):
         options = dict(options or {})
@@ -207,6 +222,9 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         indices = np.arange(self.num_envs) if mask is None else np.flatnonzero(np.asarray(mask, dtype=bool))
         self._reset_envs(indices, options)
         obs, _, info = self._readout()
+        if self._history is not None:
+            self._history.reset(indices, obs[indices])
+            obs = self._history.view()
         return obs, info
 
     # -- step ------------------------------------------------------------
@@ -220,6 +238,13 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         if len(restarting):
             self._reset_envs(restarting, {})
         obs, reward, info = self._readout()
+        if self._history is not None:
+            going_on = np.ones(self.num_envs, dtype=bool)
+            if len(restarting):  # (next-step autoreset) these started an episode this step
+                going_on[restarting] = False
+                self._history.reset(restarting, obs[restarting])
+            self._history.push(going_on, obs[going_on], np.asarray(actions, np.float32)[going_on])
+            obs = self._history.view()
         failed = self.backend.failed
         terminated = info["is_success"] & self.terminate_on_success
         truncated = (self._elapsed >= self.max_episode_steps) | failed
@@ -239,6 +264,9 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
             info["final_info"] = {k: v for k, v in info.items() if not k.startswith("final")}
             self._reset_envs(done, {})
             fresh, _, _ = self._readout(sense_rows=done)
+            if self._history is not None:
+                self._history.reset(done, fresh[done])
+                fresh = self._history.view()
             obs[done] = fresh[done]
         self._ended = ended if self.autoreset_mode == AutoresetMode.NEXT_STEP else np.zeros_like(ended)
         return obs, reward, terminated, truncated, info
@@ -271,7 +299,8 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         `set_state` on an env built with the same arguments continues bit for bit."""
         return {"goal": self._goal_cols.copy(), "elapsed": self._elapsed.copy(), "ended": self._ended.copy(),
                 "draws": self._draws.get_state(), "backend": self.backend.get_state(),
-                "sensor": None if self._sensor is None else self._sensor.get_state()}
+                "sensor": None if self._sensor is None else self._sensor.get_state(),
+                "history": None if self._history is None else self._history.get_state()}
 
     def set_state(self, state: Mapping[str, Any]) -> None:
         if np.shape(state["goal"]) != self._goal_cols.shape or (state["sensor"] is None) != (self._sensor is None):
@@ -284,6 +313,8 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         self.backend.set_state(state["backend"])
         if self._sensor is not None:
             self._sensor.set_state(state["sensor"])
+        if self._history is not None:
+            self._history.set_state(state["history"])
 
     def close_extras(self, **kwargs) -> None:
         self.backend.close()

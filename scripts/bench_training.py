@@ -2,6 +2,12 @@
 
     python scripts/bench_training.py [--algo ddpg] [--preset fast|precise] [--seed 0] [--steps N]
                                      [--check-every 10000] [--torch-threads 1]
+    python scripts/bench_training.py --throughput 20000 [--preset fast]
+
+``--throughput N``: N training steps of the preset on the kinematic model and on MuJoCo
+(``realistic``, the batched vector env: one ``mujoco.rollout`` call per control step) side by
+side, in one run: steps per second, the time in environment and gradient steps, and the
+MuJoCo / kinematic ratio (issue 11: MuJoCo in the loop).
 
 Every --check-every steps the current policy runs the held-out protocol (1,000 episodes,
 T = 200, 1 cm; its time is excluded from the training time). The time is split into the
@@ -82,6 +88,34 @@ class HeldOutCheck(BaseCallback):
         return True
 
 
+def throughput(config: TrainConfig, steps: int) -> tuple[float, float, float]:
+    """(wall, environment, gradient) seconds of ``steps`` training steps of ``config``."""
+    env = make_vec_env(config, None)
+    model = make_model(config, env, None)
+    timers = Timers()
+    wrap(env, "step_wait", timers, "env")
+    wrap(model, "train", timers, "grad")
+    started = time.perf_counter()
+    model.learn(steps)
+    env.close()
+    return time.perf_counter() - started, timers.env, timers.grad
+
+
+def compare_backends(args) -> None:
+    rows, walls = [], {}
+    for backend, preset in (("kinematic", None), ("mujoco", "realistic")):
+        config = TrainConfig.resolve(args.algo, args.preset, seed=args.seed, total_timesteps=args.throughput,
+                                     backend=backend, mujoco_preset=preset)
+        wall, env, grad = throughput(config, args.throughput)
+        label = backend + (f":{preset}" if preset else "")
+        walls[label] = wall
+        rows.append([label, f"{args.throughput:,}", f"{wall:.1f}", f"{args.throughput / wall:,.0f}",
+                     f"{env:.1f}", f"{grad:.1f}"])
+    print_table(["training env", "steps", "wall time (s)", "steps/s", "environment (s)", "gradient steps (s)"], rows)
+    print(f"
+MuJoCo realistic / kinematic training wall time: {walls['mujoco:realistic'] / walls['kinematic']:.2f}x")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--algo", default="ddpg")
@@ -90,9 +124,14 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=None, help="at most this many steps (default: the preset's)")
     parser.add_argument("--check-every", type=int, default=10_000)
     parser.add_argument("--torch-threads", type=int, default=1)
+    parser.add_argument("--throughput", type=int, default=None, metavar="N",
+                        help="compare N training steps on the kinematic model and on MuJoCo realistic")
     args = parser.parse_args()
     print(f"machine: {machine_line()}, torch threads {args.torch_threads}")
     torch.set_num_threads(args.torch_threads)
+    if args.throughput:
+        compare_backends(args)
+        return
     config = TrainConfig.resolve(args.algo, args.preset, seed=args.seed, total_timesteps=args.steps)
     steps = config.total_timesteps
     label, target = TARGETS[args.preset]

@@ -38,6 +38,8 @@ def step(action):
 
 API = [
     ("backend name", lambda: make(backend="quantum"), "unknown backend 'quantum'"),
+    ("randomize key", lambda: make(randomize={"wobble": [0, 1]}), "unknown randomize key(s) ['wobble']"),
+    ("history key", lambda: make(history={"frames": 2}), "unknown history key(s) ['frames']"),
     ("observation mode", lambda: make(observation="pixels"), "observation must be one of"),
     ("reward mode", lambda: make(reward="joy"), "reward must be one of"),
     ("tolerance", lambda: make(tolerance=-0.01), "tolerance must be a positive number"),
@@ -124,6 +126,17 @@ CLI = [
     ("train set syntax", ["train", "--set", "gamma"], "--set takes key=value"),
     ("train sensing", ["train", "--sensing", "latency=x"], "latency must be an integer"),
     ("train resume", ["train", "--resume", "{root}/nothing_here"], "cannot resume"),
+    ("train randomize range", ["train", "--preset", "fast_dr", "--set", "randomize={{backlash: [3, 1]}}"],
+     "randomize.backlash: low 3.0 is above high 1.0"),
+    ("train randomize on MuJoCo", ["train", "--preset", "fast_dr", "--backend", "mujoco"],
+     "randomize applies to the kinematic backend"),
+    ("train history", ["train", "--set", "env_kwargs={{history: {{actions: -1}}}}"], "history.actions must be"),
+    ("train init and algo", ["train", "--init", "shipped", "--algo", "sac"], "--init takes the algorithm"),
+    ("train init buffer alone", ["train", "--init-buffer"], "--init-buffer needs --init"),
+    ("train init buffer, no checkpoint", ["train", "--init", "shipped", "--init-buffer"],
+     "has no checkpoint with a replay buffer"),
+    ("methods syntax", ["methods", "--method", "shipped"], "--method takes NAME=RUN"),
+    ("methods missing run", ["methods", "--method", "a={root}/nothing_here"], "no policy at"),
     ("evaluate no policy", ["evaluate", "{root}/nothing.zip"], "no policy at"),
     ("evaluate not a zip", ["evaluate", "{root}/notzip.zip"], "not a stable-baselines3 model file"),
     ("evaluate truncated zip", ["evaluate", "{root}/truncated.zip"], "not a stable-baselines3 model file"),
@@ -159,7 +172,8 @@ CLI = [
 def test_cli_bad_input_exits_2_with_one_line_and_writes_nothing(files, tmp_path, args, message, env):
     args = [a.format(root=files, shipped=shipped_policy_dir()) for a in args]
     out = tmp_path / "out"
-    if "--out" not in args and args[0] in ("evaluate", "gap", "sweep", "render", "main", "figures", "export-mjcf"):
+    if "--out" not in args and args[0] in ("evaluate", "gap", "sweep", "render", "main", "figures", "export-mjcf",
+                                           "methods"):
         args += ["--out", str(out / "model.xml" if args[0] == "export-mjcf" else out)]
     if args[0] == "train":
         args += ["--runs-dir", str(out)]

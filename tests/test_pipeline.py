@@ -316,3 +316,59 @@ def test_evaluation_is_bit_identical_whatever_the_batch_and_thread_count(backend
     for other in runs[1:]:
         for key in ("distance", "tip", "kappa", "kappa_cmd"):
             np.testing.assert_array_equal(getattr(runs[0], key), getattr(other, key))
+
+
+def test_init_starts_from_the_policy_and_goes_on(run_dir, tmp_path):
+    """--init: the weights (and optimiser states) of the run it starts from; with no update yet
+    the policy is that run's best; its algorithm and hyperparameters carry over, --set on top."""
+    from continuum_mj.training import TrainConfig
+
+    config = TrainConfig.resolve_from(run_dir, {"learning_starts": 10_000}, total_timesteps=80, backend="mujoco",
+                                      mujoco_preset="friction", eval_freq=10_000, eval_episodes=2)
+    assert config.algo == "ddpg" and config.hyperparams["net_arch"] == [32, 32]
+    assert config.init_model.endswith("best_model.zip")
+    tuned = train(config, tmp_path, progress=False)
+    before = load_policy(run_dir).model.policy.state_dict()
+    after = load_policy(tuned / "model.zip").model.policy.state_dict()
+    for key in before:
+        assert np.array_equal(before[key].numpy(), after[key].numpy()), key
+    saved = yaml.safe_load((tuned / "config.yaml").read_text())
+    assert saved["init"] == str(run_dir) and saved["backend"] == "mujoco"
+    # and it learns from there: with updates, the weights move
+    config = TrainConfig.resolve_from(run_dir, {"learning_starts": 40}, total_timesteps=120, eval_freq=10_000,
+                                      eval_episodes=2, init_buffer=True)
+    moved = load_policy(train(config, tmp_path, progress=False) / "model.zip").model.policy.state_dict()
+    assert any(not np.array_equal(before[k].numpy(), moved[k].numpy()) for k in before)
+
+
+def test_init_refuses_what_does_not_fit(run_dir, tmp_path):
+    from continuum_mj.training import TrainConfig
+
+    with pytest.raises(ValueError, match="no config.yaml beside"):
+        bare = tmp_path / "bare.zip"
+        bare.write_bytes((run_dir / "model.zip").read_bytes())
+        TrainConfig.resolve_from(bare)
+    with pytest.raises(ValueError, match="net_arch width"):
+        TrainConfig.resolve_from(run_dir, {"net_arch": [0]})
+    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "train", "--init", str(run_dir), "--algo", "td3",
+                          "--runs-dir", str(tmp_path)], capture_output=True, text=True)
+    assert out.returncode == 2 and "--init takes the algorithm" in out.stderr and not list(tmp_path.glob("Cont*"))
+
+
+def test_methods_table_aggregates_runs_and_counts_the_training_cost(run_dir, tmp_path):
+    from continuum_mj.methods import run_methods, training_cost, write_methods
+    from continuum_mj.training import TrainConfig
+
+    tuned = train(TrainConfig.resolve_from(run_dir, {"learning_starts": 40}, total_timesteps=80, backend="mujoco",
+                                           eval_freq=40, eval_episodes=2), tmp_path / "runs", progress=False)
+    cost = training_cost(tuned)  # the fine-tuned run and the run it started from
+    assert cost["steps"] == {"kinematic": 1000, "mujoco": 80} and cost["chain"] == [str(tuned), str(run_dir)]
+    protocol = EvalProtocol(episodes=4, horizon=10)
+    table = run_methods({"kinematic": [str(run_dir), str(run_dir)], "tuned": [str(tuned)]}, ("default",), protocol)
+    row = table["methods"]["kinematic"]
+    assert list(row["success_final"]) == ["kinematic", "mujoco:default"]
+    same = row["success_final"]["mujoco:default"]
+    assert same["runs"] == 2 and same["ci95"][0] == same["ci95"][1] == same["mean"]  # identical runs: no spread
+    assert row["per_run"][0] == row["per_run"][1]
+    text = write_methods(table, tmp_path / "methods")["md"].read_text()
+    assert "| kinematic | 2 |" in text and "| tuned | 1 |" in text and "80" in text

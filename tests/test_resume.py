@@ -90,14 +90,16 @@ def test_resume_needs_a_run_directory(tmp_path):
         train(None, resume=tmp_path, progress=False)
 
 
-@pytest.mark.parametrize("backend,preset", [("kinematic", None), ("mujoco", "realistic")])
-def test_an_env_state_continues_bit_for_bit_in_a_fresh_env(backend, preset):
+@pytest.mark.parametrize("backend,preset,randomize", [
+    ("kinematic", None, None), ("mujoco", "realistic", None),
+    ("kinematic", None, {"backlash": [0.0, 4.0], "actuator_lag": [0.0, 0.15], "latency": [0, 2]})])
+def test_an_env_state_continues_bit_for_bit_in_a_fresh_env(backend, preset, randomize):
     """The checkpointed env state: a fresh env set to it steps exactly as the original goes on
     (robots, goals, episode clocks and autoresets, goal generators, sensor noise and latency)."""
     from continuum_mj.sb3_vec import Sb3VecEnv
     from continuum_mj.io import _from_plain, _to_plain
 
-    kwargs = dict(backend=backend, preset=preset, max_episode_steps=7,
+    kwargs = dict(backend=backend, preset=preset, max_episode_steps=7, randomize=randomize,
                   sensing={"tip_noise": 0.5, "latency": 1})
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (40, 3, 3))

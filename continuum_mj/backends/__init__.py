@@ -12,12 +12,14 @@ BACKENDS = ("kinematic", "mujoco")
 
 
 def make_backend(name: str | Backend, spec: RobotSpec | None = None, preset: Any = None, *,
-                 batch: int | None = None, threads: int | None = None, **mujoco_overrides: Any):
+                 batch: int | None = None, threads: int | None = None, plant: bool = False,
+                 **mujoco_overrides: Any):
     """A backend by name: "kinematic", or "mujoco" with a preset name / MujocoConfig / mapping.
 
     With ``batch=B`` it is a batch of B robots (`KinematicBatch` / `MujocoBatch`,
-    MuJoCo stepped on ``threads`` threads).  An object that already satisfies
-    the Backend contract is returned as is.
+    MuJoCo stepped on ``threads`` threads).  ``plant=True`` (kinematic only) makes the
+    robots randomised ones (`continuum_mj.backends.plant`).  An object that already
+    satisfies the Backend contract is returned as is.
     """
     if not isinstance(name, str):
         if isinstance(name, Backend) and batch is None:
@@ -27,11 +29,13 @@ def make_backend(name: str | Backend, spec: RobotSpec | None = None, preset: Any
     if name == "kinematic":
         if preset is not None or mujoco_overrides:
             raise ValueError("the kinematic backend takes no MuJoCo preset or MuJoCo options")
-        if batch is None:
+        if batch is None and not plant:
             return KinematicBackend(spec)
-        from continuum_mj.backends.batched import KinematicBatch
+        from continuum_mj.backends.batched import KinematicBatch, RandomizedKinematic
 
-        return KinematicBatch(spec, batch)
+        return RandomizedKinematic(spec) if batch is None else KinematicBatch(spec, batch, plant=plant)
+    if plant:
+        raise ValueError("only the kinematic backend is randomised (plant=True)")
     if name == "mujoco":
         from continuum_mj.backends.mujoco_model import config_from
 

@@ -45,37 +45,56 @@ class KinematicBatch:
     The state is kept sections-first, (N, B), the layout `kinematics.forward_columns`
     works in, and is replaced (never modified) on every step and reset: the
     readouts are read-only transposed views that stay valid, so nothing is copied.
+
+    With ``plant=True`` each robot is a randomised one (`continuum_mj.backends.plant`):
+    ``kappa_cmd`` is the command the policy integrated, ``kappa`` the shape the plant took,
+    the tip that shape's with the robot's own section lengths; `reset` then takes each
+    robot's drawn parameters (`continuum_mj.randomization.draw`).
     """
 
     name = "kinematic"
 
-    def __init__(self, spec: RobotSpec, num_robots: int):
+    def __init__(self, spec: RobotSpec, num_robots: int, plant: bool = False):
+        from continuum_mj.backends.plant import Plant
+
         self.spec = spec
         self.num_robots = int(num_robots)
         self._integrator = CommandIntegrator(spec)
         self._lengths = spec.lengths_array
+        self.plant = Plant(spec, self.num_robots) if plant else None
         self._set(np.zeros((spec.n_sections, self.num_robots)))
         self.failures = np.full(self.num_robots, None, dtype=object)
         self.failed = _frozen(np.zeros(self.num_robots, dtype=bool))  # the exact model never fails
 
-    def _set(self, kappa_cols: np.ndarray, tip_cols: np.ndarray | None = None) -> None:
+    def _set(self, kappa_cols: np.ndarray, tip_cols: np.ndarray | None = None,
+             shape_cols: np.ndarray | None = None) -> None:
         self._kappa_cols = _frozen(kappa_cols)
+        self._shape_cols = self._kappa_cols if shape_cols is None else _frozen(shape_cols)
         if tip_cols is None:
-            tip_cols = kinematics.forward_columns(kappa_cols, self._lengths, angle=False)
+            lengths = self._lengths if self.plant is None else self.plant.lengths
+            tip_cols = kinematics.forward_columns(self._shape_cols, lengths, angle=False)
         self._tip_cols = _frozen(tip_cols)
 
-    def reset(self, indices: np.ndarray, kappa: np.ndarray) -> None:
-        kappa_cols = self._kappa_cols.copy()
-        tip_cols = self._tip_cols.copy()
+    def reset(self, indices: np.ndarray, kappa: np.ndarray, params: dict[str, np.ndarray] | None = None) -> None:
         new = np.asarray(kappa, dtype=np.float64).reshape(-1, self.spec.n_sections).T
+        kappa_cols = self._kappa_cols.copy()
         kappa_cols[:, indices] = new
+        if self.plant is not None:
+            if params is None:
+                raise ValueError("a randomised robot needs its parameters at reset (randomization.draw)")
+            self.plant.reset(indices, new, params)
+            self._set(kappa_cols, shape_cols=self.plant.shape.copy())
+            return
+        tip_cols = self._tip_cols.copy()
         tip_cols[:, indices] = kinematics.forward_columns(new, self._lengths, angle=False)
         self._set(kappa_cols, tip_cols)
 
     def step(self, kappa_rate: np.ndarray) -> None:
         rate = _check_batch("kappa_rate", kappa_rate, (self.num_robots, self.spec.n_sections))
         # rate.T made contiguous first: the integrator's output takes its input's layout.
-        self._set(self._integrator.advance(self._kappa_cols, np.ascontiguousarray(rate.T)))
+        rate_cols = np.ascontiguousarray(rate.T)
+        command = self._integrator.advance(self._kappa_cols, rate_cols)
+        self._set(command, shape_cols=None if self.plant is None else self.plant.step(rate_cols))
 
     @property
     def tip_position(self) -> np.ndarray:
@@ -83,15 +102,88 @@ class KinematicBatch:
 
     @property
     def kappa(self) -> np.ndarray:
+        return self._shape_cols.T
+
+    @property
+    def kappa_cmd(self) -> np.ndarray:
         return self._kappa_cols.T
 
-    kappa_cmd = kappa
+    def robot_lengths(self, index: int) -> np.ndarray:
+        """Robot ``index``'s section lengths (its own, when randomised)."""
+        return self._lengths.copy() if self.plant is None else self.plant.lengths[:, index].copy()
 
     def get_state(self) -> dict[str, Any]:
-        return {"kappa": self._kappa_cols.copy()}
+        return {"kappa": self._kappa_cols.copy(), "plant": None if self.plant is None else self.plant.get_state()}
 
     def set_state(self, state: dict[str, Any]) -> None:
-        self._set(np.array(state["kappa"], dtype=np.float64).reshape(self._kappa_cols.shape))
+        command = np.array(state["kappa"], dtype=np.float64).reshape(self._kappa_cols.shape)
+        if self.plant is None:
+            self._set(command)
+        else:
+            self.plant.set_state(state["plant"])
+            self._set(command, shape_cols=self.plant.shape.copy())
+
+    def close(self) -> None:
+        pass
+
+
+class RandomizedKinematic:
+    """The single env's randomised robot: a `KinematicBatch` of one with a plant, behind the
+    one-robot `Backend` contract, so the single and the vectorised env share one plant."""
+
+    name = "kinematic"
+
+    def __init__(self, spec: RobotSpec):
+        self.spec = spec
+        self.batch = KinematicBatch(spec, 1, plant=True)
+        self._time = 0.0
+        self._next_params: dict[str, np.ndarray] | None = None
+
+    def set_next_parameters(self, params: dict[str, np.ndarray]) -> None:
+        """The parameters (`randomization.draw`, batch of one) the next `reset` gives the robot."""
+        self._next_params = params
+
+    def reset(self, kappa) -> None:
+        if self._next_params is None:
+            raise ValueError("a randomised robot needs its parameters before reset (set_next_parameters)")
+        self.batch.reset(np.array([0]), self.spec.check_kappa(kappa)[None], self._next_params)
+        self._next_params = None
+        self._time = 0.0
+
+    def step(self, kappa_rate, *, frames: int = 1, on_frame=None) -> None:
+        from continuum_mj.backends.base import check_kappa_rate
+
+        self.batch.step(check_kappa_rate(self.spec, kappa_rate)[None])
+        self._time += self.spec.dt
+        for _ in range(max(1, frames) if on_frame is not None else 0):  # the plant moves once per period
+            on_frame()
+
+    @property
+    def kappa(self) -> np.ndarray:
+        return self.batch.kappa[0].copy()
+
+    @property
+    def kappa_cmd(self) -> np.ndarray:
+        return self.batch.kappa_cmd[0].copy()
+
+    @property
+    def tip_position(self) -> np.ndarray:
+        return self.batch.tip_position[0].copy()
+
+    @property
+    def tip_angle(self) -> float:
+        return float(np.dot(self.kappa, self.batch.robot_lengths(0)))
+
+    @property
+    def time(self) -> float:
+        return self._time
+
+    @property
+    def failure(self) -> str | None:
+        return None
+
+    def backbone(self, points_per_section: int = 20) -> np.ndarray:
+        return kinematics.backbone(self.kappa, self.batch.robot_lengths(0), points_per_section)
 
     def close(self) -> None:
         pass

@@ -61,3 +61,33 @@ ContinuumReach-v0:
     noise_std: 0.2
     net_arch: [256, 256]
     activation_fn: relu
+  # `fast` on a different imperfect robot every episode (issue 11): domain randomisation of
+  # what the kinematic model can express (`continuum_mj.randomization`), ranges around the
+  # realistic rung's (a 0.1 s lag, a 6 1/m friction band, 1 mm noise one step late, commanded
+  # curvatures only). Evaluation stays nominal; the methods table: README, "Closing the gap".
+  fast_dr:
+    env_kwargs: {observation: default, reward: bonus}
+    randomize:
+      actuator_lag: [0.0, 0.15]
+      rate_gain: [0.8, 1.2]
+      kappa_offset: [-1.0, 1.0]
+      backlash: [0.0, 4.0]
+      length_error: [-0.02, 0.02]
+      tip_noise: [0.0, 1.5]
+      latency: [0, 2]
+      commanded_curvature: 0.5
+    n_envs: 16
+    n_timesteps: 150000
+    policy: MlpPolicy
+    learning_rate: 1.0e-3
+    gamma: 0.98
+    batch_size: 256
+    buffer_size: 300000
+    tau: 0.005
+    learning_starts: 5000
+    train_freq: 1
+    gradient_steps: 4
+    noise_type: normal
+    noise_std: 0.2
+    net_arch: [256, 256]
+    activation_fn: relu

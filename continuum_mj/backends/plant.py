@@ -1,0 +1,76 @@
+"""The kinematic model made imperfect: the plant of domain randomisation.
+
+`Plant` keeps, for B robots and N sections (sections-first, (N, B), the layout of
+`KinematicBatch`), what lies between the command the policy integrates and the shape the
+robot takes (`continuum_mj.randomization` lists the effects and their ranges):
+
+    plant command  p <- clip(p + rate_gain * rate * dt, limits)       (the rate limit still holds)
+    target         t  = clip(p + kappa_offset, limits)
+    lagged         a <- a + (1 - exp(-dt / actuator_lag)) (t - a)     (a = t without lag)
+    shape          y <- clip(y, a - backlash, a + backlash)            (the play operator)
+
+The play operator is the quasi-static behaviour of Coulomb friction in the tendons: the
+shape stays put until the drive has crossed the band, then follows it at the band's
+edge, which is the hysteresis the `friction` rung's MuJoCo model shows
+(``scripts/hysteresis.py``).  At reset the robot is at rest in the commanded shape plus
+its offset, the band centred.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from continuum_mj.backends.base import CommandIntegrator
+from continuum_mj.spec import RobotSpec
+
+
+class Plant:
+    """Per-robot imperfections and the state they carry (see the module docstring)."""
+
+    def __init__(self, spec: RobotSpec, num_robots: int):
+        self.spec = spec
+        n, b = spec.n_sections, int(num_robots)
+        self._integrator = CommandIntegrator(spec)
+        self.gain = np.ones((n, b))
+        self.offset = np.zeros((n, b))
+        self.alpha = np.ones((n, b))  # the lag's step factor, 1 - exp(-dt / tau)
+        self.band = np.zeros((n, b))
+        self.lengths = np.repeat(spec.lengths_array[:, None], b, axis=1)
+        self.command = np.zeros((n, b))  # p
+        self.lagged = np.zeros((n, b))   # a
+        self.shape = np.zeros((n, b))    # y
+
+    def reset(self, indices: np.ndarray, kappa_cols: np.ndarray, params: dict[str, np.ndarray]) -> None:
+        """Robots ``indices`` get the drawn ``params`` (`randomization.draw`) and rest in ``kappa_cols`` (N, k)."""
+        spec, dt = self.spec, self.spec.dt
+        self.gain[:, indices] = params["rate_gain"].T
+        self.offset[:, indices] = params["kappa_offset"].T
+        tau = np.asarray(params["actuator_lag"], dtype=np.float64)
+        alpha = np.where(tau > 0, -np.expm1(-dt / np.where(tau > 0, tau, 1.0)), 1.0)
+        self.alpha[:, indices] = alpha[None, :]
+        self.band[:, indices] = params["backlash"].T
+        self.lengths[:, indices] = spec.lengths_array[:, None] * (1.0 + params["length_error"].T)
+        self.command[:, indices] = kappa_cols
+        rest = np.clip(kappa_cols + self.offset[:, indices], spec.kappa_min, spec.kappa_max)
+        self.lagged[:, indices] = rest
+        self.shape[:, indices] = rest
+
+    def step(self, rate_cols: np.ndarray) -> np.ndarray:
+        """One control period under curvature rates ``rate_cols`` (N, B); returns the new shapes (N, B)."""
+        spec = self.spec
+        self.command = self._integrator.advance(self.command, self.gain * rate_cols)
+        target = np.clip(self.command + self.offset, spec.kappa_min, spec.kappa_max)
+        self.lagged = self.lagged + self.alpha * (target - self.lagged)
+        self.shape = np.clip(np.clip(self.shape, self.lagged - self.band, self.lagged + self.band),
+                             spec.kappa_min, spec.kappa_max)
+        return self.shape.copy()
+
+    def get_state(self) -> dict[str, np.ndarray]:
+        return {name: getattr(self, name).copy() for name in _STATE}
+
+    def set_state(self, state: dict[str, np.ndarray]) -> None:
+        for name in _STATE:
+            getattr(self, name)[...] = state[name]
+
+
+_STATE = ("gain", "offset", "alpha", "band", "lengths", "command", "lagged", "shape")

@@ -1,0 +1,111 @@
+"""The methods table: ways of training a policy, against model fidelity.
+
+    continuum-mj methods --method kinematic=shipped,RUN1,RUN2 --method dr=RUN3,RUN4,RUN5 \\
+        --episodes 500 --out results/methods
+
+A method is a name and its runs (one per seed).  Every run is evaluated on the held-out
+protocol on the kinematic model and every MuJoCo rung (the gap report's `run_gap`); each
+cell of the table is the method's mean success over its runs with a 95 % t-interval
+(`continuum_mj.gap.aggregate_runs`), and each row says what the training cost: wall time
+and env steps on each backend, a fine-tuned run's counted with the run it started from
+(``--init``, followed back to the first).  Written: ``methods.json`` (everything) and
+``methods.md`` (the table).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+from continuum_mj.evaluation import EvalProtocol
+from continuum_mj.gap import GAP_PRESETS, aggregate_runs, gap_report, run_gap
+from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
+from continuum_mj.policies import load_policy, read_run_config, resolve_model_path
+
+
+def parse_method(text: str) -> tuple[str, list[str]]:
+    """``NAME=RUN[,RUN...]`` into (name, runs); one ValueError line otherwise."""
+    name, sep, runs = text.partition("=")
+    runs = [r.strip() for r in runs.split(",") if r.strip()]
+    if not sep or not name.strip() or not runs:
+        raise ValueError(f"--method takes NAME=RUN[,RUN...], got {text!r}")
+    return name.strip(), runs
+
+
+def training_cost(run: str | Path) -> dict[str, Any]:
+    """Wall time (s, from the run's evaluations.csv) and env steps per backend of a run, with
+    those of the run it was fine-tuned from (``init``), and so on back."""
+    cost: dict[str, Any] = {"wall_s": 0.0, "steps": {"kinematic": 0, "mujoco": 0}, "chain": []}
+    seen = set()
+    while run is not None:
+        _, config_path = resolve_model_path(run)
+        if config_path is None or config_path in seen:
+            break
+        seen.add(config_path)
+        config = read_run_config(config_path)
+        evaluations = config_path.parent / "evaluations.csv"
+        if evaluations.is_file():
+            rows = list(csv.DictReader(evaluations.read_text().splitlines()))
+            cost["wall_s"] += float(rows[-1]["wall_time_s"]) if rows else 0.0
+        cost["steps"][config.get("backend", "kinematic")] += int(config.get("total_timesteps") or 0)
+        cost["chain"].append(str(run))
+        run = config.get("init")
+    return cost
+
+
+def run_methods(methods: dict[str, list[str]], presets: Sequence[str] = GAP_PRESETS,
+                protocol: EvalProtocol | None = None, progress=None) -> dict[str, Any]:
+    """Every run of every method through the ladder; the table's numbers (see the module docstring)."""
+    protocol = protocol or EvalProtocol()
+    policies = {name: [load_policy(run) for run in runs] for name, runs in methods.items()}  # all loadable first
+    table = {"protocol": {"episodes": protocol.episodes, "seed": protocol.seed, "horizon": protocol.horizon},
+             "methods": {}}
+    for name, loaded in policies.items():
+        reports = []
+        for run, policy in zip(methods[name], loaded):
+            if progress:
+                progress(f"{name}: {run}")
+            reports.append(gap_report(run_gap(policy.model, presets, protocol, policy.env_kwargs,
+                                              reachability=False)))
+        aggregate = aggregate_runs(reports)
+        costs = [training_cost(run) for run in methods[name]]
+        table["methods"][name] = {
+            "runs": methods[name], "success_final": aggregate["success_final"],
+            "per_run": [{s["backend"] + (":" + s["preset"] if s["preset"] else ""): s["success_final"]["value"]
+                         for s in report["summaries"]} for report in reports],
+            "wall_s": sum(c["wall_s"] for c in costs) / len(costs),
+            "steps": {backend: sum(c["steps"][backend] for c in costs) // len(costs) for backend in costs[0]["steps"]},
+        }
+    return table
+
+
+def markdown_table(table: dict[str, Any]) -> str:
+    methods = table["methods"]
+    columns = list(next(iter(methods.values()))["success_final"])
+    protocol = table["protocol"]
+    lines = [f"Final-step success on {protocol['episodes']} held-out episodes (seed {protocol['seed']}), mean over "
+             "each method's runs [95% t-interval]; cost per run: training wall time on 2 CPU cores and env steps "
+             "per backend (a fine-tuned run's include the run it started from).", "",
+             "| method | runs | " + " | ".join(columns) + " | wall time | kinematic steps | MuJoCo steps |",
+             "|---|---|" + "---|" * len(columns) + "---|---|---|"]
+    for name, row in methods.items():
+        cells = []
+        for column in columns:
+            entry = row["success_final"][column]
+            low, high = entry["ci95"]
+            interval = "" if math.isnan(low) else f" [{low * 100:.1f}, {high * 100:.1f}]"  # one run: none
+            cells.append(f"{entry['mean'] * 100:.1f}%{interval}")
+        lines.append(f"| {name} | {len(row['runs'])} | " + " | ".join(cells) +
+                     f" | {row['wall_s'] / 60:.1f} min | {row['steps']['kinematic']:,} | {row['steps']['mujoco']:,} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_methods(table: dict[str, Any], out_dir: str | Path) -> dict[str, Path]:
+    out_dir = Path(out_dir)
+    paths = {"md": out_dir / "methods.md", "json": out_dir / "methods.json"}
+    with folder_lock(out_dir):
+        atomic_write_text(paths["md"], "# Methods against model fidelity\n\n" + markdown_table(table))
+        atomic_write_json(paths["json"], table)  # last: the index
+    return paths

@@ -88,13 +88,19 @@ class HeldOutCheck(BaseCallback):
         return True
 
 
-def throughput(config: TrainConfig, steps: int) -> tuple[float, float, float]:
-    """(wall, environment, gradient) seconds of ``steps`` training steps of ``config``."""
+def instrumented(config: TrainConfig):
+    """(env, model, timers): the training env and model with their steps timed."""
     env = make_vec_env(config, None)
     model = make_model(config, env, None)
     timers = Timers()
     wrap(env, "step_wait", timers, "env")
     wrap(model, "train", timers, "grad")
+    return env, model, timers
+
+
+def throughput(config: TrainConfig, steps: int) -> tuple[float, float, float]:
+    """(wall, environment, gradient) seconds of ``steps`` training steps of ``config``."""
+    env, model, timers = instrumented(config)
     started = time.perf_counter()
     model.learn(steps)
     env.close()
@@ -112,8 +118,7 @@ def compare_backends(args) -> None:
         rows.append([label, f"{args.throughput:,}", f"{wall:.1f}", f"{args.throughput / wall:,.0f}",
                      f"{env:.1f}", f"{grad:.1f}"])
     print_table(["training env", "steps", "wall time (s)", "steps/s", "environment (s)", "gradient steps (s)"], rows)
-    print(f"
-MuJoCo realistic / kinematic training wall time: {walls['mujoco:realistic'] / walls['kinematic']:.2f}x")
+    print(f"\nMuJoCo realistic / kinematic training wall time: {walls['mujoco:realistic'] / walls['kinematic']:.2f}x")
 
 
 def main() -> None:
@@ -135,11 +140,7 @@ def main() -> None:
     config = TrainConfig.resolve(args.algo, args.preset, seed=args.seed, total_timesteps=args.steps)
     steps = config.total_timesteps
     label, target = TARGETS[args.preset]
-    env = make_vec_env(config, None)
-    model = make_model(config, env, None)
-    timers = Timers()
-    wrap(env, "step_wait", timers, "env")
-    wrap(model, "train", timers, "grad")
+    env, model, timers = instrumented(config)
     started = time.perf_counter()
     check = HeldOutCheck(args.check_every, timers, started, config.env_kwargs(), target)
     model.learn(steps, callback=check)

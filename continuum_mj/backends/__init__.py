@@ -31,9 +31,13 @@ def make_backend(name: str | Backend, spec: RobotSpec | None = None, preset: Any
             raise ValueError("the kinematic backend takes no MuJoCo preset or MuJoCo options")
         if batch is None and not plant:
             return KinematicBackend(spec)
-        from continuum_mj.backends.batched import KinematicBatch, RandomizedKinematic
+        if batch is None:
+            from continuum_mj.backends.kinematic import RandomizedKinematic
 
-        return RandomizedKinematic(spec) if batch is None else KinematicBatch(spec, batch, plant=plant)
+            return RandomizedKinematic(spec)
+        from continuum_mj.backends.batched import KinematicBatch
+
+        return KinematicBatch(spec, batch, plant=plant)
     if plant:
         raise ValueError("only the kinematic backend is randomised (plant=True)")
     if name == "mujoco":

@@ -127,68 +127,6 @@ class KinematicBatch:
         pass
 
 
-class RandomizedKinematic:
-    """The single env's randomised robot: a `KinematicBatch` of one with a plant, behind the
-    one-robot `Backend` contract, so the single and the vectorised env share one plant."""
-
-    name = "kinematic"
-
-    def __init__(self, spec: RobotSpec):
-        self.spec = spec
-        self.batch = KinematicBatch(spec, 1, plant=True)
-        self._time = 0.0
-        self._next_params: dict[str, np.ndarray] | None = None
-
-    def set_next_parameters(self, params: dict[str, np.ndarray]) -> None:
-        """The parameters (`randomization.draw`, batch of one) the next `reset` gives the robot."""
-        self._next_params = params
-
-    def reset(self, kappa) -> None:
-        if self._next_params is None:
-            raise ValueError("a randomised robot needs its parameters before reset (set_next_parameters)")
-        self.batch.reset(np.array([0]), self.spec.check_kappa(kappa)[None], self._next_params)
-        self._next_params = None
-        self._time = 0.0
-
-    def step(self, kappa_rate, *, frames: int = 1, on_frame=None) -> None:
-        from continuum_mj.backends.base import check_kappa_rate
-
-        self.batch.step(check_kappa_rate(self.spec, kappa_rate)[None])
-        self._time += self.spec.dt
-        for _ in range(max(1, frames) if on_frame is not None else 0):  # the plant moves once per period
-            on_frame()
-
-    @property
-    def kappa(self) -> np.ndarray:
-        return self.batch.kappa[0].copy()
-
-    @property
-    def kappa_cmd(self) -> np.ndarray:
-        return self.batch.kappa_cmd[0].copy()
-
-    @property
-    def tip_position(self) -> np.ndarray:
-        return self.batch.tip_position[0].copy()
-
-    @property
-    def tip_angle(self) -> float:
-        return float(np.dot(self.kappa, self.batch.robot_lengths(0)))
-
-    @property
-    def time(self) -> float:
-        return self._time
-
-    @property
-    def failure(self) -> str | None:
-        return None
-
-    def backbone(self, points_per_section: int = 20) -> np.ndarray:
-        return kinematics.backbone(self.kappa, self.batch.robot_lengths(0), points_per_section)
-
-    def close(self) -> None:
-        pass
-
-
 class MujocoBatch:
     """B MuJoCo robots (one model, B MjData), their physics stepped together by `mujoco.rollout`.
 

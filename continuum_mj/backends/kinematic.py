@@ -78,3 +78,50 @@ class KinematicBackend:
 
     def close(self) -> None:
         pass
+
+
+class RandomizedKinematic(KinematicBackend):
+    """The single env's randomised robot (`continuum_mj.randomization`): a `KinematicBatch` of
+    one with a plant behind the one-robot contract, so the single and the vectorised env share
+    one plant.  ``kappa`` is the shape the plant took, ``kappa_cmd`` the policy's command."""
+
+    def __init__(self, spec: RobotSpec | None = None):
+        from continuum_mj.backends.batched import KinematicBatch
+        from continuum_mj.randomization import Randomization, draw, uniforms_per_episode
+
+        spec = spec or RobotSpec()
+        self.batch = KinematicBatch(spec, 1, plant=True)
+        # Until the env gives a robot its parameters: the nominal robot.
+        self._next_params = draw(Randomization(), np.zeros((1, uniforms_per_episode(spec.n_sections))),
+                                 spec.n_sections)
+        super().__init__(spec)
+
+    def set_next_parameters(self, params: dict[str, np.ndarray]) -> None:
+        """The parameters (`randomization.draw`, a batch of one) the next `reset` gives the robot."""
+        self._next_params = params
+
+    def reset(self, kappa) -> None:
+        if self._next_params is None:
+            raise ValueError("a randomised robot needs its parameters before reset (set_next_parameters)")
+        self.batch.reset(np.array([0]), self.spec.check_kappa(kappa)[None], self._next_params)
+        self._next_params = None
+        self._sync()
+        self._time = 0.0
+
+    def step(self, kappa_rate, *, frames: int = 1, on_frame=None) -> None:
+        self.batch.step(check_kappa_rate(self.spec, kappa_rate)[None])
+        self._sync()
+        self._time += self.spec.dt
+        for _ in range(max(1, frames) if on_frame is not None else 0):  # the plant moves once per period
+            on_frame()
+
+    def _sync(self) -> None:
+        """The readouts of `KinematicBackend` from the batch's robot."""
+        self._kappa = self.batch.kappa[0].copy()
+        self._lengths = self.batch.robot_lengths(0).tolist()
+        x, y = self.batch.tip_position[0].tolist()
+        self._pose = (x, y, float(np.dot(self._kappa, self._lengths)))
+
+    @property
+    def kappa_cmd(self) -> np.ndarray:
+        return self.batch.kappa_cmd[0].copy()

@@ -45,7 +45,8 @@ VALIDATION_SEED = 7
 PRESETS = ("paper", "fast", "precise", "fast_dr")
 # Keys of a config that are ours; everything else goes to the SB3 algorithm.
 _OWN_KEYS = {"env_kwargs", "n_envs", "n_timesteps", "policy", "noise_type", "noise_std", "noise_theta",
-             "net_arch", "activation_fn", "actor_learning_rate", "critic_learning_rate", "randomize"}
+             "net_arch", "activation_fn", "actor_learning_rate", "critic_learning_rate", "randomize",
+             "critic_warmup"}
 
 
 # Rules (`continuum_mj.validation`) for our keys and the ones every algorithm here shares;
@@ -60,6 +61,7 @@ _HYPER_RULES: dict[str, tuple] = {
     "batch_size": ("int", 1, True, None, "samples"),
     "buffer_size": ("int", 1, True, None, "transitions"),
     "learning_starts": ("int", 0, True, None, "steps"),
+    "critic_warmup": ("int", 0, True, None, "steps"),
     "train_freq": ("int", 1, True, None, "steps"),
     "noise_std": ("float", 0.0, True, None, ""),
     "noise_theta": ("float", 0.0, True, None, ""),
@@ -123,16 +125,24 @@ class _SplitLearningRate:
     """DDPG/TD3 with separate actor and critic learning rates (the paper's 1e-4 / 3e-4).
 
     SB3 sets one rate on both optimisers each update; this keeps the critic on
-    ``learning_rate`` and puts the actor on ``actor_learning_rate``.
+    ``learning_rate`` and puts the actor on ``actor_learning_rate``.  For the first
+    ``critic_warmup`` steps the actor's rate is 0: only the critic learns (fine-tuning: the
+    critic first learns the new model's values, before it steers the policy).
     """
 
     actor_learning_rate: float | None = None
+    critic_warmup: int = 0
 
     def _update_learning_rate(self, optimizers) -> None:
         super()._update_learning_rate(optimizers)
-        if self.actor_learning_rate is not None:
-            for group in self.actor.optimizer.param_groups:
-                group["lr"] = self.actor_learning_rate
+        if self.num_timesteps < self.critic_warmup:
+            rate = 0.0
+        elif self.actor_learning_rate is not None:
+            rate = self.actor_learning_rate
+        else:
+            return  # both on the schedule's rate
+        for group in self.actor.optimizer.param_groups:
+            group["lr"] = rate
 
 
 class _WarmupWithPolicy:
@@ -344,6 +354,8 @@ def make_model(config: TrainConfig, env, run_dir: Path | None):
                                       **algo_kwargs)
     if config.algo != "sac" and "actor_learning_rate" in hyper:
         model.actor_learning_rate = float(hyper["actor_learning_rate"])
+    if config.algo != "sac":
+        model.critic_warmup = int(hyper.get("critic_warmup", 0))
     return model
 
 

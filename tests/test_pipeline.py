@@ -372,3 +372,16 @@ def test_methods_table_aggregates_runs_and_counts_the_training_cost(run_dir, tmp
     assert row["per_run"][0] == row["per_run"][1]
     text = write_methods(table, tmp_path / "methods")["md"].read_text()
     assert "| kinematic | 2 |" in text and "| tuned | 1 |" in text and "80" in text
+
+
+def test_critic_warmup_keeps_the_actor_fixed_while_the_critic_learns(run_dir, tmp_path):
+    from continuum_mj.training import TrainConfig
+
+    config = TrainConfig.resolve_from(run_dir, {"learning_starts": 20, "critic_warmup": 10_000}, total_timesteps=120,
+                                      eval_freq=10_000, eval_episodes=2)
+    tuned = load_policy(train(config, tmp_path, progress=False) / "model.zip").model.policy
+    before = load_policy(run_dir).model.policy
+    for name in ("actor", "critic"):
+        a, b = getattr(before, name).state_dict(), getattr(tuned, name).state_dict()
+        same = all(np.array_equal(a[k].numpy(), b[k].numpy()) for k in a)
+        assert same == (name == "actor"), name

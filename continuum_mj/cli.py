@@ -195,7 +195,7 @@ def _cmd_methods(args: argparse.Namespace) -> int:
     methods = dict(parse_method(m) for m in args.method)
     if len(methods) != len(args.method):
         raise ValueError("--method names must differ")
-    table = run_methods(methods, args.presets, _protocol(args), progress=_say)
+    table = run_methods(methods, args.presets, _protocol(args), progress=_say, cache=Path(args.out) / "runs")
     paths = write_methods(table, args.out)
     print(paths["md"].read_text())
     _say(f"wrote {paths['md']} and {paths['json']}")

@@ -9,12 +9,16 @@ cell of the table is the method's mean success over its runs with a 95 % t-inter
 (`continuum_mj.gap.aggregate_runs`), and each row says what the training cost: wall time
 and env steps on each backend, a fine-tuned run's counted with the run it started from
 (``--init``, followed back to the first).  Written: ``methods.json`` (everything) and
-``methods.md`` (the table).
+``methods.md`` (the table); ``runs/`` keeps each run's report, so adding a method to the
+table evaluates only its runs.
 """
 
 from __future__ import annotations
 
 import csv
+import dataclasses
+import hashlib
+import json
 import math
 from pathlib import Path
 from typing import Any, Sequence
@@ -40,7 +44,11 @@ def training_cost(run: str | Path) -> dict[str, Any]:
     cost: dict[str, Any] = {"wall_s": 0.0, "steps": {"kinematic": 0, "mujoco": 0}, "chain": []}
     seen = set()
     while run is not None:
-        _, config_path = resolve_model_path(run)
+        try:
+            _, config_path = resolve_model_path(run)
+        except FileNotFoundError:  # the run it started from is not on this machine
+            cost["missing"] = str(run)
+            break
         if config_path is None or config_path in seen:
             break
         seen.add(config_path)
@@ -56,8 +64,11 @@ def training_cost(run: str | Path) -> dict[str, Any]:
 
 
 def run_methods(methods: dict[str, list[str]], presets: Sequence[str] = GAP_PRESETS,
-                protocol: EvalProtocol | None = None, progress=None) -> dict[str, Any]:
-    """Every run of every method through the ladder; the table's numbers (see the module docstring)."""
+                protocol: EvalProtocol | None = None, progress=None, cache: str | Path | None = None) -> dict[str, Any]:
+    """Every run of every method through the ladder; the table's numbers (see the module docstring).
+
+    ``cache``: a folder keeping each run's report, keyed by the model file's digest, the rungs
+    and the protocol, so a table re-made with one more method evaluates only the new runs."""
     protocol = protocol or EvalProtocol()
     policies = {name: [load_policy(run) for run in runs] for name, runs in methods.items()}  # all loadable first
     table = {"protocol": {"episodes": protocol.episodes, "seed": protocol.seed, "horizon": protocol.horizon},
@@ -65,10 +76,17 @@ def run_methods(methods: dict[str, list[str]], presets: Sequence[str] = GAP_PRES
     for name, loaded in policies.items():
         reports = []
         for run, policy in zip(methods[name], loaded):
+            key = _cache_key(policy.path, presets, protocol)
+            cached = Path(cache) / f"{key}.json" if cache else None
+            if cached is not None and cached.is_file():
+                reports.append(json.loads(cached.read_text()))
+                continue
             if progress:
                 progress(f"{name}: {run}")
             reports.append(gap_report(run_gap(policy.model, presets, protocol, policy.env_kwargs,
                                               reachability=False)))
+            if cached is not None:
+                atomic_write_json(cached, reports[-1])
         aggregate = aggregate_runs(reports)
         costs = [training_cost(run) for run in methods[name]]
         table["methods"][name] = {
@@ -79,6 +97,12 @@ def run_methods(methods: dict[str, list[str]], presets: Sequence[str] = GAP_PRES
             "steps": {backend: sum(c["steps"][backend] for c in costs) // len(costs) for backend in costs[0]["steps"]},
         }
     return table
+
+
+def _cache_key(model: Path, presets: Sequence[str], protocol: EvalProtocol) -> str:
+    digest = hashlib.sha256(Path(model).read_bytes())
+    digest.update(json.dumps([list(presets), dataclasses.asdict(protocol)], sort_keys=True).encode())
+    return digest.hexdigest()[:24]
 
 
 def markdown_table(table: dict[str, Any]) -> str:

@@ -364,7 +364,12 @@ def test_methods_table_aggregates_runs_and_counts_the_training_cost(run_dir, tmp
     cost = training_cost(tuned)  # the fine-tuned run and the run it started from
     assert cost["steps"] == {"kinematic": 1000, "mujoco": 80} and cost["chain"] == [str(tuned), str(run_dir)]
     protocol = EvalProtocol(episodes=4, horizon=10)
-    table = run_methods({"kinematic": [str(run_dir), str(run_dir)], "tuned": [str(tuned)]}, ("default",), protocol)
+    methods = {"kinematic": [str(run_dir), str(run_dir)], "tuned": [str(tuned)]}
+    table = run_methods(methods, ("default",), protocol, cache=tmp_path / "cache")
+    assert len(list((tmp_path / "cache").iterdir())) == 2  # one report per model file
+    again = run_methods(methods, ("default",), protocol, cache=tmp_path / "cache",
+                        progress=lambda m: pytest.fail(f"re-evaluated {m}"))
+    assert json.loads(json.dumps(again)) == json.loads(json.dumps(table))
     row = table["methods"]["kinematic"]
     assert list(row["success_final"]) == ["kinematic", "mujoco:default"]
     same = row["success_final"]["mujoco:default"]

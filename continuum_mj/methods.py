@@ -110,7 +110,7 @@ def markdown_table(table: dict[str, Any]) -> str:
     columns = list(next(iter(methods.values()))["success_final"])
     protocol = table["protocol"]
     lines = [f"Final-step success on {protocol['episodes']} held-out episodes (seed {protocol['seed']}), mean over "
-             "each method's runs [95% t-interval]; cost per run: training wall time on 2 CPU cores and env steps "
+             "each method's runs [95% t-interval, clipped to 0-100%]; cost per run: training wall time on 2 CPU cores and env steps "
              "per backend (a fine-tuned run's include the run it started from).", "",
              "| method | runs | " + " | ".join(columns) + " | wall time | kinematic steps | MuJoCo steps |",
              "|---|---|" + "---|" * len(columns) + "---|---|---|"]
@@ -119,7 +119,8 @@ def markdown_table(table: dict[str, Any]) -> str:
         for column in columns:
             entry = row["success_final"][column]
             low, high = entry["ci95"]
-            interval = "" if math.isnan(low) else f" [{low * 100:.1f}, {high * 100:.1f}]"  # one run: none
+            interval = ("" if math.isnan(low)  # one run: none
+                        else f" [{max(low, 0.0) * 100:.1f}, {min(high, 1.0) * 100:.1f}]")
             cells.append(f"{entry['mean'] * 100:.1f}%{interval}")
         lines.append(f"| {name} | {len(row['runs'])} | " + " | ".join(cells) +
                      f" | {row['wall_s'] / 60:.1f} min | {row['steps']['kinematic']:,} | {row['steps']['mujoco']:,} |")

@@ -1,6 +1,6 @@
 """How well the kinematic plant stands in for a MuJoCo rung: the same policies on both.
 
-    python scripts/plant_surrogate.py POLICY [POLICY ...] [--episodes 500] [--out FILE.md]
+    python scripts/plant_surrogate.py [NAME=]POLICY [[NAME=]POLICY ...] [--episodes 500] [--out FILE.md]
 
 Each policy runs the held-out protocol on MuJoCo ``realistic`` and on the kinematic model
 made into that rung's robot by the domain-randomisation plant with every range pinned to the
@@ -36,9 +36,10 @@ def main() -> None:
     print(f"machine: {machine_line()}")
     protocol = EvalProtocol(episodes=args.episodes)
     rows = []
-    for name in args.policies:
-        policy = load_policy(name)
-        row = [policy.name]
+    for given in args.policies:
+        label, _, run = given.rpartition("=")
+        policy = load_policy(run)
+        row = [label or policy.name]
         for _, kwargs in MODELS:
             start = time.perf_counter()
             result = evaluate_policy(policy.model, protocol, **policy.env_kwargs, **kwargs)

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import os
 import random
+from collections import deque
 from pathlib import Path
 from typing import Any
 
@@ -58,10 +59,10 @@ def latest(run_dir: Path) -> Path | None:
     One-line ValueError for a run whose checkpoints this version cannot resume safely
     (round 1's pickled buffers)."""
     folder = Path(run_dir) / "checkpoints"
-    complete = sorted((p for p in folder.glob("state_*.json") if _files(folder, steps_of(p))["model"].is_file()
-                       and _files(folder, steps_of(p))["buffer"].is_file()), key=steps_of)
+    complete = sorted(steps for steps in map(steps_of, folder.glob("state_*.json"))
+                      if _files(folder, steps)["model"].is_file() and _files(folder, steps)["buffer"].is_file())
     if complete:
-        return _files(folder, steps_of(complete[-1]))["model"]
+        return _files(folder, complete[-1])["model"]
     if any(folder.glob("buffer_*.pkl")):
         raise ValueError(f"{run_dir} has checkpoints from an older continuum_mj (pickled replay buffers), "
                          "which cannot be resumed without running code from them; start a new run")
@@ -162,8 +163,6 @@ def restore(model, model_path: Path, state: dict[str, Any]) -> None:
     model._current_progress_remaining = float(state["progress_remaining"])
     model._last_obs = np.asarray(state["last_obs"])
     model._last_episode_starts = np.asarray(state["last_episode_starts"])
-    from collections import deque
-
     model.ep_info_buffer = deque(state["ep_info_buffer"], maxlen=model._stats_window_size)
     model.ep_success_buffer = deque(state["ep_success_buffer"], maxlen=model._stats_window_size)
     monitor = model.env
@@ -173,15 +172,19 @@ def restore(model, model_path: Path, state: dict[str, Any]) -> None:
     monitor.venv.set_state(state["env"])
 
 
+def _stored(buffer, data):
+    """(name, the buffer's array, the file's rows) for each array the buffer keeps."""
+    for name in _BUFFER_ARRAYS:
+        target = getattr(buffer, name)
+        if target is not None:
+            yield name, target, data[name]
+
+
 def _load_buffer(buffer, path: Path) -> None:
     try:
         with np.load(path, allow_pickle=False) as data:
             pos, full = int(data["pos"]), bool(data["full"])
-            for name in _BUFFER_ARRAYS:
-                target = getattr(buffer, name)
-                if target is None:
-                    continue
-                rows = data[name]
+            for name, target, rows in _stored(buffer, data):
                 if rows.shape[1:] != target.shape[1:] or rows.dtype != target.dtype or len(rows) > len(target):
                     raise ValueError(f"its {name} have shape {rows.shape} ({rows.dtype}), the run's buffer "
                                      f"{target.shape} ({target.dtype})")
@@ -200,11 +203,7 @@ def load_transitions(buffer, path: Path) -> int:
     n_envs = buffer.n_envs
     with np.load(path, allow_pickle=False) as data:
         flat = {}
-        for name in _BUFFER_ARRAYS:
-            target = getattr(buffer, name)
-            if target is None:
-                continue
-            rows = data[name]
+        for name, target, rows in _stored(buffer, data):
             if rows.shape[2:] != target.shape[2:] or rows.dtype != target.dtype:
                 raise ValueError(f"{path}: its {name} have shape {rows.shape[2:]} per transition, this run's "
                                  f"{target.shape[2:]} (another observation mode or robot?)")

@@ -57,6 +57,18 @@ def make_randomization(backend: str | Backend, randomize: Any) -> Randomization 
     return randomization
 
 
+def observation_layout(task: ReachTask, sensing: SensingConfig, randomization: Randomization | None,
+                       history: Mapping[str, int] | None, num: int):
+    """(History or None, low, high): the observation's history and bounds, for ``num`` robots.
+
+    The tip bounds widen for the largest noise the sensor may show (the config's or the
+    randomisation's); the history repeats them and appends the actions' [-1, 1]."""
+    noise = max(sensing.tip_noise, randomization.max_tip_noise if randomization else 0.0)
+    low, high = task.observation_bounds(noise * 1e-3)
+    made = make_history(history, num, len(low), task.spec.n_sections)
+    return (made, low, high) if made is None else (made, *made.bounds(low, high))
+
+
 def sensor_parameters(randomization: Randomization, params: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     """The sensing effects the randomisation varies, from its draw (the others stay the config's)."""
     varied = {"tip_noise": randomization.tip_noise is not None, "latency": randomization.latency is not None,
@@ -187,11 +199,7 @@ class ContinuumReachEnv(gym.Env):
         n = self.robot.n_sections
         self.sensing, self._sensor = make_sensor(self.backend.name, preset, sensing, 1, n, self.randomization)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        noise = max(self.sensing.tip_noise, self.randomization.max_tip_noise if self.randomization else 0.0)
-        low, high = self.task.observation_bounds(noise * 1e-3)
-        self._history = make_history(history, 1, len(low), n)
-        if self._history is not None:
-            low, high = self._history.bounds(low, high)
+        self._history, low, high = observation_layout(self.task, self.sensing, self.randomization, history, 1)
         self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "

@@ -29,8 +29,8 @@ from gymnasium.vector.utils import batch_space
 from continuum_mj.backends import make_backend
 from continuum_mj.io import generator_from_state, generator_state
 from continuum_mj.envs import (DEFAULT_MAX_EPISODE_STEPS, RESET_OPTIONS, action_to_rate, check_goal_options,
-                               make_randomization, make_sensor, robot_from, sensor_parameters)
-from continuum_mj.history import make_history
+                               make_randomization, make_sensor, observation_layout, robot_from,
+                               sensor_parameters)
 from continuum_mj.randomization import draw, uniforms_per_episode
 from continuum_mj.sensing import noise_seed
 from continuum_mj.task import ReachTask
@@ -137,11 +137,8 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         n = self.robot.n_sections
         self.sensing, self._sensor = make_sensor(backend, preset, sensing, self.num_envs, n, self.randomization)
         self.single_action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        noise = max(self.sensing.tip_noise, self.randomization.max_tip_noise if self.randomization else 0.0)
-        low, high = self.task.observation_bounds(noise * 1e-3)
-        self._history = make_history(history, self.num_envs, len(low), n)
-        if self._history is not None:
-            low, high = self._history.bounds(low, high)
+        self._history, low, high = observation_layout(self.task, self.sensing, self.randomization, history,
+                                                      self.num_envs)
         self.single_observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32),
                                                    dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)

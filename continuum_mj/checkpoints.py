@@ -3,7 +3,8 @@
 A checkpoint at N steps is, in the run's ``checkpoints/`` folder:
 
 * ``model_N.zip``: the SB3 model (weights and optimiser states);
-* ``buffer_N.npz``: the replay buffer's filled rows, as plain arrays;
+* ``buffer_N.npz``: the replay buffer's filled rows, as plain arrays (off-policy algorithms;
+  PPO's rollout buffer is empty when a checkpoint is taken);
 * ``best_N.zip``: ``best_model.zip`` as it was then (a hard link, no copy), when there was one;
 * ``state_N.json`` (`continuum_mj.io.write_state`): everything else the coming steps depend on:
   the random generators (Python's, numpy's global one, torch's, the action space's), the
@@ -59,8 +60,9 @@ def latest(run_dir: Path) -> Path | None:
     One-line ValueError for a run whose checkpoints this version cannot resume safely
     (round 1's pickled buffers)."""
     folder = Path(run_dir) / "checkpoints"
+    # The state file is written last, so its model (and buffer, if the algorithm has one) are complete.
     complete = sorted(steps for steps in map(steps_of, folder.glob("state_*.json"))
-                      if _files(folder, steps)["model"].is_file() and _files(folder, steps)["buffer"].is_file())
+                      if _files(folder, steps)["model"].is_file())
     if complete:
         return _files(folder, complete[-1])["model"]
     if any(folder.glob("buffer_*.pkl")):
@@ -99,7 +101,7 @@ def capture(model, callbacks: dict[str, Any], rows: dict[str, int]) -> dict[str,
         "last_obs": model._last_obs, "last_episode_starts": model._last_episode_starts,
         "ep_info_buffer": list(model.ep_info_buffer or []), "ep_success_buffer": list(model.ep_success_buffer or []),
         "generators": _generators(), "action_space": dict(model.action_space.np_random.bit_generator.state),
-        "noise": [getattr(part, "noise_prev", None) for part in _noise_parts(model.action_noise)],
+        "noise": [getattr(part, "noise_prev", None) for part in _noise_parts(getattr(model, "action_noise", None))],
         "monitor": {"returns": monitor.episode_returns, "lengths": monitor.episode_lengths,
                     "count": monitor.episode_count},
         "env": monitor.venv.get_state(),
@@ -111,11 +113,12 @@ def save(model, folder: Path, callbacks: dict[str, Any], rows: dict[str, int], b
     """A complete checkpoint at the model's step count; then only the newest `KEEP` are kept."""
     steps = model.num_timesteps
     files = _files(folder, steps)
-    buffer = model.replay_buffer
-    filled = buffer.buffer_size if buffer.full else buffer.pos
-    arrays = {name: getattr(buffer, name)[:filled] for name in _BUFFER_ARRAYS if getattr(buffer, name) is not None}
-    with atomic_output(files["buffer"]) as tmp:
-        np.savez(tmp, pos=np.int64(buffer.pos), full=np.bool_(buffer.full), **arrays)
+    buffer = getattr(model, "replay_buffer", None)  # PPO's rollout buffer is empty when a rollout starts
+    if buffer is not None:
+        filled = buffer.buffer_size if buffer.full else buffer.pos
+        arrays = {name: getattr(buffer, name)[:filled] for name in _BUFFER_ARRAYS if getattr(buffer, name) is not None}
+        with atomic_output(files["buffer"]) as tmp:
+            np.savez(tmp, pos=np.int64(buffer.pos), full=np.bool_(buffer.full), **arrays)
     with atomic_output(files["model"]) as tmp:
         model.save(tmp)
     if best is not None and best.is_file():
@@ -156,7 +159,8 @@ def restore(model, model_path: Path, state: dict[str, Any]) -> None:
 
     folder, steps = model_path.parent, steps_of(model_path)
     load_weights(model, model_path)
-    _load_buffer(model.replay_buffer, _files(folder, steps)["buffer"])
+    if getattr(model, "replay_buffer", None) is not None:
+        _load_buffer(model.replay_buffer, _files(folder, steps)["buffer"])
     model.num_timesteps = int(state["num_timesteps"])
     model._n_updates = int(state["n_updates"])
     model._episode_num = int(state["episode_num"])
@@ -226,7 +230,7 @@ class RestoreGenerators(BaseCallback):
     def _on_training_start(self) -> None:
         _set_generators(self.state["generators"])
         self.model.action_space.np_random.bit_generator.state = self.state["action_space"]
-        for part, prev in zip(_noise_parts(self.model.action_noise), self.state["noise"]):
+        for part, prev in zip(_noise_parts(getattr(self.model, "action_noise", None)), self.state["noise"]):
             if prev is not None:
                 part.noise_prev = np.asarray(prev)
 

@@ -99,7 +99,7 @@ def read_run_config(path: Path) -> dict[str, Any]:
 
 def _load_weights_only(model_path: Path, config: dict[str, Any]):
     """Build the algorithm from the config (one env, a one-transition buffer), then load the weights."""
-    from continuum_mj.training import ALGOS, TrainConfig, make_model
+    from continuum_mj.training import ALGOS, OFF_POLICY, TrainConfig, make_model
     from continuum_mj.sb3_vec import Sb3VecEnv
 
     if config.get("algo") not in ALGOS:
@@ -108,7 +108,9 @@ def _load_weights_only(model_path: Path, config: dict[str, Any]):
         train_config = TrainConfig.from_dict(dict(config))
     except TypeError as error:
         raise ValueError(f"run config of {model_path} has unknown fields ({error})") from None
-    hyper = {**train_config.hyperparams, "n_envs": 1, "buffer_size": 1, "learning_starts": 0}
+    hyper = {**train_config.hyperparams, "n_envs": 1}
+    if train_config.algo in OFF_POLICY:  # a one-transition buffer: nothing is trained
+        hyper.update(buffer_size=1, learning_starts=0)
     train_config = dataclasses.replace(train_config, hyperparams=hyper, backend="kinematic")
     env = Sb3VecEnv(1, **train_config.env_kwargs())
     try:

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 import torch
 import yaml
-from stable_baselines3 import DDPG, SAC, TD3
+from stable_baselines3 import DDPG, PPO, SAC, TD3
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise, VectorizedActionNoise
 from stable_baselines3.common.vec_env import VecMonitor
@@ -38,7 +38,9 @@ from continuum_mj.policies import read_run_config
 from continuum_mj.sb3_vec import Sb3VecEnv
 from continuum_mj.validation import check_field, parse_pairs
 
-ALGOS = ("ddpg", "td3", "sac")
+ALGOS = ("ddpg", "td3", "sac", "ppo")
+OFF_POLICY = ("ddpg", "td3", "sac")  # with a replay buffer; PPO learns from its own rollouts
+_WITH_NOISE = ("ddpg", "td3")  # deterministic actors explored with action noise
 # Periodic evaluation during training (and the choice of best_model.zip) uses
 # episodes from this seed, distinct from the held-out test protocol's.
 VALIDATION_SEED = 7
@@ -168,7 +170,7 @@ class WarmSAC(_WarmupWithPolicy, SAC):
     pass
 
 
-ALGO_CLASSES = {"ddpg": SplitDDPG, "td3": SplitTD3, "sac": WarmSAC}
+ALGO_CLASSES = {"ddpg": SplitDDPG, "td3": SplitTD3, "sac": WarmSAC, "ppo": PPO}
 
 
 def load_hyperparams(algo: str, preset: str, env_id: str = ENV_ID) -> dict[str, Any]:
@@ -235,6 +237,8 @@ class TrainConfig:
         if config_path is None:
             raise ValueError(f"--init {init}: no config.yaml beside {model}, so its architecture is unknown")
         source = cls.from_dict(read_run_config(config_path))
+        if init_buffer and source.algo not in OFF_POLICY:
+            raise ValueError(f"--init-buffer: {source.algo} has no replay buffer (it learns from its own rollouts)")
         if init_buffer and checkpoints.latest(config_path.parent) is None:
             raise ValueError(f"--init-buffer: {config_path.parent} has no checkpoint with a replay buffer")
         hyper = {**source.hyperparams, "n_timesteps": fields.pop("total_timesteps", None)
@@ -337,7 +341,7 @@ def make_model(config: TrainConfig, env, run_dir: Path | None):
     algo_kwargs = {k: v for k, v in hyper.items() if k not in _OWN_KEYS}
     activation = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh}[hyper.get("activation_fn", "relu")]
     policy_kwargs = {"net_arch": list(hyper.get("net_arch", [256, 256])), "activation_fn": activation}
-    if config.algo != "sac":
+    if config.algo in _WITH_NOISE:
         algo_kwargs["action_noise"] = _action_noise(hyper, env.action_space.shape[0], env.num_envs)
         if "critic_learning_rate" in hyper:
             algo_kwargs["learning_rate"] = float(hyper["critic_learning_rate"])
@@ -352,9 +356,9 @@ def make_model(config: TrainConfig, env, run_dir: Path | None):
     model = ALGO_CLASSES[config.algo](hyper.get("policy", "MlpPolicy"), env, seed=config.seed,
                                       policy_kwargs=policy_kwargs, tensorboard_log=tb, verbose=0,
                                       **algo_kwargs)
-    if config.algo != "sac" and "actor_learning_rate" in hyper:
+    if config.algo in _WITH_NOISE and "actor_learning_rate" in hyper:
         model.actor_learning_rate = float(hyper["actor_learning_rate"])
-    if config.algo != "sac":
+    if config.algo in _WITH_NOISE:
         model.critic_warmup = int(hyper.get("critic_warmup", 0))
     return model
 
@@ -397,9 +401,11 @@ class PeriodicEvaluation(BaseCallback):
         self.last = 0
         self.started = time.time()
         self.best: tuple[float, float] | None = None
+        self.elapsed_before = 0.0  # s of training before a resume
 
     def _on_training_start(self) -> None:
-        self.started = time.time()
+        # A resumed run's clock goes on from its checkpoint's: wall_time_s is the training time.
+        self.started = time.time() - self.elapsed_before
 
     def _on_step(self) -> bool:
         if self.num_timesteps - self.last >= self.config.eval_freq:
@@ -449,7 +455,8 @@ class Checkpoint(BaseCallback):
         rows = {"monitor": int(self.model.env.episode_count),
                 "evaluations": max(0, len(evaluations.read_text().splitlines()) - 1) if evaluations.is_file() else 0}
         callbacks = {"checkpoint_last": self.last, "evaluation_last": self.evaluation.last,
-                     "best": None if self.evaluation.best is None else list(self.evaluation.best)}
+                     "best": None if self.evaluation.best is None else list(self.evaluation.best),
+                     "elapsed_s": time.time() - self.evaluation.started}
         checkpoints.save(self.model, self.run_dir / "checkpoints", callbacks, rows, self.run_dir / "best_model.zip")
 
     def _on_step(self) -> bool:
@@ -545,6 +552,7 @@ def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: 
         saved = state["callbacks"]
         evaluation.last, checkpoint_callback.last = saved["evaluation_last"], saved["checkpoint_last"]
         evaluation.best = None if saved["best"] is None else tuple(saved["best"])
+        evaluation.elapsed_before = float(saved.get("elapsed_s", 0.0))
         first = [checkpoints.RestoreGenerators(state)]
     everything = CallbackList([*first, ProgressCallback(config.total_timesteps, progress), evaluation,
                                checkpoint_callback, *(callbacks or [])])

@@ -1,0 +1,25 @@
+# PPO hyperparameters, one block per env id (rl-zoo3 style), one entry per preset.
+# Every value can be overridden on the command line: --set learning_rate=3e-4.
+# The paper names PPO as future work and gives it no table, so there is no `paper` preset.
+ContinuumReach-v0:
+  # Ours, in the style of rl-zoo3's PPO presets for continuous control: many parallel envs on
+  # the natively vectorised env (32 x 128 = 4,096 steps per rollout), several epochs per
+  # rollout, a constant learning rate.  Of the two variants tried (seed 0, 2 M steps, 1,000
+  # held-out episodes), this one reached 98.5 % on the validation episodes after 225,000 steps
+  # and 99.0 % held-out at the end; 16 envs x 256 steps, lr 3e-4, gamma 0.98, batch 256 learned
+  # more slowly (95 % success on its training episodes at 0.68 M steps, this one 99 %).
+  fast:
+    env_kwargs: {observation: default, reward: bonus}
+    n_envs: 32
+    n_timesteps: 1000000
+    policy: MlpPolicy
+    learning_rate: 1.0e-3
+    n_steps: 128
+    batch_size: 512
+    n_epochs: 10
+    gamma: 0.99
+    gae_lambda: 0.95
+    clip_range: 0.2
+    ent_coef: 0.0
+    net_arch: [256, 256]
+    activation_fn: tanh

@@ -330,7 +330,20 @@ def inverse(goal, lengths, kappa_min: float, kappa_max: float, *, starts: int = 
     batch = goal.shape[:-1]
     goals = goal.reshape(-1, 1, 2)                                      # (G, 1, 2)
     rng = np.random.default_rng(seed)
-    kappa = np.broadcast_to(rng.uniform(kappa_min, kappa_max, (starts, n)), (len(goals), starts, n)).copy()
+    kappa = np.broadcast_to(rng.uniform(kappa_min, kappa_max, (starts, n)), (len(goals), starts, n))
+    kappa, cost = refine(goals, kappa, lengths, kappa_min, kappa_max, iterations)
+    best = np.argmin(cost, axis=1)
+    rows = np.arange(len(goals))
+    found, residual = kappa[rows, best].reshape(batch + (n,)), np.sqrt(cost[rows, best]).reshape(batch)
+    return (found, float(residual)) if not batch else (found, residual)
+
+
+def refine(goals: np.ndarray, kappa: np.ndarray, lengths, kappa_min: float, kappa_max: float,
+           iterations: int = 60) -> tuple[np.ndarray, np.ndarray]:
+    """`inverse`'s solver on given starting points: goals (G, 1, 2), kappa (G, S, N) into every
+    start refined independently and its squared residual (G, S) in m^2."""
+    kappa = np.array(kappa, dtype=np.float64)
+    n = kappa.shape[-1]
     damping = np.full(kappa.shape[:2], 1e-3)
     err = goals - forward(kappa, lengths)[..., :2]
     cost = np.einsum("...i,...i->...", err, err)
@@ -350,7 +363,4 @@ def inverse(goal, lengths, kappa_min: float, kappa_max: float, *, starts: int = 
         err = np.where(better[..., None], trial_err, err)
         cost = np.where(better, trial_cost, cost)
         damping = np.clip(np.where(better, damping * 0.3, damping * 10.0), 1e-9, 1e3)
-    best = np.argmin(cost, axis=1)
-    rows = np.arange(len(goals))
-    found, residual = kappa[rows, best].reshape(batch + (n,)), np.sqrt(cost[rows, best]).reshape(batch)
-    return (found, float(residual)) if not batch else (found, residual)
+    return kappa, cost

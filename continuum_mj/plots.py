@@ -70,6 +70,12 @@ def _draw_robot(ax, kappa, robot: RobotSpec, alpha=1.0, linestyle="-", label=Non
                 linestyle=linestyle, label=label if k == 0 else None, solid_capstyle="round")
 
 
+def _draw_shape(ax, kappa, robot: RobotSpec, colour, linestyle="-", label=None) -> None:
+    """The backbone in one neutral colour (figures whose colours belong to backends)."""
+    pts = kinematics.backbone(kappa, robot.lengths_array, 20)
+    ax.plot(pts[:, 0], pts[:, 1], color=colour, lw=3, ls=linestyle, label=label, solid_capstyle="round", zorder=1)
+
+
 def training_curve(monitor_csv: str | Path, out: str | Path, window: int = 250) -> list[Path]:
     """Paper Fig. 8: episode reward with the 250-episode moving average, and success rate."""
     path = Path(monitor_csv)
@@ -108,19 +114,28 @@ def trajectories(results: Sequence[EvaluationResult], out: str | Path, episodes:
     robot = robot or RobotSpec()
     episodes = [e for e in episodes if e < len(results[0].goal)] or [0]
     fig, axes = plt.subplots(1, len(episodes), figsize=(4 * len(episodes), 4.2), squeeze=False)
+    # The robot is drawn in greys, so the backends' colours are theirs alone; paths that coincide
+    # (every rung with shape feedback) stay visible: the first drawn widest, each later one
+    # narrower and dashed on top, each ending in its own marker.
+    widths = np.linspace(4.0, 1.2, max(len(results), 2))
     for ax, ep in zip(axes[0], episodes):
         reference = results[0]
-        _draw_robot(ax, reference.kappa[ep, 0], robot, alpha=0.35)
-        for result in results:
+        _draw_shape(ax, reference.kappa[ep, 0], robot, colour="0.75", linestyle="--", label="start shape")
+        _draw_shape(ax, reference.kappa[ep, -1], robot, colour="0.35", label=f"end shape ({reference.label})")
+        for index, result in enumerate(results):
             colour = _colour(result.label)
-            ax.plot(result.tip[ep, :, 0], result.tip[ep, :, 1], color=colour, lw=1.5, label=result.label)
-        _draw_robot(ax, reference.kappa[ep, -1], robot, alpha=0.9)
+            ax.plot(result.tip[ep, :, 0], result.tip[ep, :, 1], color=colour, lw=widths[index],
+                    ls="-" if index == 0 else (0, (4, 1.5)), alpha=0.9, label=result.label)
+            ax.plot(*result.tip[ep, -1], marker="os^vD<>p"[index % 8], color=colour, ms=5, mec="white", mew=0.5)
         goal = reference.goal[ep]
         ax.add_patch(plt.Circle(goal, reference.protocol.tolerance, color="tab:red", fill=False, lw=1))
-        ax.plot(*goal, marker="*", color="tab:red", ms=10)
+        ax.plot(*goal, marker="*", color="tab:red", ms=10, ls="none", label=f"goal (±{reference.protocol.tolerance * 100:g} cm)")
         ax.set(title=f"episode {ep}", xlabel="x (m)", ylabel="y (m)", aspect="equal")
         ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=7, loc="best")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 6), fontsize=8, frameon=False,
+               bbox_to_anchor=(0.5, -0.02 - 0.04 * (len(labels) // 7)))
+    fig.subplots_adjust(bottom=0.2)
     return save_figure(fig, out)
 
 
@@ -239,3 +254,53 @@ def gap_figures(results: Sequence[EvaluationResult], folder: str | Path) -> dict
         "task_space": task_space(folder / "task_space")[0],
     }
     return written
+
+
+def leaderboard_figure(table: dict, out: str | Path) -> list[Path]:
+    """The leaderboard at a glance: success per method and model (mean, 95 % t-interval, each
+    seed a dot), precision (median final distance, p95 as a tick), training wall time."""
+    labels, rows = table["models"], table["rows"]
+    names = list(rows)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), gridspec_kw={"width_ratios": [3, 3, 1.6]})
+    width = 0.8 / len(labels)
+    x = np.arange(len(names))
+    floor = 0.01  # mm: exact controllers end 1e-12 mm from the goal on the kinematic model
+    for j, label in enumerate(labels):
+        colour, offset = _colour(label), (j - (len(labels) - 1) / 2) * width
+        entries = [rows[name]["models"][label] for name in names]
+        means = np.array([100 * e["success_final"]["mean"] for e in entries])
+        low = np.array([100 * e["success_final"]["ci95"][0] for e in entries])
+        high = np.array([100 * e["success_final"]["ci95"][1] for e in entries])
+        has = ~np.isnan(low)
+        errors = np.where(has, [means - np.maximum(low, 0), np.minimum(high, 100) - means], 0)
+        axes[0].bar(x + offset, means, width, color=colour, alpha=0.75, label=label, yerr=errors, capsize=2,
+                    error_kw={"lw": 1})
+        for i, e in enumerate(entries):
+            if len(e["per_seed"]) > 1:
+                axes[0].plot(np.full(len(e["per_seed"]), x[i] + offset), 100 * np.asarray(e["per_seed"]), "o",
+                             color="black", ms=2.5, alpha=0.6)
+        medians = [max(e["final_distance_median_mm"], floor) for e in entries]
+        axes[1].bar(x + offset, medians, width, color=colour, alpha=0.75, label=label)
+        axes[1].plot(x + offset, [max(e["final_distance_p95_mm"], floor) for e in entries], "_", color=colour, ms=9,
+                     mew=2)
+    protocol = table["evaluation"]["protocol"]
+    axes[0].set(ylabel="success at the final step (%)", ylim=(0, 105),
+                title=f"Success, {protocol['episodes']} held-out episodes (mean, 95% CI; dots: seeds)")
+    axes[1].axhline(protocol["tolerance"] * 1000, color="tab:red", ls="--", lw=1, label="tolerance")
+    axes[1].set(ylabel="final distance (mm): median (bar), p95 (tick)", yscale="log", ylim=(floor, None),
+                title=f"Precision (axis floor {floor:g} mm)")
+    learned = [name for name in names if rows[name]["kind"] == "train"]
+    minutes = [rows[name]["wall_s"] / 60 for name in learned]
+    axes[2].bar(np.arange(len(learned)), minutes, 0.6, color="0.6")
+    for i, name in enumerate(learned):
+        seeds = np.asarray(rows[name]["wall_s_per_seed"]) / 60
+        axes[2].plot(np.full(len(seeds), i), seeds, "o", color="black", ms=2.5, alpha=0.6)
+    axes[2].set_xticks(np.arange(len(learned)), learned, rotation=30, ha="right")
+    axes[2].set(ylabel="training wall time (min, 1 CPU each)", title="Cost")
+    for ax in axes[:2]:
+        ax.set_xticks(x, names, rotation=30, ha="right")
+    for ax in axes:
+        ax.grid(alpha=0.3, axis="y")
+    axes[0].legend(fontsize=8, loc="lower left")
+    fig.tight_layout()
+    return save_figure(fig, out)

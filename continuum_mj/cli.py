@@ -7,6 +7,7 @@
     continuum-mj gap MODEL_OR_RUN [MODEL_OR_RUN ...] [--presets ideal default ... realistic]
     continuum-mj sweep MODEL_OR_RUN [...] --param tip_mass --values 0 0.01 0.02 [--preset realistic]
     continuum-mj methods --method NAME=RUN,RUN,RUN [--method ...]   (methods x ladder rungs, over seeds)
+    continuum-mj benchmark [--algos ddpg td3 sac ppo] [--seeds 5] [--presets default realistic] [--address ADDR]
     continuum-mj render MODEL_OR_RUN --backend kinematic|mujoco [--episodes N] [--side-by-side]
     continuum-mj figures RUN             (training curve and task space from a run directory)
     continuum-mj export-mjcf [--out PATH]
@@ -202,6 +203,27 @@ def _cmd_methods(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_benchmark(args: argparse.Namespace) -> int:
+    from continuum_mj.leaderboard import aggregate, plan_trials, run_benchmark, write_leaderboard
+
+    from continuum_mj.training import parse_overrides
+
+    physics, sensing = _overrides(args, args.presets)
+
+    trials = plan_trials(args.algos, args.seeds, args.train_preset, args.steps,
+                         () if args.no_baselines else args.baselines, parse_overrides(args.set))
+    protocol = _protocol(args)
+    start = time.time()
+    records = run_benchmark(trials, args.presets, protocol, args.out, address=args.address, workers=args.workers,
+                            physics=physics, sensing=sensing, progress=_say)
+    command = " ".join(["continuum-mj"] + sys.argv[1:]) if sys.argv[1:2] == ["benchmark"] else "continuum-mj benchmark"
+    paths = write_leaderboard(aggregate(records), args.out, header=f"Made by `{command}`.\n\n")
+    print(paths["md"].read_text())
+    _say(f"{len(trials)} trials in {time.time() - start:.0f} s; wrote {paths['md']}, {paths['json']} and "
+         f"{paths['figure']}")
+    return 0
+
+
 def _cmd_render(args: argparse.Namespace) -> int:
     from continuum_mj.policies import load_policy
 
@@ -335,15 +357,16 @@ def _cmd_main(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_protocol_args(p: argparse.ArgumentParser, out_default: str | None = None) -> None:
+def _add_protocol_args(p: argparse.ArgumentParser, out_default: str | None = None, loads_files: bool = True) -> None:
     p.add_argument("--episodes", type=int, default=1000, help="held-out episodes (default %(default)s)")
     p.add_argument("--horizon", type=int, default=200, help="control steps per episode (default %(default)s)")
     p.add_argument("--tolerance", type=float, default=0.01, help="success tolerance in m (default %(default)s)")
     p.add_argument("--eval-seed", type=int, default=20240901, help="seed of the held-out episode set")
     p.add_argument("--out", default=out_default, help="output folder" + (" (default %(default)s)" if out_default else ""))
-    p.add_argument("--trust-pickle", action="store_true",
-                   help="load a model .zip that has no config.yaml beside it with stable-baselines3, which "
-                        "unpickles its fields (runs code from the file: only for files you trust)")
+    if loads_files:
+        p.add_argument("--trust-pickle", action="store_true",
+                       help="load a model .zip that has no config.yaml beside it with stable-baselines3, which "
+                            "unpickles its fields (runs code from the file: only for files you trust)")
     p.add_argument("--physics", action="append", metavar="KEY=VALUE",
                    help="a MuJoCo physics field on every MuJoCo rung, e.g. tip_mass=0.02 or material=niti_tdcr "
                         "(repeatable; `continuum-mj info` lists the keys)")
@@ -420,6 +443,28 @@ def build_parser() -> argparse.ArgumentParser:
                    help="MuJoCo rungs (default: the whole ladder)")
     _add_protocol_args(p, out_default="results/methods")
     p.set_defaults(func=_cmd_methods)
+
+    from continuum_mj.leaderboard import BASELINE_ROWS, DEFAULT_ALGOS, DEFAULT_PRESETS
+
+    p = sub.add_parser("benchmark", help="the leaderboard: algorithms x seeds x rungs, with baselines, on Ray")
+    p.add_argument("--algos", nargs="+", default=list(DEFAULT_ALGOS), choices=ALGOS,
+                   help="algorithms trained (default: %(default)s)")
+    p.add_argument("--seeds", type=int, default=5, help="seeds per algorithm, 0 ... N-1 (default %(default)s)")
+    p.add_argument("--train-preset", default="fast", choices=PRESETS, help="hyperparameter preset (default fast)")
+    p.add_argument("--steps", type=int, default=None, help="training steps per trial (default: the preset's)")
+    p.add_argument("--presets", nargs="+", default=list(DEFAULT_PRESETS), choices=list(MJ_PRESETS),
+                   help="MuJoCo rungs evaluated besides the kinematic model (default: %(default)s)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a hyperparameter of every trained algorithm (repeatable)")
+    p.add_argument("--baselines", nargs="+", default=list(BASELINE_ROWS), choices=BASELINE_ROWS,
+                   help="classical rows (default: all; 'oracle' is the steps-to-reach reference)")
+    p.add_argument("--no-baselines", action="store_true", help="learned rows only")
+    p.add_argument("--address", default=None,
+                   help="join this Ray cluster (e.g. auto or HOST:6379); default: a local cluster on this machine")
+    p.add_argument("--workers", type=int, default=None,
+                   help="CPUs of the local cluster, one trial each (default: all of this machine's)")
+    _add_protocol_args(p, out_default="results/benchmark", loads_files=False)
+    p.set_defaults(func=_cmd_benchmark)
 
     p = sub.add_parser("sweep", help="robustness curve: success and final distance while one parameter varies")
     p.add_argument("models", nargs="+", help="run directories / model files / 'shipped' (several: overlaid)")

@@ -50,20 +50,21 @@ def compare(reference: EvaluationResult, other: EvaluationResult) -> dict[str, A
 def run_gap(policy, presets: Sequence[str] = GAP_PRESETS, protocol: EvalProtocol | None = None,
             env_kwargs: dict[str, Any] | None = None, progress=None, bars: bool = False,
             physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None,
-            reachability: bool = True) -> list[EvaluationResult]:
+            reachability: bool = True, threads: int | None = None) -> list[EvaluationResult]:
     """Evaluate ``policy`` on the kinematic model then on every MuJoCo preset, in ladder order.
 
     ``physics`` (MujocoConfig fields) changes every MuJoCo rung; ``sensing``
     (SensingConfig fields) every model, the kinematic one included.
     ``progress(message)`` is told which backend runs; ``bars`` shows progress bars;
-    ``reachability`` adds which goals each MuJoCo rung can reach."""
+    ``reachability`` adds which goals each MuJoCo rung can reach; ``threads``: the MuJoCo
+    rollout's native threads (default: the CPU count)."""
     protocol = protocol or EvalProtocol()
     results = []
     for backend, preset in [("kinematic", None)] + [("mujoco", p) for p in in_ladder_order(presets)]:
         if progress:
             progress(f"evaluating on {backend}{':' + preset if preset else ''} ({protocol.episodes} episodes)")
         results.append(evaluate_policy(policy, protocol, backend=backend, preset=preset, progress=bars,
-                                       reachability=reachability and backend == "mujoco",
+                                       reachability=reachability and backend == "mujoco", threads=threads,
                                        **with_overrides(env_kwargs, backend, physics, sensing)))
     return results
 

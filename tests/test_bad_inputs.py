@@ -135,6 +135,16 @@ CLI = [
     ("train init buffer alone", ["train", "--init-buffer"], "--init-buffer needs --init"),
     ("train init buffer, no checkpoint", ["train", "--init", "shipped", "--init-buffer"],
      "has no checkpoint with a replay buffer"),
+    ("benchmark algorithm", ["benchmark", "--algos", "ddpg", "ddpg"], "lists an algorithm twice"),
+    ("benchmark seeds", ["benchmark", "--seeds", "0"], "--seeds must be a positive"),
+    ("benchmark steps", ["benchmark", "--steps", "-5"], "--steps must be a positive"),
+    ("benchmark preset", ["benchmark", "--algos", "ppo", "--train-preset", "paper"],
+     "unknown training preset 'paper' for ppo"),
+    ("benchmark override", ["benchmark", "--algos", "ppo", "--set", "learning_starts=10"],
+     "unknown hyperparameter 'learning_starts' for ppo"),
+    ("benchmark workers", ["benchmark", "--workers", "0"], "--workers must be a positive"),
+    ("benchmark address syntax", ["benchmark", "--address", "somewhere"], "--address takes HOST:PORT"),
+    ("benchmark no cluster", ["benchmark", "--address", "127.0.0.1:9"], "no Ray cluster answers at 127.0.0.1:9"),
     ("methods syntax", ["methods", "--method", "shipped"], "--method takes NAME=RUN"),
     ("methods missing run", ["methods", "--method", "a={root}/nothing_here"], "no policy at"),
     ("evaluate no policy", ["evaluate", "{root}/nothing.zip"], "no policy at"),
@@ -173,7 +183,7 @@ def test_cli_bad_input_exits_2_with_one_line_and_writes_nothing(files, tmp_path,
     args = [a.format(root=files, shipped=shipped_policy_dir()) for a in args]
     out = tmp_path / "out"
     if "--out" not in args and args[0] in ("evaluate", "gap", "sweep", "render", "main", "figures", "export-mjcf",
-                                           "methods"):
+                                           "methods", "benchmark"):
         args += ["--out", str(out / "model.xml" if args[0] == "export-mjcf" else out)]
     if args[0] == "train":
         args += ["--runs-dir", str(out)]

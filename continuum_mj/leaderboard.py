@@ -120,8 +120,7 @@ def _train_config(trial: Trial):
     every = None if steps is None else max(500, min(25_000, steps // 6))
     fields = {} if every is None else {"checkpoint_freq": every, "eval_freq": every}
     return TrainConfig.resolve(trial.name, trial.train_preset, dict(trial.overrides), seed=trial.seed,
-                               total_timesteps=steps,
-                               torch_threads=1, **fields)
+                               total_timesteps=steps, torch_threads=1, **fields)
 
 
 def _training(trial: Trial, folder: Path) -> tuple[Path, int | None]:

@@ -25,6 +25,7 @@ BLOCKS = {
     "sweep_latency": ("sweep_latency/sweep.md", (0,)),
     "methods": ("methods/methods.md", (0,)),
     "plant_surrogate": ("plant_surrogate/surrogate.md", (0,)),
+    "leaderboard": ("leaderboard/leaderboard.md", (0, 1)),
 }
 # Blocks built from a folder of runs: each subfolder holds about.txt (a description line, then
 # the training command), evaluations.csv (the run's validation log: its last wall time is the

@@ -123,6 +123,17 @@ def _train_config(trial: Trial):
                                total_timesteps=steps, torch_threads=1, **fields)
 
 
+def _equivalent_command(trial: Trial, config) -> list[str]:
+    """The ``continuum-mj train`` command that makes the same run (recorded in its command.txt)."""
+    command = ["continuum-mj", "train", "--algo", trial.name, "--preset", trial.train_preset, "--seed", str(trial.seed)]
+    if trial.steps is not None:
+        command += ["--steps", str(trial.steps), "--eval-freq", str(config.eval_freq),
+                    "--checkpoint-freq", str(config.checkpoint_freq)]
+    for key, value in trial.overrides.items():
+        command += ["--set", f"{key}={json.dumps(value)}"]
+    return command
+
+
 def _training(trial: Trial, folder: Path) -> tuple[Path, int | None]:
     """Train the trial's policy, resuming its run if one was started; (run dir, resumed-from steps)."""
     from continuum_mj import checkpoints
@@ -135,7 +146,7 @@ def _training(trial: Trial, folder: Path) -> tuple[Path, int | None]:
     for empty in (p for p in (runs.glob("*") if runs.is_dir() else []) if p.is_dir() and not any(p.iterdir())):
         empty.rmdir()  # killed between creating its run directory and writing its config
     if not started:
-        return train(config, runs, progress=False, command=["continuum-mj", "benchmark", f"[{trial.folder}]"]), None
+        return train(config, runs, progress=False, command=_equivalent_command(trial, config)), None
     run_dir = started[-1]
     existing = read_run_config(run_dir / "config.yaml")
     wanted = config.to_dict()

@@ -111,6 +111,8 @@ def _load_weights_only(model_path: Path, config: dict[str, Any]):
     hyper = {**train_config.hyperparams, "n_envs": 1}
     if train_config.algo in OFF_POLICY:  # a one-transition buffer: nothing is trained
         hyper.update(buffer_size=1, learning_starts=0)
+    else:  # one env's rollout buffer, in whole mini-batches (nothing is trained either)
+        hyper["batch_size"] = int(hyper.get("n_steps", 2048))
     train_config = dataclasses.replace(train_config, hyperparams=hyper, backend="kinematic")
     env = Sb3VecEnv(1, **train_config.env_kwargs())
     try:

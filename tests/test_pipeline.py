@@ -214,6 +214,13 @@ def test_shipped_policies_load_by_name_and_the_precise_one_ends_on_the_goal():
         load_policy("shipped:nope")
 
 
+def test_the_shipped_ppo_policy_loads_without_pickle_and_reaches_its_goals():
+    ppo = load_policy("shipped:ppo_fast")
+    assert ppo.config["algo"] == "ppo" and ppo.env_kwargs == {"observation": "default", "reward": "bonus"}
+    summary = evaluate_policy(ppo.model, EvalProtocol(episodes=50)).summary()
+    assert summary["success_final"]["value"] >= 0.95  # 99.0 % on the 1,000 held-out episodes
+
+
 @pytest.mark.parametrize("override, message", [
     ("learning_rate=abc", "hyperparameter.learning_rate must be a number > 0"),
     ("foo=1", "unknown hyperparameter 'foo' for ddpg"),

@@ -17,9 +17,10 @@ trained policy; `BASELINES` names them.
   curvature space at the rate limit.  Each section's curvature moves at most ``rate · dt`` per
   step, so no controller reaches an exact solution in fewer steps: "steps to reach ÷ the
   oracle's" says how far a policy is from time-optimal (up to the tolerance's slack: a
-  controller may stop 1 cm short of the exact solution).  It plans on the constant-curvature
-  model and then runs open loop on its measured curvatures, so on the MuJoCo rungs it is a
-  planner that ignores the physics, not an oracle.
+  controller may stop 1 cm short of the exact solution; ``within`` > 0 plans to the tolerance
+  instead).  It plans on the constant-curvature model and then follows the plan on the measured
+  curvatures without looking at the tip, so on the MuJoCo rungs it is a planner that ignores
+  the physics, not an oracle.
 """
 
 from __future__ import annotations

@@ -205,11 +205,9 @@ def _cmd_methods(args: argparse.Namespace) -> int:
 
 def _cmd_benchmark(args: argparse.Namespace) -> int:
     from continuum_mj.leaderboard import aggregate, plan_trials, run_benchmark, write_leaderboard
-
     from continuum_mj.training import parse_overrides
 
     physics, sensing = _overrides(args, args.presets)
-
     trials = plan_trials(args.algos, args.seeds, args.train_preset, args.steps,
                          () if args.no_baselines else args.baselines, parse_overrides(args.set))
     protocol = _protocol(args)

@@ -105,6 +105,16 @@ def _p95(values, axis=None):
     return np.percentile(values, 95, axis=axis)
 
 
+def model_label(backend: str, preset: str | None) -> str:
+    """A model's name in reports: ``kinematic`` or ``mujoco:PRESET``."""
+    return backend if preset is None else f"{backend}:{preset}"
+
+
+def summary_label(summary: Mapping[str, Any]) -> str:
+    """`model_label` of a result's summary."""
+    return model_label(summary["backend"], summary["preset"])
+
+
 @dataclasses.dataclass
 class EvaluationResult:
     """Per-episode trajectories and metrics of one policy on one backend."""
@@ -124,7 +134,7 @@ class EvaluationResult:
 
     @property
     def label(self) -> str:
-        return self.backend if self.preset is None else f"{self.backend}:{self.preset}"
+        return model_label(self.backend, self.preset)
 
     @property
     def final_distance(self) -> np.ndarray:
@@ -391,7 +401,7 @@ def format_summary_table(summaries: list[Mapping[str, Any]]) -> str:
              "|---|---|---|" + "---|" * len(extra) + "---|---|---|---|---|---|---|"]
     for s in summaries:
         d = s["final_distance_mm"]
-        label = s["backend"] if s["preset"] is None else f"{s['backend']}:{s['preset']}"
+        label = summary_label(s)
         lo, hi = d["mean_ci95"]
         at = "".join(f"{s['success_final_at'][k]['value'] * 100:.1f}% | " for k in extra)
         lines.append(f"| {label} | {s['episodes']} | {pct(s['success_final'])} | {at}{pct(s['reached_any'])} | "

@@ -17,7 +17,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from continuum_mj.evaluation import (BOOTSTRAP_SAMPLES, EvalProtocol, EvaluationResult, evaluate_policy,
-                                     format_summary_table, with_overrides)
+                                     format_summary_table, summary_label, with_overrides)
 from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
 from continuum_mj.ladder import NAMES, in_ladder_order
 
@@ -87,10 +87,17 @@ def _t_interval(values: Sequence[float]) -> dict[str, Any]:
     return {"mean": mean, "ci95": (mean - half, mean + half), "runs": n}
 
 
+def t_interval_text(entry: dict[str, Any]) -> str:
+    """A rate's `_t_interval` as "97.6% [96.0, 99.2]": the interval clipped to 0-100 %, none
+    for a single run."""
+    low, high = entry["ci95"]
+    interval = "" if math.isnan(low) else f" [{max(low, 0.0) * 100:.1f}, {min(high, 1.0) * 100:.1f}]"
+    return f"{entry['mean'] * 100:.1f}%{interval}"
+
+
 def aggregate_runs(reports: list[dict[str, Any]]) -> dict[str, Any]:
     """Mean +- 95% t-interval over runs of each backend's success and of each gap."""
-    labels = [s["backend"] if s["preset"] is None else f"{s['backend']}:{s['preset']}"
-              for s in reports[0]["summaries"]]
+    labels = [summary_label(s) for s in reports[0]["summaries"]]
     out = {"runs": len(reports), "success_final": {}, "final_distance_mm": {}, "success_final_diff": {}}
     for i, label in enumerate(labels):
         out["success_final"][label] = _t_interval([r["summaries"][i]["success_final"]["value"] for r in reports])

@@ -43,7 +43,8 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from continuum_mj.evaluation import EvalProtocol
+from continuum_mj.evaluation import EvalProtocol, summary_label
+from continuum_mj.gap import _t_interval, run_gap, t_interval_text
 from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
 
 DEFAULT_ALGOS = ("ddpg", "td3", "sac", "ppo")
@@ -142,8 +143,9 @@ def _training(trial: Trial, folder: Path) -> tuple[Path, int | None]:
 
     config = _train_config(trial)
     runs = folder / "runs"
-    started = sorted(p for p in runs.glob("*") if (p / "config.yaml").is_file()) if runs.is_dir() else []
-    for empty in (p for p in (runs.glob("*") if runs.is_dir() else []) if p.is_dir() and not any(p.iterdir())):
+    folders = sorted(p for p in runs.glob("*") if p.is_dir())
+    started = [p for p in folders if (p / "config.yaml").is_file()]
+    for empty in (p for p in folders if not any(p.iterdir())):
         empty.rmdir()  # killed between creating its run directory and writing its config
     if not started:
         return train(config, runs, progress=False, command=_equivalent_command(trial, config)), None
@@ -168,7 +170,6 @@ def run_trial(trial: dict[str, Any], presets: Sequence[str], protocol: dict[str,
     The body of a Ray task; also callable directly.  Plain dicts in and out (Ray ships them)."""
     import torch
 
-    from continuum_mj.gap import run_gap
     from continuum_mj.methods import training_cost
     from continuum_mj.policies import load_policy
 
@@ -198,7 +199,7 @@ def run_trial(trial: dict[str, Any], presets: Sequence[str], protocol: dict[str,
         "evaluation": _evaluation_key(presets, eval_protocol, physics, sensing),
         "summaries": [r.summary() for r in results],
         "first_reach_step": {r.label: r.first_reach_step.tolist() for r in results},
-        "cost": {"wall_s": cost["wall_s"], "steps": cost["steps"], **({"run": cost["run"]} if "run" in cost else {})},
+        "cost": {key: cost[key] for key in ("wall_s", "steps", "run") if key in cost},
         "evaluation_s": time.time() - started if trial.kind == "baseline" else None,
     }
     atomic_write_json(folder / "trial.json", record)  # last: the trial is done
@@ -319,10 +320,6 @@ def check_address(address: str, timeout: float = 5.0) -> None:
 
 
 # -- the table ----------------------------------------------------------------------------------
-def _labels(record: dict[str, Any]) -> list[str]:
-    return [s["backend"] if s["preset"] is None else f"{s['backend']}:{s['preset']}" for s in record["summaries"]]
-
-
 def _steps_ratio(steps: Sequence[int], reference: Sequence[int]) -> float:
     """Mean steps to first reach over the episodes both reached, ÷ the reference's on them."""
     steps, reference = np.asarray(steps), np.asarray(reference)
@@ -332,12 +329,10 @@ def _steps_ratio(steps: Sequence[int], reference: Sequence[int]) -> float:
 
 def aggregate(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """The leaderboard's numbers (see the module docstring) from the trials' records."""
-    from continuum_mj.gap import _t_interval
-
     rows: dict[str, list[dict]] = {}
     for record in records:
         rows.setdefault(Trial(**record["trial"]).row, []).append(record)
-    labels = _labels(records[0])
+    labels = [summary_label(s) for s in records[0]["summaries"]]
     reference = next((r for r in records if r["trial"]["name"] == REFERENCE), None)
     reference_steps = None if reference is None else reference["first_reach_step"]["kinematic"]
     table = {"format": FORMAT, "models": labels, "evaluation": records[0]["evaluation"], "rows": {}}
@@ -365,12 +360,6 @@ def aggregate(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
     return table
 
 
-def _pct(entry: dict[str, Any]) -> str:
-    low, high = entry["ci95"]
-    interval = "" if math.isnan(low) else f" [{max(low, 0) * 100:.1f}, {min(high, 1) * 100:.1f}]"
-    return f"{entry['mean'] * 100:.1f}%{interval}"
-
-
 def markdown(table: dict[str, Any]) -> str:
     """The leaderboard as markdown tables (success, precision, per-seed values, cost)."""
     labels, rows = table["models"], table["rows"]
@@ -382,7 +371,7 @@ def markdown(table: dict[str, Any]) -> str:
              "| method | seeds | " + " | ".join(labels) + " | training wall time | env steps |",
              "|---|---|" + "---|" * len(labels) + "---|---|"]
     for name, row in rows.items():
-        cells = [_pct(row["models"][label]["success_final"]) for label in labels]
+        cells = [t_interval_text(row["models"][label]["success_final"]) for label in labels]
         cost = ("—" if row["kind"] == "baseline" else f"{row['wall_s'] / 60:.1f} min")
         steps = "—" if row["kind"] == "baseline" else f"{row['steps']['kinematic']:,}"
         seeds = len(row["seeds"]) if row["kind"] == "train" else "—"

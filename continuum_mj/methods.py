@@ -19,12 +19,11 @@ import csv
 import dataclasses
 import hashlib
 import json
-import math
 from pathlib import Path
 from typing import Any, Sequence
 
-from continuum_mj.evaluation import EvalProtocol
-from continuum_mj.gap import GAP_PRESETS, aggregate_runs, gap_report, run_gap
+from continuum_mj.evaluation import EvalProtocol, summary_label
+from continuum_mj.gap import GAP_PRESETS, aggregate_runs, gap_report, run_gap, t_interval_text
 from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
 from continuum_mj.policies import load_policy, read_run_config, resolve_model_path
 
@@ -91,7 +90,7 @@ def run_methods(methods: dict[str, list[str]], presets: Sequence[str] = GAP_PRES
         costs = [training_cost(run) for run in methods[name]]
         table["methods"][name] = {
             "runs": methods[name], "success_final": aggregate["success_final"],
-            "per_run": [{s["backend"] + (":" + s["preset"] if s["preset"] else ""): s["success_final"]["value"]
+            "per_run": [{summary_label(s): s["success_final"]["value"]
                          for s in report["summaries"]} for report in reports],
             "wall_s": sum(c["wall_s"] for c in costs) / len(costs),
             "steps": {backend: sum(c["steps"][backend] for c in costs) // len(costs) for backend in costs[0]["steps"]},
@@ -115,13 +114,7 @@ def markdown_table(table: dict[str, Any]) -> str:
              "| method | runs | " + " | ".join(columns) + " | wall time | kinematic steps | MuJoCo steps |",
              "|---|---|" + "---|" * len(columns) + "---|---|---|"]
     for name, row in methods.items():
-        cells = []
-        for column in columns:
-            entry = row["success_final"][column]
-            low, high = entry["ci95"]
-            interval = ("" if math.isnan(low)  # one run: none
-                        else f" [{max(low, 0.0) * 100:.1f}, {min(high, 1.0) * 100:.1f}]")
-            cells.append(f"{entry['mean'] * 100:.1f}%{interval}")
+        cells = [t_interval_text(row["success_final"][column]) for column in columns]
         lines.append(f"| {name} | {len(row['runs'])} | " + " | ".join(cells) +
                      f" | {row['wall_s'] / 60:.1f} min | {row['steps']['kinematic']:,} | {row['steps']['mujoco']:,} |")
     return "\n".join(lines) + "\n"

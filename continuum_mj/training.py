@@ -356,9 +356,9 @@ def make_model(config: TrainConfig, env, run_dir: Path | None):
     model = ALGO_CLASSES[config.algo](hyper.get("policy", "MlpPolicy"), env, seed=config.seed,
                                       policy_kwargs=policy_kwargs, tensorboard_log=tb, verbose=0,
                                       **algo_kwargs)
-    if config.algo in _WITH_NOISE and "actor_learning_rate" in hyper:
-        model.actor_learning_rate = float(hyper["actor_learning_rate"])
     if config.algo in _WITH_NOISE:
+        if "actor_learning_rate" in hyper:
+            model.actor_learning_rate = float(hyper["actor_learning_rate"])
         model.critic_warmup = int(hyper.get("critic_warmup", 0))
     return model
 

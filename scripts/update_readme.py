@@ -36,6 +36,8 @@ FOLDER_BLOCKS = {"precision": "precision"}
 def precision_table(folder: Path) -> str:
     import json
 
+    from continuum_mj.evaluation import summary_label
+
     lines = ["| variant | model | success 1 cm | final ≤ 5 mm | final ≤ 2 mm | final ≤ 1 mm | median mm | "
              "p95 mm | training |", "|---|---|---|---|---|---|---|---|---|"]
     for run in sorted(p for p in folder.iterdir() if p.is_dir()):
@@ -48,8 +50,7 @@ def precision_table(folder: Path) -> str:
                 continue
             s = json.loads(path.read_text())
             at = s["success_final_at"]
-            label = s["backend"] + (f":{s['preset']}" if s["preset"] else "")
-            lines.append(f"| {about[0]} | {label} | {s['success_final']['value'] * 100:.1f}% | "
+            lines.append(f"| {about[0]} | {summary_label(s)} | {s['success_final']['value'] * 100:.1f}% | "
                          + " | ".join(f"{at[k]['value'] * 100:.1f}%" for k in ("5 mm", "2 mm", "1 mm"))
                          + f" | {s['final_distance_mm']['median']:.2f} | {s['final_distance_mm']['p95']:.2f} | "
                          f"{training} |")

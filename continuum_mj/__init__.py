@@ -1,5 +1,6 @@
 """continuum_mj: planar multi-section continuum robots, an exact constant-curvature
-model and a MuJoCo model behind one Gymnasium interface."""
+model and a MuJoCo model behind one Gymnasium interface, and a suite of tasks on them
+(reach, pose, tracking: `continuum_mj.tasks`)."""
 
 from __future__ import annotations
 
@@ -13,18 +14,23 @@ from continuum_mj.spec import RobotSpec  # noqa: E402
 
 __version__ = "0.1.0"
 
-ENV_IDS = ("ContinuumReach-v0",)
+from continuum_mj.tasks import ENV_IDS as _TASK_OF_ENV  # noqa: E402
+
+ENV_IDS = tuple(_TASK_OF_ENV)  # ContinuumReach-v0, ContinuumPose-v0, ContinuumTrack-v0
 
 
 def _register() -> None:
-    if "ContinuumReach-v0" in gym.registry:
-        return
-    gym.register(
-        id="ContinuumReach-v0",
-        entry_point="continuum_mj.envs:ContinuumReachEnv",
-        vector_entry_point="continuum_mj.vector_env:ContinuumReachVectorEnv",
-        max_episode_steps=200,
-    )
+    """One generic env (and its vectorised twin) per task, the task set by the id."""
+    for env_id, task in _TASK_OF_ENV.items():
+        if env_id in gym.registry:
+            continue
+        gym.register(
+            id=env_id,
+            entry_point="continuum_mj.envs:ContinuumEnv",
+            vector_entry_point="continuum_mj.vector_env:ContinuumVectorEnv",
+            max_episode_steps=200,
+            kwargs={"task": task},
+        )
 
 
 _register()

@@ -1,12 +1,13 @@
 """Classical controllers on the same protocol as the learned policies, and a time-optimal oracle.
 
-Each reads the env's default observation (`ReachTask.decode`: tip, goal, curvatures) and has
-SB3's ``predict``, so `evaluate_policy`, the gap report and the leaderboard run it like a
+Each reads the env's default observation (the task's `servo`: the error and its Jacobian, or
+`ReachTask.decode`: tip, goal, curvatures) and has SB3's ``predict``, so `evaluate_policy`, the gap report and the leaderboard run it like a
 trained policy; `BASELINES` names them.
 
 * ``jacobian`` (`JacobianController`): resolved rate.  The curvature rate that moves the tip
   straight at the goal (damped least squares on the closed-form Jacobian), scaled to the rate
-  limit.  Greedy: it does not use the robot's redundancy and stalls where a curvature limit
+  limit.  On every task: toward the goal pose with the square 3 x 3 pose Jacobian (pose), toward
+  where the target will be after the step (tracking).  Greedy: it does not use the robot's redundancy and stalls where a curvature limit
   blocks the straight path.
 * ``dls_nullspace`` (`NullspaceController`): the same task step with sections that sit on a
   limit and push outward clamped (taken out of the Jacobian, an active set), plus motion in
@@ -30,17 +31,18 @@ from gymnasium import spaces
 
 from continuum_mj import kinematics
 from continuum_mj.spec import RobotSpec
-from continuum_mj.task import ReachTask
+from continuum_mj.tasks import ReachTask, Task
 
 
 class _Controller:
-    """Reads the default observation; turns a curvature change per step into an action."""
+    """Reads the default observation of ``task`` (default: reach); turns a curvature change per
+    step into an action."""
 
-    def __init__(self, robot: RobotSpec | None = None):
+    def __init__(self, robot: RobotSpec | None = None, task: Task | None = None):
         self.robot = robot or RobotSpec()
-        self._task = ReachTask(self.robot)  # decodes the env's default observation
+        self._task = task or ReachTask(self.robot)  # decodes the env's default observation
         n = self.robot.n_sections
-        self.observation_space = spaces.Box(-np.inf, np.inf, (6 + n,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (self._task.observation_size,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
 
     def _action(self, delta_kappa: np.ndarray) -> np.ndarray:
@@ -62,14 +64,14 @@ class JacobianController(_Controller):
     """Resolved rate toward the goal (see the module docstring); ``gain`` 1 asks for the whole
     error in one step, which the rate limit then scales down."""
 
-    def __init__(self, robot: RobotSpec | None = None, damping: float = 1e-6, gain: float = 1.0):
-        super().__init__(robot)
+    def __init__(self, robot: RobotSpec | None = None, damping: float = 1e-6, gain: float = 1.0,
+                 task: Task | None = None):
+        super().__init__(robot, task)
         self.damping, self.gain = damping, gain
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
-        readouts = self._task.decode(observation)
-        jac = kinematics.jacobian(readouts["kappa"], self.robot.lengths_array)       # (..., 2, N)
-        return self._action(self.gain * _task_step(jac, readouts["error"], self.damping)), state
+        _, error, jac = self._task.servo(observation)                                # jac (..., E, N)
+        return self._action(self.gain * _task_step(jac, error, self.damping)), state
 
 
 class NullspaceController(_Controller):
@@ -83,20 +85,19 @@ class NullspaceController(_Controller):
     """
 
     def __init__(self, robot: RobotSpec | None = None, damping: float = 1e-6, gain: float = 1.0,
-                 centering: float = 0.1):
-        super().__init__(robot)
+                 centering: float = 0.1, task: Task | None = None):
+        super().__init__(robot, task)
         self.damping, self.gain, self.centering = damping, gain, centering
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         robot = self.robot
-        readouts = self._task.decode(observation)
-        kappa, error = readouts["kappa"], readouts["error"]
-        jac = kinematics.jacobian(kappa, robot.lengths_array)
+        kappa, error, jac = self._task.servo(observation)
         step = _task_step(jac, error, self.damping)
         held = (((kappa <= robot.kappa_min + 1e-9) & (step < 0)) | ((kappa >= robot.kappa_max - 1e-9) & (step > 0)))
         jac = jac * ~held[..., None, :]
         step = np.where(held, 0.0, _task_step(jac, error, self.damping))
-        pinv = np.swapaxes(jac, -1, -2) @ np.linalg.inv(jac @ np.swapaxes(jac, -1, -2) + 1e-12 * np.eye(2))
+        pinv = np.swapaxes(jac, -1, -2) @ np.linalg.inv(jac @ np.swapaxes(jac, -1, -2)
+                                                        + 1e-12 * np.eye(jac.shape[-2]))
         null = np.eye(robot.n_sections) - pinv @ jac                                  # (..., N, N)
         middle = 0.5 * (robot.kappa_min + robot.kappa_max)
         centre = -self.centering * (null @ (kappa - middle)[..., None])[..., 0]

@@ -99,6 +99,7 @@ def _train_config(args: argparse.Namespace):
         SensingConfig.from_fields(sensing)  # checked before the run directory exists
         overrides["env_kwargs"] = {**dict(overrides.get("env_kwargs") or {}), "sensing": sensing}
     fields = dict(seed=args.seed, backend=args.backend, mujoco_preset=args.mujoco_preset,
+                  **({"env_id": args.env} if args.env else {}),
                   total_timesteps=args.steps, eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
                   checkpoint_freq=args.checkpoint_freq, torch_threads=args.torch_threads)
     if args.init:
@@ -209,7 +210,7 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
 
     physics, sensing = _overrides(args, args.presets)
     trials = plan_trials(args.algos, args.seeds, args.train_preset, args.steps,
-                         () if args.no_baselines else args.baselines, parse_overrides(args.set))
+                         () if args.no_baselines else args.baselines, parse_overrides(args.set), env_id=args.env)
     protocol = _protocol(args)
     start = time.time()
     records = run_benchmark(trials, args.presets, protocol, args.out, address=args.address, workers=args.workers,
@@ -251,15 +252,18 @@ def render_videos(policy, backend, preset, protocol, count, out_dir: Path, fmt="
     from continuum_mj.rendering import SceneRenderer, episode_frames, write_video
     from continuum_mj.spec import RobotSpec
 
+    from continuum_mj.evaluation import protocol_task
+
     robot = RobotSpec()
-    starts, goals = protocol.episodes_for(robot)
+    task, task_kwargs = protocol_task(protocol, policy.env_kwargs, robot)
+    starts, goals = protocol.episodes_for(robot, task)
     count = min(count, protocol.episodes)
     renderer = SceneRenderer(robot, width=width, height=height, camera=camera)
     preset = preset or ("default" if backend == "mujoco" or side_by_side else None)
     written = []
     try:
-        kinematic_env = with_overrides(policy.env_kwargs, "kinematic", physics, sensing)
-        mujoco_env = with_overrides(policy.env_kwargs, "mujoco", physics, sensing)
+        kinematic_env = with_overrides(task_kwargs, "kinematic", physics, sensing)
+        mujoco_env = with_overrides(task_kwargs, "mujoco", physics, sensing)
         for episode in progress_bar(range(count), desc="render", unit="episode", disable=not progress):
             common = dict(horizon=protocol.horizon, frames_per_step=frames_per_step, tolerance=protocol.tolerance,
                           seed=protocol.seed + episode)
@@ -376,6 +380,7 @@ def _add_protocol_args(p: argparse.ArgumentParser, out_default: str | None = Non
 def build_parser() -> argparse.ArgumentParser:
     from continuum_mj.backends.mujoco_model import PRESETS as MJ_PRESETS
     from continuum_mj.gap import GAP_PRESETS
+    from continuum_mj import ENV_IDS
     from continuum_mj.training import ALGOS, PRESETS
 
     parser = argparse.ArgumentParser(prog="continuum-mj", description=__doc__,
@@ -399,6 +404,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "'shipped:NAME'), with its algorithm and hyperparameters (change them with --set)")
     p.add_argument("--init-buffer", action="store_true",
                    help="with --init: start with the replay buffer of that run's last checkpoint too")
+    p.add_argument("--env", default=None, choices=ENV_IDS,
+                   help="the task's env id (default ContinuumReach-v0; with --init: the policy's)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=None, help="environment steps (default: the preset's)")
     p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
@@ -454,8 +461,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="MuJoCo rungs evaluated besides the kinematic model (default: %(default)s)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a hyperparameter of every trained algorithm (repeatable)")
-    p.add_argument("--baselines", nargs="+", default=list(BASELINE_ROWS), choices=BASELINE_ROWS,
-                   help="classical rows (default: all; 'oracle' is the steps-to-reach reference)")
+    p.add_argument("--baselines", nargs="+", default=None, choices=BASELINE_ROWS,
+                   help="classical rows (default: all that apply to the task; 'oracle', reach only, is the "
+                        "steps-to-reach reference)")
+    p.add_argument("--env", default="ContinuumReach-v0", choices=ENV_IDS, help="the task (default %(default)s)")
     p.add_argument("--no-baselines", action="store_true", help="learned rows only")
     p.add_argument("--address", default=None,
                    help="join this Ray cluster (e.g. auto or HOST:6379); default: a local cluster on this machine")

@@ -30,7 +30,7 @@ from dm_env import specs  # noqa: E402
 from continuum_mj.backends.mujoco_backend import MujocoBackend
 from continuum_mj.backends.mujoco_model import build_model_spec, config_from
 from continuum_mj.spec import RobotSpec
-from continuum_mj.task import ReachTask
+from continuum_mj.tasks import ReachTask
 
 
 class ContinuumPhysics(dm_mujoco.Physics):

@@ -1,4 +1,10 @@
-"""The Gymnasium environment ``ContinuumReach-v0``."""
+"""The Gymnasium environments of the task suite: one env over any task (`continuum_mj.tasks`).
+
+``ContinuumReach-v0``, ``ContinuumPose-v0`` and ``ContinuumTrack-v0`` are all
+`ContinuumEnv` with its ``task`` argument set at registration; the vectorised
+twin is `continuum_mj.vector_env.ContinuumVectorEnv`.  The helpers below are the
+one implementation both envs use.
+"""
 
 from __future__ import annotations
 
@@ -13,7 +19,7 @@ from continuum_mj.history import make_history
 from continuum_mj.randomization import Randomization, draw, uniforms_per_episode
 from continuum_mj.sensing import Sensor, SensingConfig, noise_seed, resolve_sensing
 from continuum_mj.spec import RobotSpec
-from continuum_mj.task import ReachTask
+from continuum_mj.tasks import Task, make_task
 
 ENV_ID = "ContinuumReach-v0"
 DEFAULT_MAX_EPISODE_STEPS = 200
@@ -27,13 +33,46 @@ def robot_from(robot: RobotSpec | Mapping[str, Any] | None) -> RobotSpec:
     return RobotSpec.from_dict(robot)
 
 
-# Reset options of the single env; `goal` and `goal_kappa` are two ways to give the goal.
-RESET_OPTIONS = ("kappa", "goal", "goal_kappa")
+def check_reset_options(options: Mapping[str, Any], task: Task, extra: tuple[str, ...] = ()) -> str | None:
+    """Unknown reset options, or two that both give the goal, are one ValueError line; returns the
+    name of the goal option given (None: the goal is drawn).  ``kappa`` sets the start shape;
+    the task's ``goal_options`` give the goal (reach: ``goal`` or ``goal_kappa``)."""
+    known = ("kappa",) + tuple(task.goal_options) + extra
+    unknown = set(options) - set(known)
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: {', '.join(map(repr, known))}")
+    given = [name for name in task.goal_options if options.get(name) is not None]
+    if len(given) > 1:
+        raise ValueError(f"reset options {' and '.join(map(repr, given))} both give the goal: pass one of them")
+    return given[0] if given else None
 
 
-def check_goal_options(options) -> None:
-    if options.get("goal") is not None and options.get("goal_kappa") is not None:
-        raise ValueError("reset options 'goal' and 'goal_kappa' both give the goal: pass one of them")
+def option_rows(name: str, value: Any, width: int, num: int, indices: np.ndarray | None = None) -> np.ndarray:
+    """A reset option as rows (len(indices), width): one row for every robot, or one per robot of
+    ``num`` (then those of ``indices``); a wrong shape is one ValueError line."""
+    arr = np.asarray(value, dtype=np.float64)
+    indices = np.arange(num) if indices is None else indices
+    if arr.shape == (width,):
+        return np.broadcast_to(arr, (len(indices), width))
+    if arr.shape == (num, width):
+        return arr[indices]
+    shapes = f"({width},)" if num == 1 else f"({width},) or ({num}, {width})"
+    raise ValueError(f"reset option {name!r} must have shape {shapes}, got {arr.shape}")
+
+
+def episode_from(task: Task, unit: np.ndarray, options: Mapping[str, Any], goal_option: str | None, num: int,
+                 indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(start shapes, goal rows) of the robots ``indices`` from their draws ``unit`` (rows of
+    N + goal_uniforms uniforms, start first) and the reset options, which replace either."""
+    n = task.spec.n_sections
+    kappa, goal = task.episode(unit[..., :n], unit[..., n:n + task.goal_uniforms])
+    if options.get("kappa") is not None:
+        given = option_rows("kappa", options["kappa"], n, num, indices)
+        kappa = np.array([task.spec.check_kappa(k, "reset option 'kappa'") for k in given]).reshape(kappa.shape)
+    if goal_option is not None:
+        given = option_rows(goal_option, options[goal_option], task.goal_options[goal_option], num, indices)
+        goal = task.goals_from_option(goal_option, np.array(given)).reshape(goal.shape)
+    return kappa, goal
 
 
 def make_sensor(backend: str | Backend, preset: Any, sensing: Any, num: int, n_sections: int,
@@ -57,7 +96,7 @@ def make_randomization(backend: str | Backend, randomize: Any) -> Randomization 
     return randomization
 
 
-def observation_layout(task: ReachTask, sensing: SensingConfig, randomization: Randomization | None,
+def observation_layout(task: Task, sensing: SensingConfig, randomization: Randomization | None,
                        history: Mapping[str, int] | None, num: int):
     """(History or None, low, high): the observation's history and bounds, for ``num`` robots.
 
@@ -89,19 +128,26 @@ def action_to_rate(action, shape: tuple[int, ...], rate_max: float, name: str = 
     return rate
 
 
-class ContinuumReachEnv(gym.Env):
-    """Reach a goal point with the tip of a planar multi-section continuum robot.
+class ContinuumEnv(gym.Env):
+    """A planar multi-section continuum robot and one task of the suite.
 
     ## Description
     A planar continuum robot of N constant-curvature sections (default 3 x
     0.1 m, curvature limits -4 ... 16 1/m) is fixed at the origin; the
     straight robot points along +y and positive curvature bends toward -x
     (the frame of Kargin & Kolota, "A Reinforcement Learning Approach for
-    Continuum Robot Control").  The agent drives the section curvature rates
-    to bring the tip within the tolerance of a goal point.  The same task
-    runs on two models of the robot, chosen by ``backend``: the exact
-    constant-curvature model ("kinematic") and a MuJoCo chain of hinged
-    links with a curvature-tracking controller ("mujoco").
+    Continuum Robot Control").  The agent drives the section curvature rates.
+    The same task runs on two models of the robot, chosen by ``backend``: the
+    exact constant-curvature model ("kinematic") and a MuJoCo chain of hinged
+    links with a curvature-tracking controller ("mujoco").  The task, chosen by
+    ``task`` (set by the env id), says what the tip must do:
+
+    * ``ContinuumReach-v0`` (``task="reach"``): bring the tip within the
+      tolerance of a goal point (`continuum_mj.tasks.reach`);
+    * ``ContinuumPose-v0`` (``task="pose"``): a goal point and a goal tip angle,
+      success within 1 cm and 5 degrees (`continuum_mj.tasks.pose`);
+    * ``ContinuumTrack-v0`` (``task="track"``): keep the tip on a target moving
+      along a feasible circle, figure-eight or smooth curve (`continuum_mj.tasks.track`).
 
     ## Action Space
     ``Box(-1, 1, (N,), float32)``: the curvature rate of each section as a
@@ -111,58 +157,68 @@ class ContinuumReachEnv(gym.Env):
     ``ValueError``.
 
     ## Observation Space
+    The task's (its class docstring gives every number).  Reach,
     ``observation="default"``: ``Box((6 + N,), float32)`` with tip / L,
     goal / L, 10 (goal - tip) / L (L = total length, 0.3 m) and the measured
-    curvatures scaled to [-1, 1] by the limits.  ``observation="paper"``:
-    the paper's 4 numbers (x, y, x_goal, y_goal) in metres (not Markov for a
-    redundant robot, kept for reproduction).  With a sensor model
-    (``sensing=``, or a ladder preset that has one) the tip and curvatures in
-    the observation are the sensed ones (noise, latency, commanded
-    curvatures; `continuum_mj.sensing`); ``info`` keeps the true values.
-
-    ``observation="precise"``: ``Box((8 + N,), float32)``, the default
-    observation plus the error on a log scale (sign(e) ln(1 + |e| / 0.5 mm) /
-    ln(1 + L / 0.5 mm) per axis), so the last millimetres stay visible.
+    curvatures scaled to [-1, 1] by the limits; ``"precise"`` adds the error
+    on a log scale (``Box((8 + N,))``); ``"paper"`` is the paper's 4 numbers
+    (x, y, x_goal, y_goal) in metres (not Markov for a redundant robot, kept
+    for reproduction).  Pose adds the tip angle, the goal angle and their
+    error (``Box((9 + N,))``); tracking adds the target's coming displacement
+    (``Box((8 + N,))``).  With a sensor model (``sensing=``, or a ladder preset
+    that has one) the tip and curvatures in the observation are the sensed
+    ones (noise, latency, commanded curvatures; `continuum_mj.sensing`);
+    ``info`` keeps the true values.
 
     ## Rewards
     Computed on the state after the action.  ``reward="distance"`` (default):
-    -d / L with d the tip-to-goal distance.  ``reward="bonus"``: -d / L + 0.5
-    inside the tolerance.  ``reward="precise"``: -ln(1 + d / 0.5 mm) /
+    -d / L with d the tip-to-target distance.  ``reward="bonus"``: -d / L + 0.5
+    on every step that is a success.  ``reward="precise"``: -ln(1 + d / 0.5 mm) /
     ln(1 + L / 0.5 mm), whose slope grows toward the goal (the last
-    millimetres keep paying); ``"precise_bonus"``: that + 0.5 inside the
-    tolerance.  ``reward="paper"``: -d^2 (m^2).  The terms are in ``info``
-    (``reward_distance``, ``reward_success``).
+    millimetres keep paying); ``"precise_bonus"``: that + 0.5 on success.
+    Reach only: ``reward="paper"``: -d^2 (m^2).  Pose adds the same term on
+    the angle error's equivalent distance (5 degrees weigh as 1 cm).  The terms
+    are in ``info`` (``reward_distance``, ``reward_angle``, ``reward_success``).
 
     ## Starting State
-    Start curvatures ~ U(limits) per section; goal = the tip of another
-    shape with curvatures ~ U(limits) (as in the paper's code), so every goal
-    is reachable.  ``reset(options={"kappa": [...], "goal": [x, y]})`` sets
-    either exactly; curvatures outside the limits or a goal outside the
-    reachable task space raise ``ValueError`` (the reachability check is a
-    bound-aware search, `kinematics.inverse`).  ``"goal_kappa": [...]``
-    instead of ``"goal"`` gives the goal as the tip of those curvatures (its
-    own witness: checked against the limits, never searched).  The robot starts at rest.
+    Start curvatures ~ U(limits) per section; the goal is the tip (pose) of
+    another shape with curvatures ~ U(limits) (as in the paper's code), so
+    every goal is reachable.  Tracking starts near its path (the path's witness
+    shape moved by up to 1 1/m per section).  ``reset(options={"kappa": [...]})``
+    sets the start shape; the goal options are the task's: reach ``"goal": [x, y]``
+    or ``"goal_kappa": [...]`` (the goal as the tip of those curvatures, its own
+    witness: checked against the limits, never searched); pose ``"goal": [x, y,
+    theta]`` or ``"goal_kappa"``; tracking ``"goal"``: a path row
+    (`continuum_mj.tasks.track.PATH_FIELDS`).  Curvatures outside the limits or
+    an unreachable goal (a bound-aware search, `kinematics.inverse`) or an
+    infeasible path raise ``ValueError``.  The robot starts at rest.
 
     ## Episode End
     Truncation after ``max_episode_steps`` (200 at registration, the
     evaluation horizon; the paper used 1000: pass ``max_episode_steps=1000``).
-    With ``terminate_on_success=True`` the episode terminates when the tip is
-    within tolerance; the default is False, so success must be held to the
-    last step (what the evaluation protocol scores).  On the MuJoCo backend a
-    physics blow-up truncates the episode with ``info["physics_failure"]``
-    set to the reason.
+    With ``terminate_on_success=True`` the episode terminates when the step is
+    a success; the default is False, so success must be held to the last step
+    (what the evaluation protocol scores).  On the MuJoCo backend a physics
+    blow-up truncates the episode with ``info["physics_failure"]`` set to the
+    reason.
 
     ## Info
-    Always: ``tip`` (m), ``goal`` (m), ``kappa`` (measured, 1/m),
-    ``kappa_cmd`` (1/m), ``distance`` (m), ``is_success`` (distance <
-    tolerance), ``reward_distance``; ``physics_failure`` on a blow-up.
+    Always: ``tip`` (m), ``goal`` (the goal row: m, or the pose, or the path),
+    ``kappa`` (measured, 1/m), ``kappa_cmd`` (1/m), ``distance`` (m, to the
+    goal point or the moving target), ``is_success``, ``reward_distance``;
+    pose: ``tip_angle``, ``angle_error`` (rad, goal - tip), ``reward_angle``;
+    tracking: ``target`` (m); ``physics_failure`` on a blow-up.
 
     ## Arguments
-    ``gym.make("ContinuumReach-v0", backend="kinematic" | "mujoco",
+    ``gym.make(ENV_ID, backend="kinematic" | "mujoco",
     preset=None | "ideal" | "default" | "gravity" | "payload" | "open_loop" | "friction" | "realistic",
     mujoco_options=None, sensing=None, robot=None, observation="default" | "precise" | "paper",
     reward="distance" | "bonus" | "precise" | "precise_bonus" | "paper", tolerance=0.01, terminate_on_success=False,
-    randomize=None, history=None, render_mode=None | "rgb_array", width=640, height=480, camera="overview")``.
+    task_options=None, randomize=None, history=None, render_mode=None | "rgb_array", width=640, height=480,
+    camera="overview")``.
+    ``task_options``: the task's own fields (pose: ``angle_tolerance`` in rad; tracking:
+    ``paths``, a subset of ["circle", "figure8", "curve"], and ``horizon``, the steps over
+    which a path's feasibility is checked).
     ``history={"observations": k, "actions": m}`` appends the previous k observations and the
     last m actions to the observation (`continuum_mj.history`).
     ``randomize`` (kinematic backend) makes every episode's robot a different imperfect one:
@@ -176,12 +232,13 @@ class ContinuumReachEnv(gym.Env):
 
     ## Version History
     * v0: initial release; the gap ladder's presets and ``sensing`` added without changing
-      the default behaviour.
+      the default behaviour; ContinuumPose-v0 and ContinuumTrack-v0 added on the same env.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
-    def __init__(self, backend: str | Backend = "kinematic", *, preset: Any = None,
+    def __init__(self, backend: str | Backend = "kinematic", *, task: str = "reach",
+                 task_options: Mapping[str, Any] | None = None, preset: Any = None,
                  mujoco_options: Mapping[str, Any] | None = None,
                  sensing: Mapping[str, Any] | SensingConfig | None = None,
                  robot: RobotSpec | Mapping[str, Any] | None = None,
@@ -194,7 +251,8 @@ class ContinuumReachEnv(gym.Env):
         self.backend = make_backend(backend, spec, preset, plant=self.randomization is not None,
                                     **dict(mujoco_options or {}))
         self.robot = self.backend.spec
-        self.task = ReachTask(self.robot, observation=observation, reward=reward, tolerance=tolerance)
+        self.task = make_task(task, self.robot, task_options=task_options, observation=observation, reward=reward,
+                              tolerance=tolerance)
         self.terminate_on_success = bool(terminate_on_success)
         n = self.robot.n_sections
         self.sensing, self._sensor = make_sensor(self.backend.name, preset, sensing, 1, n, self.randomization)
@@ -211,7 +269,8 @@ class ContinuumReachEnv(gym.Env):
         self._camera = camera
         self._renderer = None
         self._rate_scale = self.robot.kappa_rate_max
-        self._goal = np.zeros(2)
+        self._goal = np.zeros(self.task.goal_size)
+        self._elapsed = 0
         # (frames, callback): called `frames` times within each control step (video recording).
         self.frame_hook = None
 
@@ -219,27 +278,20 @@ class ContinuumReachEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
         super().reset(seed=seed)
         options = dict(options or {})
-        check_goal_options(options)
-        unknown = set(options) - set(RESET_OPTIONS)
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: {', '.join(map(repr, RESET_OPTIONS))}")
+        goal_option = check_reset_options(options, self.task)
         # Always draw both, so the random stream does not depend on which options are given.
-        kappa = self.task.sample_kappa(self.np_random)
-        goal = self.task.sample_goal(self.np_random)
+        n = self.robot.n_sections
+        unit = np.concatenate([self.np_random.random(n), self.np_random.random(self.task.goal_uniforms)])
         sensor = self._sensor
         seed = noise_seed(self.np_random.random()) if sensor is not None and sensor.noisy else None
         params = None
         if self.randomization is not None:  # this episode's robot
-            unit = self.np_random.random(uniforms_per_episode(self.robot.n_sections))
-            params = draw(self.randomization, unit[None], self.robot.n_sections)
+            draws = self.np_random.random(uniforms_per_episode(n))
+            params = draw(self.randomization, draws[None], n)
             self.backend.set_next_parameters(params)
-        if options.get("kappa") is not None:
-            kappa = self.robot.check_kappa(options["kappa"], "reset option 'kappa'")
-        if options.get("goal") is not None:
-            goal = self.task.check_goal(options["goal"])
-        if options.get("goal_kappa") is not None:
-            goal = self.task.goal_of(self.robot.check_kappa(options["goal_kappa"], "reset option 'goal_kappa'"))
+        kappa, goal = episode_from(self.task, unit, options, goal_option, 1, np.arange(1))
         self._goal = np.array(goal, dtype=np.float64)  # our own copy: the caller may reuse theirs
+        self._elapsed = 0
         self.backend.reset(kappa)
         if sensor is not None:
             sensor.reset([0], self.backend.tip_position, self.backend.kappa, [seed],
@@ -259,6 +311,7 @@ class ContinuumReachEnv(gym.Env):
         else:
             frames, on_frame = self.frame_hook
             self.backend.step(rate, frames=frames, on_frame=on_frame)
+        self._elapsed += 1
         obs, reward, info = self._readout()
         if self._history is not None:
             self._history.push([0], obs, action)
@@ -267,7 +320,7 @@ class ContinuumReachEnv(gym.Env):
         if self.backend.failure is not None:
             info["physics_failure"] = self.backend.failure
             truncated = True
-        terminated = bool(self.terminate_on_success and info["is_success"])
+        terminated = bool((self.terminate_on_success and info["is_success"]) or self.task.terminal(info))
         if self._renderer is not None:
             self._renderer.record_step(self)
         return obs, reward, terminated, truncated, info
@@ -279,11 +332,23 @@ class ContinuumReachEnv(gym.Env):
         if self._sensor is not None:
             seen_tip, seen_kappa = self._sensor.sense(tip[None], kappa[None], kappa_cmd[None])
             sensed = (seen_tip[0], seen_kappa[0])
-        return self.task.readout(tip, self._goal, kappa, kappa_cmd, sensed)
+        angle = backend.tip_angle if self.task.needs_angle else None
+        return self.task.readout(tip, self._goal, kappa, kappa_cmd, sensed, angle=angle, elapsed=self._elapsed)
 
     @property
     def goal(self) -> np.ndarray:
+        """This episode's goal row (reach: x, y; pose: x, y, theta; tracking: the path)."""
         return self._goal.copy()
+
+    @property
+    def target(self) -> np.ndarray:
+        """The point the tip is to be at now (the goal point, or the tracking task's target)."""
+        return self.task.target_point(self._goal, self._elapsed)
+
+    @property
+    def elapsed(self) -> int:
+        """Control steps since the episode began."""
+        return self._elapsed
 
     def render(self):
         if self.render_mode is None:
@@ -302,3 +367,6 @@ class ContinuumReachEnv(gym.Env):
             self._renderer.close()
             self._renderer = None
         self.backend.close()
+
+
+ContinuumReachEnv = ContinuumEnv  # the name of the first round, when reach was the only task

@@ -38,8 +38,8 @@ import numpy as np
 
 from continuum_mj.io import atomic_write_json
 from continuum_mj.spec import RobotSpec
-from continuum_mj.task import ReachTask
-from continuum_mj.vector_env import ContinuumReachVectorEnv
+from continuum_mj.tasks import Task, make_task, own_fields
+from continuum_mj.vector_env import ContinuumVectorEnv
 
 Z95 = 1.959963984540054
 BOOTSTRAP_SAMPLES = 2000
@@ -63,22 +63,24 @@ class EvalProtocol:
         """The headline tolerance and the precision ones (1 cm, 5, 2, 1 mm), largest first."""
         return tuple(sorted({self.tolerance, *PRECISION_TOLERANCES}, reverse=True))
 
-    def episodes_for(self, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
-        """(start curvatures (E, N), goals (E, 2)): the same for every backend and policy."""
-        starts, goals, _ = self._draw(robot)
+    def episodes_for(self, robot: RobotSpec, task: Task | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(start curvatures (E, N), goal rows (E, goal_size)): the same for every backend and policy."""
+        starts, goals, _ = self.draw(task or make_task("reach", robot))
         return starts, goals
 
     def episodes_with_witnesses(self, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(starts, goals, witnesses): each goal with the curvatures whose tip it is."""
-        return self._draw(robot)
+        """The reach task's (starts, goals, witnesses): each goal with the curvatures whose tip it is."""
+        starts, goals, options = self.draw(make_task("reach", robot, tolerance=self.tolerance))
+        return starts, goals, options["goal_kappa"]
 
-    def _draw(self, robot: RobotSpec):
-        # The env's draws: a start shape, then the shape whose tip is the goal (`ReachTask.sample_goal`).
-        task = ReachTask(robot, tolerance=self.tolerance)
+    def draw(self, task: Task) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """(starts, goal rows, reset options that set those goals): the task's episodes drawn as the
+        env draws them (the start shapes' uniforms, then the goals'), from the protocol's own seed."""
         rng = np.random.default_rng(self.seed)
-        starts = task.sample_kappa(rng, (self.episodes,))
-        witnesses = task.sample_kappa(rng, (self.episodes,))
-        return starts, task.goal_of(witnesses), witnesses
+        start_unit = rng.random((self.episodes, task.spec.n_sections))
+        goal_unit = rng.random((self.episodes, task.goal_uniforms))
+        starts, goals = task.episode(start_unit, goal_unit)
+        return starts, goals, task.protocol_options(goal_unit)
 
 
 def wilson_interval(successes: int, n: int) -> tuple[float, float]:
@@ -122,19 +124,46 @@ class EvaluationResult:
     backend: str
     preset: str | None
     protocol: EvalProtocol
-    distance: np.ndarray      # (E, T + 1) m, step 0 is the start
+    distance: np.ndarray      # (E, T + 1) m, step 0 is the start (to the goal point or moving target)
     tip: np.ndarray           # (E, T + 1, 2) m
-    goal: np.ndarray          # (E, 2) m
+    goal: np.ndarray          # (E, goal_size) the goal rows (reach: x, y in m)
     kappa: np.ndarray         # (E, T + 1, N) measured, 1/m
     kappa_cmd: np.ndarray     # (E, T + 1, N) 1/m
     failures: np.ndarray      # (E,) "" or the physics failure
     lengths: np.ndarray       # (N,) section lengths of the robot, m
     reachable: np.ndarray | None = None  # (E,) bool: the goal is reachable by this physical model
     setup: dict[str, Any] = dataclasses.field(default_factory=dict)  # physics and sensing used
+    task: dict[str, Any] = dataclasses.field(default_factory=lambda: {"task": "reach"})  # `Task.to_kwargs`
+    extras: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)  # the task's `record` keys, per step
 
     @property
     def label(self) -> str:
         return model_label(self.backend, self.preset)
+
+    def task_at(self, tolerance: float | None = None) -> Task:
+        """The task evaluated, judged at ``tolerance`` (default: the protocol's)."""
+        kwargs = {k: v for k, v in self.task.items() if k not in ("task", "observation", "reward", "tolerance", "robot")}
+        robot = RobotSpec.from_dict(self.task["robot"]) if "robot" in self.task else \
+            RobotSpec(lengths=tuple(self.lengths.tolist()))
+        return make_task(self.task["task"], robot, task_options=kwargs,
+                         tolerance=self.protocol.tolerance if tolerance is None else tolerance)
+
+    @property
+    def task_name(self) -> str:
+        return self.task["task"]
+
+    def step_success(self, tolerance: float | None = None) -> np.ndarray:
+        """(E, T + 1) bool: each step's success by the task's rule (reach: distance < tolerance;
+        pose: and the angle within its tolerance)."""
+        return self.task_at(tolerance).step_success({"distance": self.distance, **self.extras})
+
+    @property
+    def target_point(self) -> np.ndarray:
+        """(E, T + 1, 2) m: the point the tip was to be at, each step (the goal point, or the
+        tracking task's moving target)."""
+        if "target" in self.extras:
+            return self.extras["target"]
+        return np.broadcast_to(self.goal[:, None, :2], self.tip.shape)
 
     @property
     def final_distance(self) -> np.ndarray:
@@ -142,20 +171,20 @@ class EvaluationResult:
 
     @property
     def success_final(self) -> np.ndarray:
-        return (self.final_distance < self.protocol.tolerance) & (self.failures == "")
+        return self.step_success()[:, -1] & (self.failures == "")
 
     def success_within(self, tolerance: float) -> np.ndarray:
         """Success at the final step judged at another tolerance (m)."""
-        return (self.final_distance < tolerance) & (self.failures == "")
+        return self.step_success(tolerance)[:, -1] & (self.failures == "")
 
     @property
     def reached(self) -> np.ndarray:
-        return (self.distance[:, 1:] < self.protocol.tolerance).any(axis=1)
+        return self.step_success()[:, 1:].any(axis=1)
 
     @property
     def first_reach_step(self) -> np.ndarray:
-        """Step (1 ... T) of the first reach, or -1."""
-        inside = self.distance[:, 1:] < self.protocol.tolerance
+        """Step (1 ... T) of the first success, or -1."""
+        inside = self.step_success()[:, 1:]
         return np.where(inside.any(axis=1), inside.argmax(axis=1) + 1, -1)
 
     @property
@@ -173,7 +202,7 @@ class EvaluationResult:
         mm = self.final_distance * 1000
         steps = self.first_reach_step[self.first_reach_step > 0].astype(float)
         return {
-            "backend": self.backend, "preset": self.preset, "episodes": n,
+            "task": self.task_name, "backend": self.backend, "preset": self.preset, "episodes": n,
             "horizon": self.protocol.horizon, "tolerance_m": self.protocol.tolerance,
             "protocol_seed": self.protocol.seed,
             "success_final": {"value": float(success.mean()), "ci95": wilson_interval(int(success.sum()), n)},
@@ -194,14 +223,16 @@ class EvaluationResult:
                                  "ci95": wilson_interval(int(self.reachable.sum()), n)}),
             "model_error_mm": {"mean": float(self.model_error.mean() * 1000),
                                "p95": float(_p95(self.model_error) * 1000)},
+            **self.task_at().summary_extras({"distance": self.distance, **self.extras}, self.failures),
             **self.setup,
         }
 
     def per_episode_rows(self) -> list[dict[str, Any]]:
         rows = []
         for i in range(len(self.final_distance)):
-            rows.append({"episode": i, "start_kappa": " ".join(f"{k:.6f}" for k in self.kappa_cmd[i, 0]),
-                         "goal_x": f"{self.goal[i, 0]:.6f}", "goal_y": f"{self.goal[i, 1]:.6f}",
+            goal = ({"goal_x": f"{self.goal[i, 0]:.6f}", "goal_y": f"{self.goal[i, 1]:.6f}"}
+                    if self.task_name == "reach" else {"goal": " ".join(f"{g:.6f}" for g in self.goal[i])})
+            rows.append({"episode": i, "start_kappa": " ".join(f"{k:.6f}" for k in self.kappa_cmd[i, 0]), **goal,
                          "final_distance_mm": f"{self.final_distance[i] * 1000:.4f}",
                          "success_final": int(self.success_final[i]), "reached_any": int(self.reached[i]),
                          "first_reach_step": int(self.first_reach_step[i]), "physics_failure": self.failures[i],
@@ -224,7 +255,8 @@ class EvaluationResult:
                             backend=self.backend, preset=self.preset or "",
                             protocol=json.dumps(dataclasses.asdict(self.protocol)),
                             reachable=np.zeros(0, bool) if self.reachable is None else self.reachable,
-                            setup=json.dumps(self.setup))
+                            setup=json.dumps(self.setup), task=json.dumps(self.task),
+                            **{f"extra_{key}": value for key, value in self.extras.items()})
         from continuum_mj.io import atomic_write_bytes, folder_lock
 
         csv_bytes, npz_bytes = buffer.getvalue().encode("utf-8"), npz.getvalue()
@@ -250,7 +282,9 @@ class EvaluationResult:
                        tip=data["tip"], goal=data["goal"], kappa=data["kappa"], kappa_cmd=data["kappa_cmd"],
                        failures=data["failures"].astype(object), lengths=data["lengths"],
                        reachable=(data["reachable"] if "reachable" in data and len(data["reachable"]) else None),
-                       setup=json.loads(str(data["setup"])) if "setup" in data else {})
+                       setup=json.loads(str(data["setup"])) if "setup" in data else {},
+                       task=json.loads(str(data["task"])) if "task" in data else {"task": "reach"},
+                       extras={key[len("extra_"):]: data[key] for key in data.files if key.startswith("extra_")})
         except Exception as error:  # numpy/zipfile raise many kinds for a cut or foreign file
             first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
             raise ValueError(f"{path} is not a continuum_mj evaluation file (corrupt or incomplete): {first}") from None
@@ -299,6 +333,18 @@ def with_overrides(env_kwargs: Mapping[str, Any] | None, backend: str, physics: 
     return kwargs
 
 
+def protocol_task(protocol: EvalProtocol, env_kwargs: Mapping[str, Any], robot: RobotSpec) -> tuple[Task, dict]:
+    """(the task of ``env_kwargs`` judged at the protocol's tolerance, the env kwargs that build
+    it): a task whose goals are checked over the episode (tracking's paths) is checked over the
+    protocol's horizon."""
+    env_kwargs = dict(env_kwargs)
+    name = env_kwargs.get("task", "reach")
+    options = dict(env_kwargs.get("task_options") or {})
+    if "horizon" in own_fields(name) and "horizon" not in options:
+        env_kwargs["task_options"] = options = {**options, "horizon": protocol.horizon}
+    return make_task(name, robot, task_options=options, tolerance=protocol.tolerance), env_kwargs
+
+
 def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: str = "kinematic",
                     preset: str | None = None, robot: RobotSpec | None = None, batch_size: int | None = None,
                     threads: int | None = None, progress: bool = False, reachability: bool = False,
@@ -313,7 +359,8 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
     """
     protocol = protocol or EvalProtocol()
     robot = robot or RobotSpec()
-    starts, goals, witnesses = protocol.episodes_with_witnesses(robot)
+    task, env_kwargs = protocol_task(protocol, env_kwargs, robot)
+    starts, goals, goal_options = protocol.draw(task)
     batch = min(batch_size or protocol.episodes, protocol.episodes)
     if backend == "kinematic":
         preset = None
@@ -322,16 +369,18 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
     chunks = []
     for begin in range(0, protocol.episodes, batch):
         end = min(begin + batch, protocol.episodes)
-        env = ContinuumReachVectorEnv(end - begin, backend, preset=preset, robot=robot,
-                                      tolerance=protocol.tolerance, autoreset_mode="disabled",
-                                      max_episode_steps=protocol.horizon, threads=threads, **env_kwargs)
+        env = ContinuumVectorEnv(end - begin, backend, preset=preset, robot=robot,
+                                 tolerance=protocol.tolerance, autoreset_mode="disabled",
+                                 max_episode_steps=protocol.horizon, threads=threads, **env_kwargs)
         check_policy_matches(policy, env)
         # Episode e's env is seeded with protocol.seed + e (its sensor noise), whatever the batching.
-        chunks.append(_run_batch(policy, env, starts[begin:end], witnesses[begin:end], protocol.horizon,
+        chunk_options = {key: value[begin:end] for key, value in goal_options.items()}
+        chunks.append(_run_batch(policy, env, starts[begin:end], chunk_options, protocol.horizon,
                                  f"{backend}{':' + preset if preset else ''}" if progress else None,
                                  seed=protocol.seed + begin))
         env.close()
     stacked = {key: np.concatenate([c[key] for c in chunks]) for key in chunks[0]}
+    extras = {key: stacked.pop(key) for key in task.record}
     setup = {"sensing": env.sensing.to_dict()}
     reachable = None
     if backend == "mujoco":
@@ -339,20 +388,21 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
 
         config = config_from(preset, **dict(env_kwargs.get("mujoco_options") or {}))
         setup["physics"] = config.to_dict()
-        if reachability:
+        if reachability and task.name == "reach":  # (a point goal's reach; the other tasks have none yet)
             from continuum_mj.reachability import protocol_reach
 
             reachable = protocol_reach(robot, config, protocol).reachable
     return EvaluationResult(backend=backend, preset=preset, protocol=protocol, goal=goals,
-                            lengths=robot.lengths_array, reachable=reachable, setup=setup, **stacked)
+                            lengths=robot.lengths_array, reachable=reachable, setup=setup,
+                            task={**env.task.to_kwargs(), "robot": robot.to_dict()}, extras=extras, **stacked)
 
 
-def _run_batch(policy, env: ContinuumReachVectorEnv, starts, witnesses, horizon: int,
+def _run_batch(policy, env: ContinuumVectorEnv, starts, goal_options: Mapping[str, np.ndarray], horizon: int,
                progress_label: str | None = None, seed: int | None = None) -> dict[str, np.ndarray]:
-    # The goals are given by their witnesses: reachable by construction, never searched again.
-    obs, info = env.reset(seed=seed, options={"kappa": starts, "goal_kappa": witnesses})
-    record = {"distance": [info["distance"]], "tip": [info["tip"]], "kappa": [info["kappa"]],
-              "kappa_cmd": [info["kappa_cmd"]]}
+    # The goals are given as the task's protocol gives them (reach: by their witnesses, reachable
+    # by construction, never searched again).
+    obs, info = env.reset(seed=seed, options={"kappa": starts, **goal_options})
+    record = {key: [info[key]] for key in ("distance", "tip", "kappa", "kappa_cmd") + env.task.record}
     failures = np.full(env.num_envs, "", dtype=object)
     steps = range(horizon)
     if progress_label:
@@ -387,24 +437,44 @@ def _reach_text(summary: Mapping[str, Any]) -> str:
     return f"{entry['value'] * 100:.1f}% [{lo * 100:.1f}, {hi * 100:.1f}]"
 
 
+def _task_columns(summary: Mapping[str, Any]) -> tuple[list[str], list[str]]:
+    """(headers, cells) of a summary's task metrics: the pose task's final angle error, the
+    tracking task's error after its warm-up (none for reach)."""
+    if "final_angle_error_deg" in summary:
+        angle = summary["final_angle_error_deg"]
+        return ["final angle err. median ° | p95 °"], [f"{angle['median']:.2f} | {angle['p95']:.2f}"]
+    if "tracking_error_mm" in summary:
+        error, within = summary["tracking_error_mm"], summary["tracking_within"]
+        headline = _tolerance_key(summary["tolerance_m"])
+        return [f"tracking err. mean mm | p95 mm | steps ≤ {headline} | ≤ 5 mm"], [
+            f"{error['mean']:.2f} | {error['p95']:.2f} | {within[headline] * 100:.1f}% | "
+            f"{within['5 mm'] * 100:.1f}%"]
+    return [], []
+
+
 def format_summary_table(summaries: list[Mapping[str, Any]]) -> str:
-    """A markdown table of evaluation summaries (one row each)."""
+    """A markdown table of evaluation summaries (one row each), with the task's own columns."""
     def pct(entry):
         lo, hi = entry["ci95"]
         return f"{entry['value'] * 100:.1f}% [{lo * 100:.1f}, {hi * 100:.1f}]"
 
     headline = _tolerance_key(summaries[0]["tolerance_m"]) if summaries else ""
     extra = [k for k in (summaries[0].get("success_final_at", {}) if summaries else {}) if k != headline]
+    task_headers = _task_columns(summaries[0])[0] if summaries else []
+    task_count = sum(h.count("|") + 1 for h in task_headers)
     lines = ["| model | episodes | success (final) | " + "".join(f"final ≤ {k} | " for k in extra)
+             + "".join(f"{h} | " for h in task_headers)
              + "reached (any) | final dist. mean mm | median mm | p95 mm | steps to reach | model error mm "
              "| goals reachable |",
-             "|---|---|---|" + "---|" * len(extra) + "---|---|---|---|---|---|---|"]
+             "|---|---|---|" + "---|" * (len(extra) + task_count) + "---|---|---|---|---|---|---|"]
     for s in summaries:
         d = s["final_distance_mm"]
         label = summary_label(s)
         lo, hi = d["mean_ci95"]
         at = "".join(f"{s['success_final_at'][k]['value'] * 100:.1f}% | " for k in extra)
-        lines.append(f"| {label} | {s['episodes']} | {pct(s['success_final'])} | {at}{pct(s['reached_any'])} | "
+        task_cells = "".join(f"{c} | " for c in _task_columns(s)[1])
+        lines.append(f"| {label} | {s['episodes']} | {pct(s['success_final'])} | {at}{task_cells}"
+                     f"{pct(s['reached_any'])} | "
                      f"{d['mean']:.2f} [{lo:.2f}, {hi:.2f}] | {d['median']:.2f} | {d['p95']:.2f} | "
                      f"{s['steps_to_first_reach']['mean']:.1f} | {s['model_error_mm']['mean']:.2f} | "
                      f"{_reach_text(s)} |")

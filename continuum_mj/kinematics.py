@@ -319,16 +319,17 @@ def inverse(goal, lengths, kappa_min: float, kappa_max: float, *, starts: int = 
     distance in m).  A residual above a few micrometres means the goal is
     outside the reachable task space.
 
-    ``goal`` may be a batch (..., 2): every goal is solved at once, from the
-    same starting points, giving kappa (..., N) and residuals (...).  Each
-    start is refined independently of the others, and the first k of
-    ``starts`` points are the points ``starts=k`` uses.
+    ``goal`` is a point (x, y) or a pose (x, y, theta); a pose's angle error counts as
+    L * theta metres (L the robot's length), so the residual is one distance.  It may be a
+    batch (..., 2 or 3): every goal is solved at once, from the same starting points, giving
+    kappa (..., N) and residuals (...).  Each start is refined independently of the others,
+    and the first k of ``starts`` points are the points ``starts=k`` uses.
     """
     goal = np.asarray(goal, dtype=np.float64)
     lengths = np.asarray(lengths, dtype=np.float64)
     n = lengths.shape[-1]
     batch = goal.shape[:-1]
-    goals = goal.reshape(-1, 1, 2)                                      # (G, 1, 2)
+    goals = goal.reshape(-1, 1, goal.shape[-1])                          # (G, 1, 2 or 3)
     rng = np.random.default_rng(seed)
     kappa = np.broadcast_to(rng.uniform(kappa_min, kappa_max, (starts, n)), (len(goals), starts, n))
     kappa, cost = refine(goals, kappa, lengths, kappa_min, kappa_max, iterations)
@@ -338,25 +339,46 @@ def inverse(goal, lengths, kappa_min: float, kappa_max: float, *, starts: int = 
     return (found, float(residual)) if not batch else (found, residual)
 
 
+def _goal_error(goals: np.ndarray, kappa: np.ndarray, lengths) -> np.ndarray:
+    """goal - tip of ``kappa``: (x, y) or, for a pose goal, (x, y, L theta) (m); ``lengths`` (N,)."""
+    dims = goals.shape[-1]
+    tip = forward(kappa, lengths)[..., :dims]
+    if dims == 3:
+        reach = float(np.sum(lengths))
+        return np.concatenate([goals[..., :2] - tip[..., :2], reach * (goals[..., 2:] - tip[..., 2:])], axis=-1)
+    return goals - tip
+
+
+def _goal_jacobian(kappa: np.ndarray, lengths, dims: int) -> np.ndarray:
+    """d(tip)/d(kappa) of `_goal_error`'s components: the position rows, then L d(theta)/d(kappa) =
+    L (l_1, ..., l_N)."""
+    jac = jacobian(kappa, lengths)
+    if dims == 2:
+        return jac
+    lengths = np.asarray(lengths, dtype=np.float64)
+    angle_row = np.broadcast_to(float(np.sum(lengths)) * lengths, kappa.shape)[..., None, :]
+    return np.concatenate([jac, angle_row], axis=-2)
+
+
 def refine(goals: np.ndarray, kappa: np.ndarray, lengths, kappa_min: float, kappa_max: float,
            iterations: int = 60) -> tuple[np.ndarray, np.ndarray]:
-    """`inverse`'s solver on given starting points: goals (G, 1, 2), kappa (G, S, N) into every
-    start refined independently and its squared residual (G, S) in m^2."""
+    """`inverse`'s solver on given starting points: goals (G, 1, 2 or 3), kappa (G, S, N) into
+    every start refined independently and its squared residual (G, S) in m^2."""
     kappa = np.array(kappa, dtype=np.float64)
-    n = kappa.shape[-1]
+    n, dims = kappa.shape[-1], goals.shape[-1]
     damping = np.full(kappa.shape[:2], 1e-3)
-    err = goals - forward(kappa, lengths)[..., :2]
+    err = _goal_error(goals, kappa, lengths)
     cost = np.einsum("...i,...i->...", err, err)
     eye = np.eye(n)
     for _ in range(iterations):
-        jac = jacobian(kappa, lengths)  # (G, S, 2, N)
+        jac = _goal_jacobian(kappa, lengths, dims)  # (G, S, dims, N)
         step = _damped_step(jac, err, damping, eye)
         # Curvatures on a limit that the step pushes outward are held; the rest solve again.
         held = ((kappa <= kappa_min) & (step < 0)) | ((kappa >= kappa_max) & (step > 0))
         if held.any():
             step = np.where(held, 0.0, _damped_step(jac * ~held[..., None, :], err, damping, eye))
         trial = np.clip(kappa + step, kappa_min, kappa_max)
-        trial_err = goals - forward(trial, lengths)[..., :2]
+        trial_err = _goal_error(goals, trial, lengths)
         trial_cost = np.einsum("...i,...i->...", trial_err, trial_err)
         better = trial_cost < cost
         kappa = np.where(better[..., None], trial, kappa)

@@ -50,6 +50,10 @@ from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
 DEFAULT_ALGOS = ("ddpg", "td3", "sac", "ppo")
 DEFAULT_PRESETS = ("default", "realistic")
 BASELINE_ROWS = ("jacobian", "dls_nullspace", "oracle_exact", "oracle")
+# The baselines that apply to each task: the oracles plan to a goal point's nearest solution
+# (reach only); the null-space term needs redundancy, which the pose task has none of.
+BASELINES_FOR = {"reach": BASELINE_ROWS, "pose": ("jacobian",), "track": ("jacobian", "dls_nullspace")}
+ENV_ID = "ContinuumReach-v0"
 REFERENCE = "oracle"  # the row whose kinematic steps to reach are the time-optimal reference
 RETRIES = 3           # Ray re-runs a trial whose worker died this many times
 FORMAT = 1
@@ -65,6 +69,7 @@ class Trial:
     train_preset: str = "fast"
     steps: int | None = None  # None: the preset's
     overrides: dict[str, Any] = dataclasses.field(default_factory=dict)  # --set, on every trained row
+    env_id: str = ENV_ID      # the task
 
     @property
     def folder(self) -> str:
@@ -79,10 +84,18 @@ class Trial:
 
 
 def plan_trials(algos: Sequence[str], seeds: int, train_preset: str = "fast", steps: int | None = None,
-                baselines: Sequence[str] = BASELINE_ROWS, overrides: dict[str, Any] | None = None) -> list[Trial]:
-    """Every (algorithm, seed) and baseline of a sweep, each checked before anything runs
-    (an algorithm, preset or override that cannot train is one line here, not a failed trial)."""
+                baselines: Sequence[str] | None = None, overrides: dict[str, Any] | None = None,
+                env_id: str = ENV_ID) -> list[Trial]:
+    """Every (algorithm, seed) and baseline of a sweep on ``env_id``'s task, each checked before
+    anything runs (an algorithm, preset or override that cannot train is one line here, not a
+    failed trial).  ``baselines`` None: every one that applies to the task (`BASELINES_FOR`)."""
+    from continuum_mj.tasks import TASKS, task_name
     from continuum_mj.training import ALGOS
+
+    task = task_name(env_id)
+    env_id = TASKS[task].env_id
+    applicable = BASELINES_FOR[task]
+    baselines = applicable if baselines is None else baselines
 
     if not isinstance(seeds, int) or isinstance(seeds, bool) or seeds < 1:
         raise ValueError(f"--seeds must be a positive number of seeds, got {seeds!r}")
@@ -96,21 +109,27 @@ def plan_trials(algos: Sequence[str], seeds: int, train_preset: str = "fast", st
     for name in baselines:
         if name not in BASELINE_ROWS:
             raise ValueError(f"unknown baseline {name!r}; choose from {list(BASELINE_ROWS)}")
-    trials = [Trial("train", algo, seed, train_preset, steps, dict(overrides or {}))
+        if name not in applicable:
+            raise ValueError(f"baseline {name!r} does not apply to {env_id}; it has {list(applicable)}")
+    trials = [Trial("train", algo, seed, train_preset, steps, dict(overrides or {}), env_id)
               for algo in algos for seed in range(seeds)]
     for trial in trials[::seeds]:
         _train_config(trial)  # the preset exists for the algorithm, every override is one of its keys
-    return trials + [Trial("baseline", name) for name in baselines]
+    return trials + [Trial("baseline", name, env_id=env_id) for name in baselines]
 
 
-def _baseline(name: str, protocol: EvalProtocol):
+def _baseline(name: str, protocol: EvalProtocol, env_id: str = ENV_ID):
+    """(controller, env kwargs) of a baseline row on ``env_id``'s task."""
     from continuum_mj.baselines import BASELINES, ORACLE_MARGIN, OracleController
+    from continuum_mj.tasks import make_task, task_name
 
+    task = make_task(env_id, tolerance=protocol.tolerance)
+    env_kwargs = {"task": task_name(env_id)}
     if name == "oracle":  # to the nearest curvatures within the tolerance: the fewest steps to reach
-        return OracleController(within=ORACLE_MARGIN * protocol.tolerance)
+        return OracleController(within=ORACLE_MARGIN * protocol.tolerance), env_kwargs
     if name == "oracle_exact":  # to the nearest exact inverse-kinematics solution
-        return OracleController(within=0.0)
-    return BASELINES[name]()
+        return OracleController(within=0.0), env_kwargs
+    return BASELINES[name](task=task), env_kwargs
 
 
 def _train_config(trial: Trial):
@@ -121,12 +140,14 @@ def _train_config(trial: Trial):
     every = None if steps is None else max(500, min(25_000, steps // 6))
     fields = {} if every is None else {"checkpoint_freq": every, "eval_freq": every}
     return TrainConfig.resolve(trial.name, trial.train_preset, dict(trial.overrides), seed=trial.seed,
-                               total_timesteps=steps, torch_threads=1, **fields)
+                               total_timesteps=steps, torch_threads=1, env_id=trial.env_id, **fields)
 
 
 def _equivalent_command(trial: Trial, config) -> list[str]:
     """The ``continuum-mj train`` command that makes the same run (recorded in its command.txt)."""
     command = ["continuum-mj", "train", "--algo", trial.name, "--preset", trial.train_preset, "--seed", str(trial.seed)]
+    if trial.env_id != ENV_ID:
+        command += ["--env", trial.env_id]
     if trial.steps is not None:
         command += ["--steps", str(trial.steps), "--eval-freq", str(config.eval_freq),
                     "--checkpoint-freq", str(config.checkpoint_freq)]
@@ -152,7 +173,8 @@ def _training(trial: Trial, folder: Path) -> tuple[Path, int | None]:
     run_dir = started[-1]
     existing = read_run_config(run_dir / "config.yaml")
     wanted = config.to_dict()
-    different = [key for key in ("algo", "preset", "seed", "total_timesteps", "hyperparams")
+    existing.setdefault("env_id", ENV_ID)  # (runs of the first round, when reach was the only task)
+    different = [key for key in ("env_id", "algo", "preset", "seed", "total_timesteps", "hyperparams")
                  if existing.get(key) != wanted[key]]
     if different:
         raise ValueError(f"{folder} holds a training run with other settings ({', '.join(different)} differ): "
@@ -190,8 +212,8 @@ def run_trial(trial: dict[str, Any], presets: Sequence[str], protocol: dict[str,
         model, env_kwargs, cost = policy.model, policy.env_kwargs, training_cost(run_dir)
         cost["run"] = str(run_dir.relative_to(out_dir))
     else:
-        model, env_kwargs, cost = _baseline(trial.name, eval_protocol), {}, {"wall_s": 0.0,
-                                                                               "steps": {"kinematic": 0, "mujoco": 0}}
+        (model, env_kwargs), cost = (_baseline(trial.name, eval_protocol, trial.env_id),
+                                     {"wall_s": 0.0, "steps": {"kinematic": 0, "mujoco": 0}})
     results = run_gap(model, presets, eval_protocol, env_kwargs, reachability=False, threads=1, physics=physics,
                       sensing=sensing)
     record = {
@@ -229,6 +251,8 @@ def done_record(trial: Trial, presets: Sequence[str], protocol: EvalProtocol, ou
         record = json.loads(path.read_text())
     except json.JSONDecodeError:
         return None  # cannot happen with atomic writes; a hand-edited file is redone
+    if isinstance(record.get("trial"), dict):
+        record["trial"].setdefault("env_id", ENV_ID)  # (records of the first round: reach)
     wanted = json.loads(json.dumps({"trial": trial.to_dict(),
                                     "evaluation": _evaluation_key(presets, protocol, physics, sensing)}))
     if record.get("format") != FORMAT or any(record.get(key) != value for key, value in wanted.items()):
@@ -327,6 +351,20 @@ def _steps_ratio(steps: Sequence[int], reference: Sequence[int]) -> float:
     return float(steps[both].mean() / reference[both].mean()) if both.any() else float("nan")
 
 
+# A task's own headline beside success: (summary key, statistic, column title).
+TASK_METRICS = (("tracking_error_mm", "mean", "tracking error mean mm"),
+                ("final_angle_error_deg", "median", "final angle error median °"))
+
+
+def _task_metric(summaries: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """The task's own headline metric (`TASK_METRICS`), mean over seeds; none for reach."""
+    for key, statistic, title in TASK_METRICS:
+        if key in summaries[0]:
+            return {"task_metric": {"title": title,
+                                    "value": float(np.mean([s[key][statistic] for s in summaries]))}}
+    return {}
+
+
 def aggregate(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """The leaderboard's numbers (see the module docstring) from the trials' records."""
     rows: dict[str, list[dict]] = {}
@@ -352,6 +390,7 @@ def aggregate(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
                 "final_distance_median_mm": float(np.mean([s["final_distance_mm"]["median"] for s in summaries])),
                 "final_distance_p95_mm": float(np.mean([s["final_distance_mm"]["p95"] for s in summaries])),
                 "steps_over_oracle": float(np.mean(ratios)),
+                **_task_metric(summaries),
             }
         entry["wall_s"] = float(np.mean([r["cost"]["wall_s"] for r in group]))
         entry["wall_s_per_seed"] = [r["cost"]["wall_s"] for r in group]
@@ -364,6 +403,8 @@ def markdown(table: dict[str, Any]) -> str:
     """The leaderboard as markdown tables (success, precision, per-seed values, cost)."""
     labels, rows = table["models"], table["rows"]
     protocol = table["evaluation"]["protocol"]
+    first = next(iter(rows.values()))["models"][labels[0]]
+    metric = first.get("task_metric")
     lines = [f"Held-out protocol: {protocol['episodes']} episodes (seed {protocol['seed']}), T = {protocol['horizon']} "
              f"steps, success = final distance < {protocol['tolerance'] * 100:g} cm. Learned rows: mean over seeds "
              "[95% t-interval]; baselines are deterministic (one trial).", "",
@@ -380,14 +421,16 @@ def markdown(table: dict[str, Any]) -> str:
               "Final distance (median, p95; mean over seeds), success at the final step within 5 mm and 2 mm, "
               f"and steps to first reach ÷ the `{REFERENCE}` row's on the kinematic model (over the episodes both "
               "reached; 1.00 is time-optimal).", "",
-              "| method | model | median mm | p95 mm | final ≤ 5 mm | final ≤ 2 mm | steps ÷ oracle |",
-              "|---|---|---|---|---|---|---|"]
+              "| method | model | median mm | p95 mm | final ≤ 5 mm | final ≤ 2 mm | steps ÷ oracle |"
+              + (f" {metric['title']} |" if metric else ""),
+              "|---|---|---|---|---|---|---|" + ("---|" if metric else "")]
     for name, row in rows.items():
         for label in labels:
             m = row["models"][label]
             ratio = "—" if math.isnan(m["steps_over_oracle"]) else f"{m['steps_over_oracle']:.2f}"
+            extra = f" {m['task_metric']['value']:.2f} |" if metric else ""
             lines.append(f"| {name} | {label} | {m['final_distance_median_mm']:.2f} | {m['final_distance_p95_mm']:.2f} | "
-                         f"{m['success_5mm'] * 100:.1f}% | {m['success_2mm'] * 100:.1f}% | {ratio} |")
+                         f"{m['success_5mm'] * 100:.1f}% | {m['success_2mm'] * 100:.1f}% | {ratio} |{extra}")
     lines += ["", "### Per seed (success at the final step)", "",
               "| method | seed | " + " | ".join(labels) + " | training wall time |",
               "|---|---|" + "---|" * len(labels) + "---|"]

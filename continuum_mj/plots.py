@@ -20,7 +20,7 @@ from continuum_mj.backends.mujoco_model import SECTION_RGBA  # noqa: E402
 from continuum_mj.evaluation import Z95, EvaluationResult  # noqa: E402
 from continuum_mj.io import atomic_write_bytes  # noqa: E402
 from continuum_mj.spec import RobotSpec  # noqa: E402
-from continuum_mj.task import ReachTask  # noqa: E402
+from continuum_mj.tasks import ReachTask  # noqa: E402
 
 BACKEND_COLOURS = {"kinematic": "black", "mujoco:ideal": "tab:green", "mujoco:default": "tab:blue",
                    "mujoco:gravity": "tab:orange", "mujoco:payload": "tab:red", "mujoco:open_loop": "tab:brown",
@@ -127,9 +127,14 @@ def trajectories(results: Sequence[EvaluationResult], out: str | Path, episodes:
             ax.plot(result.tip[ep, :, 0], result.tip[ep, :, 1], color=colour, lw=widths[index],
                     ls="-" if index == 0 else (0, (4, 1.5)), alpha=0.9, label=result.label)
             ax.plot(*result.tip[ep, -1], marker="os^vD<>p"[index % 8], color=colour, ms=5, mec="white", mew=0.5)
-        goal = reference.goal[ep]
+        target = reference.target_point[ep]
+        goal = target[-1]
+        if reference.task_name == "track":  # the target's path, ending where the goal marker is
+            ax.plot(target[:, 0], target[:, 1], color="tab:red", lw=1, ls=":", label="target path")
         ax.add_patch(plt.Circle(goal, reference.protocol.tolerance, color="tab:red", fill=False, lw=1))
-        ax.plot(*goal, marker="*", color="tab:red", ms=10, ls="none", label=f"goal (±{reference.protocol.tolerance * 100:g} cm)")
+        ax.plot(*goal, marker="*", color="tab:red", ms=10, ls="none",
+                label=f"{'final target' if reference.task_name == 'track' else 'goal'} "
+                      f"(±{reference.protocol.tolerance * 100:g} cm)")
         ax.set(title=f"episode {ep}", xlabel="x (m)", ylabel="y (m)", aspect="equal")
         ax.grid(alpha=0.3)
     handles, labels = axes[0][0].get_legend_handles_labels()
@@ -167,10 +172,10 @@ def episode_detail(results: Sequence[EvaluationResult], out: str | Path, episode
     fig, axes = plt.subplots(3, 2, figsize=(10, 8), sharex=True)
     for result in results:
         colour = _colour(result.label)
-        tip, goal = result.tip[episode], result.goal[episode]
+        tip, target = result.tip[episode], result.target_point[episode]
         steps = np.arange(tip.shape[0])
         for j in range(2):
-            axes[0][j].plot(steps, (goal[j] - tip[:, j]) * 1000, color=colour, label=result.label)
+            axes[0][j].plot(steps, (target[:, j] - tip[:, j]) * 1000, color=colour, label=result.label)
             axes[1][j].plot(steps, tip[:, j], color=colour, label=result.label)
         for k in range(result.kappa.shape[2]):
             ax = axes[2][0] if k < 2 else axes[2][1]
@@ -178,7 +183,7 @@ def episode_detail(results: Sequence[EvaluationResult], out: str | Path, episode
                     label=f"{result.label} κ{k + 1}")
     for j, axis in enumerate("xy"):
         axes[0][j].set(ylabel=f"{axis} error (mm)")
-        axes[1][j].axhline(results[0].goal[episode][j], color="tab:red", ls="--", lw=1)
+        axes[1][j].plot(results[0].target_point[episode][:, j], color="tab:red", ls="--", lw=1)
         axes[1][j].set(ylabel=f"{axis} (m)")
     axes[2][0].set(ylabel="κ1, κ2 (1/m)", xlabel="step")
     axes[2][1].set(ylabel="κ3… (1/m)", xlabel="step")

@@ -23,8 +23,11 @@ class LoadedPolicy:
 
     @property
     def env_kwargs(self) -> dict[str, Any]:
-        """Observation/reward mode the policy was trained with (backend excluded)."""
-        return dict(self.config.get("hyperparams", {}).get("env_kwargs", {}))
+        """The task and the observation/reward modes the policy was trained with (backend excluded)."""
+        from continuum_mj.tasks import task_name
+
+        kwargs = dict(self.config.get("hyperparams", {}).get("env_kwargs", {}))
+        return {"task": task_name(self.config.get("env_id", "ContinuumReach-v0")), **kwargs}
 
     @property
     def name(self) -> str:

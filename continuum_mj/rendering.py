@@ -4,10 +4,11 @@
 that chain from a backend's readouts: the MuJoCo backend's hinge angles, or,
 for the kinematic backend, the hinge angles of the analytic shape (`mj_kinematics`
 only, no physics).  So both backends look alike and differ only where the
-physics differs.  Drawn on top: the goal and its tolerance circle, the tip's
-trail, on the MuJoCo backend a translucent ghost of the analytic
-constant-curvature shape of the commanded curvatures, and a text overlay
-(step, distance in mm, success).
+physics differs.  Drawn on top: the goal (or the tracking task's moving
+target) and its tolerance circle, the pose task's goal orientation as an arrow
+(and the tip's own), the tracking task's path, the tip's trail, on the MuJoCo
+backend a translucent ghost of the analytic constant-curvature shape of the
+commanded curvatures, and a text overlay (step, the task's errors, success).
 
 Headless by default (`continuum_mj.gl`): EGL through Mesa, OSMesa as the
 fallback, overridable with MUJOCO_GL.
@@ -34,6 +35,8 @@ GOAL_RGBA = (0.85, 0.1, 0.1, 1.0)
 TOLERANCE_RGBA = (0.85, 0.1, 0.1, 0.25)
 GHOST_RGBA = (0.55, 0.2, 0.85, 0.3)
 TRAIL_RGBA = (0.1, 0.1, 0.1, 0.8)
+PATH_RGBA = (0.85, 0.1, 0.1, 0.6)
+TIP_ARROW_RGBA = (0.1, 0.1, 0.1, 0.9)
 CAMERAS = ("overview", "tip_follow")
 # Software GL pays for every geom, translucent ones most: keep the overlays lean.
 TRAIL_SEGMENTS = 60
@@ -61,6 +64,7 @@ class SceneRenderer:
             raise RenderingUnavailable(INSTALL_HINT.format(gl=os.environ.get("MUJOCO_GL"), error=error)) from None
         self._goal_body = self.model.body("goal").mocapid[0]
         self.trail: list[np.ndarray] = []
+        self.reset()
 
     def _build_scene(self) -> mujoco.MjModel:
         spec = build_model_spec(self.robot, preset_config("default", links_per_section=self._links))
@@ -77,6 +81,8 @@ class SceneRenderer:
 
     def reset(self) -> None:
         self.trail = []
+        self.path = None  # (P, 2): a moving target's path, drawn as a dotted line
+        self.goal_angle = None  # rad: a pose goal's orientation, drawn as an arrow at the goal
 
     def set_tolerance(self, tolerance: float) -> None:
         self.model.geom("goal_tolerance").size[0] = tolerance
@@ -112,6 +118,11 @@ class SceneRenderer:
         scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
         scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
         self._add_trail(scene)
+        self._add_path(scene)
+        if self.goal_angle is not None:
+            self._add_arrow(scene, goal[:2], self.goal_angle, GOAL_RGBA)
+            tip_angle = float(np.sum(self.data.qpos))
+            self._add_arrow(scene, tip[:2], tip_angle, TIP_ARROW_RGBA)
         if ghost_kappa is not None:
             self._add_ghost(scene, ghost_kappa)
         image = renderer.render().copy()
@@ -140,6 +151,23 @@ class SceneRenderer:
                 self._add_segment(scene, a + [0, 0, 0.004], b + [0, 0, 0.004], 2.0, TRAIL_RGBA,
                                   kind=mujoco.mjtGeom.mjGEOM_LINE)
 
+    def _add_path(self, scene) -> None:
+        if self.path is None:
+            return
+        points = self.path
+        if len(points) > TRAIL_SEGMENTS + 1:
+            points = points[np.linspace(0, len(points) - 1, TRAIL_SEGMENTS + 1).round().astype(int)]
+        for a, b in zip(points[:-1:2], points[1::2]):  # every other segment: a dotted line
+            self._add_segment(scene, [*a, 0.002], [*b, 0.002], 1.5, PATH_RGBA, kind=mujoco.mjtGeom.mjGEOM_LINE)
+
+    def _add_arrow(self, scene, at, angle: float, rgba) -> None:
+        """An arrow of 15 % of the robot's length from ``at`` along the tangent at ``angle``
+        (from +y, counter-clockwise)."""
+        length = 0.15 * self.robot.total_length
+        direction = np.array([-np.sin(angle), np.cos(angle), 0.0])
+        start = np.array([at[0], at[1], 0.006])
+        self._add_segment(scene, start, start + length * direction, 0.003, rgba, kind=mujoco.mjtGeom.mjGEOM_ARROW)
+
     def _add_ghost(self, scene, kappa: np.ndarray) -> None:
         # Under the robot and wider than it: a halo where the shapes agree, the whole
         # ghost where the physics has moved the robot away from constant curvature.
@@ -149,18 +177,22 @@ class SceneRenderer:
             self._add_segment(scene, a, b, 0.0075, GHOST_RGBA)
 
     def frame(self, env, record_trail: bool = False, label: str | None = None) -> np.ndarray:
-        """The current frame of a `ContinuumReachEnv` (its ``render()``); ``label`` heads the caption."""
-        backend = env.backend
-        distance = float(np.linalg.norm(env.goal - backend.tip_position))
-        self.set_tolerance(env.task.tolerance)
+        """The current frame of a `ContinuumEnv` (its ``render()``); ``label`` heads the caption."""
+        backend, task = env.backend, env.task
+        self.set_tolerance(task.tolerance)
+        if task.needs_angle:
+            self.goal_angle = float(env.goal[2])
+        if self.path is None:
+            self.path = task.path_points(env.goal, getattr(env, "horizon", 200))
         ghost = backend.kappa_cmd if backend.name == "mujoco" else None
         step = int(round(backend.time / env.robot.dt))
-        return self.draw(self.joint_angles_of(backend), env.goal, ghost_kappa=ghost, record_trail=record_trail,
-                         text=self.caption(label or backend.name, step, distance, distance < env.task.tolerance))
+        success, lines = task.judge(backend.tip_position, backend.tip_angle, env.goal, env.elapsed)
+        return self.draw(self.joint_angles_of(backend), env.target, ghost_kappa=ghost, record_trail=record_trail,
+                         text=self.caption(label or backend.name, step, lines, success))
 
     @staticmethod
-    def caption(label: str, step: int, distance: float, success: bool) -> list[str]:
-        return [label, f"step {step}", f"distance {distance * 1000:.1f} mm", "SUCCESS" if success else ""]
+    def caption(label: str, step: int, lines: Sequence[str], success: bool) -> list[str]:
+        return [label, f"step {step}", *lines, "SUCCESS" if success else ""]
 
     def record_step(self, env) -> None:
         """Called by the env after each step so the trail has every control step."""
@@ -225,10 +257,10 @@ def episode_frames(policy, renderer: SceneRenderer, start: np.ndarray, goal: np.
 
     ``seed`` seeds the env (its sensor noise): the evaluation protocol seeds episode e with
     protocol.seed + e, so a video shows exactly that evaluated episode."""
-    from continuum_mj.envs import ContinuumReachEnv
+    from continuum_mj.envs import ContinuumEnv
 
-    env = ContinuumReachEnv(backend, preset=preset if backend == "mujoco" else None, robot=renderer.robot,
-                            tolerance=tolerance, **dict(env_kwargs or {}))
+    env = ContinuumEnv(backend, preset=preset if backend == "mujoco" else None, robot=renderer.robot,
+                       tolerance=tolerance, **dict(env_kwargs or {}))
     try:
         obs, _ = env.reset(seed=seed, options={"kappa": start, "goal": goal})
         renderer.reset()

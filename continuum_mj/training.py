@@ -71,13 +71,13 @@ _HYPER_RULES: dict[str, tuple] = {
     "activation_fn": (("relu", "tanh"),),
     "policy": (("MlpPolicy",),),
 }
-_ENV_KEYS = ("observation", "reward", "tolerance", "terminate_on_success", "sensing", "history")
+_ENV_KEYS = ("observation", "reward", "tolerance", "terminate_on_success", "sensing", "history", "task_options")
 # Constructor parameters that training sets itself: not hyperparameters.
 _SET_BY_TRAINING = {"self", "policy", "env", "seed", "policy_kwargs", "tensorboard_log", "verbose", "device",
                     "_init_setup_model", "action_noise"}
 
 
-def check_hyperparams(algo: str, hyper: dict[str, Any]) -> None:
+def check_hyperparams(algo: str, hyper: dict[str, Any], env_id: str = ENV_ID) -> None:
     """Every key known, every value of the right type and range, before anything is created;
     one ValueError line naming the key otherwise."""
     accepted = set(inspect.signature(ALGO_CLASSES[algo].__init__).parameters) - _SET_BY_TRAINING
@@ -93,7 +93,7 @@ def check_hyperparams(algo: str, hyper: dict[str, Any]) -> None:
             for width in value:
                 check_field("hyperparameter", "net_arch width", width, ("int", 1, True, None, "units"))
         elif key == "env_kwargs":
-            _check_env_kwargs(value)
+            _check_env_kwargs(value, env_id)
         elif key == "randomize":
             from continuum_mj.randomization import Randomization
 
@@ -104,9 +104,9 @@ def check_hyperparams(algo: str, hyper: dict[str, Any]) -> None:
             check_field("hyperparameter", key, value, _HYPER_RULES[key])
 
 
-def _check_env_kwargs(value: Any) -> None:
+def _check_env_kwargs(value: Any, env_id: str = ENV_ID) -> None:
     from continuum_mj.sensing import SensingConfig
-    from continuum_mj.task import ReachTask
+    from continuum_mj.tasks import make_task
 
     if not isinstance(value, dict):
         raise ValueError(f"hyperparameter.env_kwargs must be a mapping, got {value!r}")
@@ -115,8 +115,8 @@ def _check_env_kwargs(value: Any) -> None:
         raise ValueError(f"unknown env_kwargs key(s) {unknown}; known: {list(_ENV_KEYS)}")
     tolerance = value.get("tolerance", 0.01)
     check_field("env_kwargs", "tolerance", tolerance, ("float", 0.0, False, None, "m"))
-    ReachTask(observation=value.get("observation", "default"), reward=value.get("reward", "distance"),
-              tolerance=tolerance)
+    make_task(env_id, observation=value.get("observation", "default"), reward=value.get("reward", "distance"),
+              tolerance=tolerance, task_options=value.get("task_options"))
     SensingConfig.from_fields(value.get("sensing"))
     from continuum_mj.history import history_lengths
 
@@ -173,6 +173,13 @@ class WarmSAC(_WarmupWithPolicy, SAC):
 ALGO_CLASSES = {"ddpg": SplitDDPG, "td3": SplitTD3, "sac": WarmSAC, "ppo": PPO}
 
 
+def task_of(env_id: str) -> str:
+    """The task name (``task=`` of the envs) of an env id."""
+    from continuum_mj.tasks import task_name
+
+    return task_name(env_id)
+
+
 def load_hyperparams(algo: str, preset: str, env_id: str = ENV_ID) -> dict[str, Any]:
     if algo not in ALGOS:
         raise ValueError(f"unknown algorithm {algo!r}; choose one of {ALGOS}")
@@ -206,6 +213,7 @@ class TrainConfig:
     algo: str = "ddpg"
     preset: str = "fast"
     seed: int = 0
+    env_id: str = ENV_ID
     backend: str = "kinematic"
     mujoco_preset: str | None = None
     total_timesteps: int | None = None
@@ -223,7 +231,11 @@ class TrainConfig:
     @classmethod
     def resolve(cls, algo: str = "ddpg", preset: str = "fast", overrides: dict[str, Any] | None = None,
                 **fields: Any) -> "TrainConfig":
-        return cls._build(algo, preset, load_hyperparams(algo, preset), overrides, fields)
+        from continuum_mj.tasks import TASKS, task_name
+
+        env_id = TASKS[task_name(fields.get("env_id", ENV_ID))].env_id
+        fields["env_id"] = env_id
+        return cls._build(algo, preset, load_hyperparams(algo, preset, env_id), overrides, fields)
 
     @classmethod
     def resolve_from(cls, init: str | Path, overrides: dict[str, Any] | None = None, *, init_buffer: bool = False,
@@ -243,6 +255,9 @@ class TrainConfig:
             raise ValueError(f"--init-buffer: {config_path.parent} has no checkpoint with a replay buffer")
         hyper = {**source.hyperparams, "n_timesteps": fields.pop("total_timesteps", None)
                  or source.hyperparams["n_timesteps"]}
+        if fields.get("env_id", source.env_id) != source.env_id:
+            raise ValueError(f"--init {init}: that policy was trained on {source.env_id}, not {fields['env_id']}")
+        fields["env_id"] = source.env_id
         if fields.get("backend", "kinematic") != "kinematic":
             hyper.pop("randomize", None)  # the kinematic model's randomisation: MuJoCo has its own physics
         return cls._build(source.algo, source.preset, hyper, overrides,
@@ -256,7 +271,7 @@ class TrainConfig:
                 hyper["env_kwargs"] = {**hyper.get("env_kwargs", {}), **value}
             else:
                 hyper[key] = value
-        check_hyperparams(algo, hyper)
+        check_hyperparams(algo, hyper, fields.get("env_id", ENV_ID))
         config = cls(algo=algo, preset=preset, hyperparams=hyper, **fields)
         if hyper.get("randomize") and config.backend != "kinematic":
             raise ValueError("hyperparameter.randomize applies to the kinematic backend; on MuJoCo the ladder's "
@@ -271,6 +286,7 @@ class TrainConfig:
         """The training (and validation) env's arguments: the policy's env_kwargs, the backend, and
         the randomisation (never part of a loaded policy's env_kwargs: evaluation is nominal)."""
         kwargs = dict(self.hyperparams.get("env_kwargs", {}))
+        kwargs["task"] = task_of(self.env_id)
         kwargs["backend"] = self.backend
         if self.hyperparams.get("randomize"):
             kwargs["randomize"] = self.hyperparams["randomize"]
@@ -302,7 +318,7 @@ def new_run_dir(runs_dir: Path, name: str) -> Path:
 
 def run_name(config: TrainConfig) -> str:
     """CleanRL-style: {env}__{algo}__{seed}__{time}."""
-    return f"{ENV_ID}__{config.algo}__{config.seed}__{time.strftime('%Y%m%d-%H%M%S')}"
+    return f"{config.env_id}__{config.algo}__{config.seed}__{time.strftime('%Y%m%d-%H%M%S')}"
 
 
 def _action_noise(hyper: dict[str, Any], n_actions: int, n_envs: int):
@@ -331,7 +347,7 @@ def make_vec_env(config: TrainConfig, run_dir: Path | None, resume: bool = False
 
         # Appends on resume, so monitor.csv holds the whole run.
         monitor.results_writer = ResultsWriter(str(run_dir / "monitor.csv"),
-                                               header={"t_start": monitor.t_start, "env_id": ENV_ID},
+                                               header={"t_start": monitor.t_start, "env_id": config.env_id},
                                                extra_keys=("is_success",), override_existing=not resume)
     return monitor
 
@@ -523,7 +539,7 @@ def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: 
     elif config is None:
         raise ValueError("train() needs a config, or resume= a run directory")
     else:
-        check_hyperparams(config.algo, config.hyperparams)
+        check_hyperparams(config.algo, config.hyperparams, config.env_id)
         run_dir = new_run_dir(Path(runs_dir), run_name(config))
         atomic_write_text(run_dir / "config.yaml", yaml.safe_dump(config.to_dict(), sort_keys=False))
         checkpoint = state = None

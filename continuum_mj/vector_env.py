@@ -1,9 +1,9 @@
-"""``ContinuumReach-v0`` natively vectorised: N robots per call.
+"""Every task's env natively vectorised: N robots per call.
 
     envs = gym.make_vec("ContinuumReach-v0", num_envs=4096, vectorization_mode="vector_entry_point")
 
-Same observation, reward, ``info`` keys and reset options as the single env
-(`continuum_mj.envs.ContinuumReachEnv`), with Gymnasium 1.x autoreset
+(any env id of the suite).  Same observation, reward, ``info`` keys and reset
+options as the single env (`continuum_mj.envs.ContinuumEnv`), with Gymnasium 1.x autoreset
 semantics (``next_step`` by default; ``same_step`` and ``disabled`` too) and
 per-sub-env seeding: ``reset(seed=s)`` seeds sub-env i with s + i, so sub-env
 i replays what a single env reset with seed s + i does (the same draws; the
@@ -28,12 +28,12 @@ from gymnasium.vector.utils import batch_space
 
 from continuum_mj.backends import make_backend
 from continuum_mj.io import generator_from_state, generator_state
-from continuum_mj.envs import (DEFAULT_MAX_EPISODE_STEPS, RESET_OPTIONS, action_to_rate, check_goal_options,
+from continuum_mj.envs import (DEFAULT_MAX_EPISODE_STEPS, action_to_rate, check_reset_options, episode_from,
                                make_randomization, make_sensor, observation_layout, robot_from,
                                sensor_parameters)
 from continuum_mj.randomization import draw, uniforms_per_episode
 from continuum_mj.sensing import noise_seed
-from continuum_mj.task import ReachTask
+from continuum_mj.tasks import make_task
 
 
 _AUTORESET_NAMES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP,
@@ -93,8 +93,8 @@ class _EpisodeDraws:
         self._next[...] = state["next"]
 
 
-class ContinuumReachVectorEnv(gym.vector.VectorEnv):
-    """N reach tasks stepped together.  Arguments as `ContinuumReachEnv`, plus:
+class ContinuumVectorEnv(gym.vector.VectorEnv):
+    """N robots of one task stepped together.  Arguments as `ContinuumEnv`, plus:
 
     num_envs: number of sub-envs.
     max_episode_steps: truncation horizon (200, as at registration).
@@ -102,16 +102,17 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
     threads: native threads of the MuJoCo rollout (default: the CPU count).
 
     Reset options: ``kappa`` of shape (N_sections,) or (num_envs, N_sections),
-    ``goal`` of shape (2,) or (num_envs, 2), or ``goal_kappa`` (the goals as
-    tips of curvatures, shaped like ``kappa``), checked as in the single env;
+    and the task's goal options (reach: ``goal`` of shape (2,) or (num_envs, 2),
+    or ``goal_kappa``, the goals as tips of curvatures, shaped like ``kappa``),
+    checked as in the single env;
     ``reset_mask`` (num_envs,) bool resets only those sub-envs (Gymnasium's
     convention for the disabled autoreset mode).
     """
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 1, backend: str = "kinematic", *,
-                 max_episode_steps: int = DEFAULT_MAX_EPISODE_STEPS, preset: Any = None,
+    def __init__(self, num_envs: int = 1, backend: str = "kinematic", *, task: str = "reach",
+                 task_options: Mapping[str, Any] | None = None, max_episode_steps: int = DEFAULT_MAX_EPISODE_STEPS, preset: Any = None,
                  mujoco_options: Mapping[str, Any] | None = None, sensing: Any = None, robot: Any = None,
                  observation: str = "default", reward: str = "distance", tolerance: float = 0.01,
                  terminate_on_success: bool = False, randomize: Mapping[str, Any] | None = None,
@@ -128,7 +129,8 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
         self.randomization = make_randomization(backend, randomize)
         self.backend = make_backend(backend, self.robot, preset, batch=self.num_envs, threads=threads,
                                     plant=self.randomization is not None, **dict(mujoco_options or {}))
-        self.task = ReachTask(self.robot, observation=observation, reward=reward, tolerance=tolerance)
+        self.task = make_task(task, self.robot, task_options=task_options, observation=observation, reward=reward,
+                              tolerance=tolerance)
         self.terminate_on_success = bool(terminate_on_success)
         self.max_episode_steps = int(max_episode_steps)
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
@@ -143,12 +145,14 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
                                                    dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        # Per reset: the start shape's and the goal shape's uniforms (then the noise seed's, with a
+        # Per reset: the start shape's and the goal's uniforms (then the noise seed's, with a
         # noisy sensor, then the randomised robot's), as the single env draws them.
         self._noisy = self._sensor is not None and self._sensor.noisy
         self._n_random = uniforms_per_episode(n) if self.randomization is not None else 0
-        self._draws = _EpisodeDraws(self.num_envs, 2 * n + self._noisy + self._n_random)
-        self._goal_cols = np.zeros((2, self.num_envs))  # x row, y row: the layout the readout works in
+        self._n_episode = n + self.task.goal_uniforms
+        self._draws = _EpisodeDraws(self.num_envs, self._n_episode + self._noisy + self._n_random)
+        # Goal rows stored component-first (reach: an x row and a y row): the layout the readout works in.
+        self._goal_cols = np.zeros((self.task.goal_size, self.num_envs))
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._ended = np.zeros(self.num_envs, dtype=bool)
         self._everyone = np.ones(self.num_envs, dtype=bool)  # the info masks: every sub-env has every key
@@ -165,59 +169,33 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
             if s is not None:
                 self._draws.seed(i, s)
 
-    def _per_env(self, name: str, value, width: int, indices: np.ndarray) -> np.ndarray:
-        arr = np.asarray(value, dtype=np.float64)
-        if arr.shape == (width,):
-            arr = np.broadcast_to(arr, (len(indices), width))
-        elif arr.shape == (self.num_envs, width):
-            arr = arr[indices]
-        else:
-            raise ValueError(f"reset option {name!r} must have shape ({width},) or ({self.num_envs}, {width}), "
-                             f"got {arr.shape}")
-        return arr
-
-    def _reset_envs(self, indices: np.ndarray, options: Mapping[str, Any]) -> None:
-        # The same draws, in the same order, as ContinuumReachEnv.reset (start shape, then
-        # the goal's shape), scaled and the goals' kinematics done for all sub-envs at once.
-        n = self.robot.n_sections
+    def _reset_envs(self, indices: np.ndarray, options: Mapping[str, Any], goal_option: str | None = None) -> None:
+        # The same draws, in the same order, as ContinuumEnv.reset (start shape, then the goal),
+        # the task's episodes made for all sub-envs at once.
+        n, first = self.robot.n_sections, self._n_episode
         draws = self._draws.take(indices)
-        unit = draws[:, :2 * n].reshape(len(indices), 2, n)
-        kappa = self.task.kappa_from_unit(unit[:, 0])
-        goal = self.task.goal_of(self.task.kappa_from_unit(unit[:, 1]))
-        if options.get("kappa") is not None:
-            given = self._per_env("kappa", options["kappa"], self.robot.n_sections, indices)
-            kappa = np.array([self.robot.check_kappa(k, "reset option 'kappa'") for k in given])
-        if options.get("goal") is not None:
-            given = self._per_env("goal", options["goal"], 2, indices)
-            goal = self.task.check_goals(given)
-        if options.get("goal_kappa") is not None:
-            given = self._per_env("goal_kappa", options["goal_kappa"], n, indices)
-            goal = self.task.goal_of(np.array([self.robot.check_kappa(k, "reset option 'goal_kappa'") for k in given]))
+        kappa, goal = episode_from(self.task, draws[:, :first], options, goal_option, self.num_envs, indices)
         self._goal_cols[:, indices] = np.asarray(goal).T
         self._elapsed[indices] = 0
         self._ended[indices] = False
         params = sensed = None
         if self.randomization is not None:
-            params = draw(self.randomization, draws[:, 2 * n + self._noisy:], n)
+            params = draw(self.randomization, draws[:, first + self._noisy:], n)
             sensed = sensor_parameters(self.randomization, params)
             self.backend.reset(indices, kappa, params)
         else:
             self.backend.reset(indices, kappa)
         if self._sensor is not None:
             self._sensor.reset(indices, self.backend.tip_position[indices], self.backend.kappa[indices],
-                               noise_seed(draws[:, 2 * n]) if self._noisy else None, sensed)
+                               noise_seed(draws[:, first]) if self._noisy else None, sensed)
 
     def reset(self, *, seed=None, options: Mapping[str, Any] | None = None):
         options = dict(options or {})
-        check_goal_options(options)
-        known = RESET_OPTIONS + ("reset_mask",)
-        unknown = set(options) - set(known)
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; known: {', '.join(map(repr, known))}")
+        goal_option = check_reset_options(options, self.task, ("reset_mask",))
         self._seed(seed)
         mask = options.get("reset_mask")
         indices = np.arange(self.num_envs) if mask is None else np.flatnonzero(np.asarray(mask, dtype=bool))
-        self._reset_envs(indices, options)
+        self._reset_envs(indices, options, goal_option)
         obs, _, info = self._readout()
         if self._history is not None:
             self._history.reset(indices, obs[indices])
@@ -243,7 +221,7 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
             self._history.push(going_on, obs[going_on], np.asarray(actions, np.float32)[going_on])
             obs = self._history.view()
         failed = self.backend.failed
-        terminated = info["is_success"] & self.terminate_on_success
+        terminated = (info["is_success"] & self.terminate_on_success) | self.task.terminal(info)
         truncated = (self._elapsed >= self.max_episode_steps) | failed
         if failed.any():
             info["physics_failure"] = np.where(failed, self.backend.failures, "")
@@ -282,7 +260,9 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
                 seen_tip[sense_rows], seen_kappa[sense_rows] = self._sensor.sense(
                     tip[sense_rows], kappa[sense_rows], kappa_cmd[sense_rows], rows=sense_rows)
                 sensed = (seen_tip, seen_kappa)
-        obs, reward, info = self.task.readout(tip, self._goal_cols.T, kappa, kappa_cmd, sensed)
+        angle = backend.tip_angle if self.task.needs_angle else None
+        obs, reward, info = self.task.readout(tip, self._goal_cols.T, kappa, kappa_cmd, sensed, angle=angle,
+                                              elapsed=self._elapsed)
         info.update({f"_{key}": self._everyone for key in list(info)})
         return obs, reward, info
 
@@ -315,3 +295,6 @@ class ContinuumReachVectorEnv(gym.vector.VectorEnv):
 
     def close_extras(self, **kwargs) -> None:
         self.backend.close()
+
+
+ContinuumReachVectorEnv = ContinuumVectorEnv  # the name of the first round, when reach was the only task

@@ -56,7 +56,7 @@ API = [
     ("reset kappa shape", lambda: reset({"kappa": [1, 2]}), "must have shape (3,)"),
     ("reset goal unreachable", lambda: reset({"goal": [1.0, 1.0]}), "outside the reachable task space"),
     ("reset goal NaN", lambda: reset({"goal": [float("nan"), 0.1]}), "goal must be finite"),
-    ("reset goal shape", lambda: reset({"goal": [0.1, 0.1, 0.1]}), "goal must have shape (2,)"),
+    ("reset goal shape", lambda: reset({"goal": [0.1, 0.1, 0.1]}), "reset option 'goal' must have shape (2,)"),
     ("reset option name", lambda: reset({"wobble": 1}), "unknown reset option(s) ['wobble']"),
     ("goal twice", lambda: reset({"goal": [0, 0.3], "goal_kappa": [0, 0, 0]}), "both give the goal"),
     ("goal_kappa limits", lambda: reset({"goal_kappa": [0, 0, 30]}), "goal_kappa"),

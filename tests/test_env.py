@@ -202,7 +202,7 @@ def test_unknown_backend_and_misplaced_options():
 
 
 def test_goals_are_checked_in_batches_like_one_by_one(rng):
-    from continuum_mj.task import ReachTask
+    from continuum_mj.tasks import ReachTask
 
     task = ReachTask()
     goals = task.sample_goal(rng, (300,))
@@ -219,7 +219,7 @@ def test_goals_are_checked_in_batches_like_one_by_one(rng):
 
 
 def test_kappa_from_unit_draws_what_uniform_draws():
-    from continuum_mj.task import ReachTask
+    from continuum_mj.tasks import ReachTask
 
     task = ReachTask()
     ours = task.sample_kappa(np.random.default_rng(11), (500,))
@@ -228,7 +228,7 @@ def test_kappa_from_unit_draws_what_uniform_draws():
 
 
 def test_precise_reward_keeps_paying_near_the_goal():
-    from continuum_mj.task import ReachTask
+    from continuum_mj.tasks import ReachTask
 
     task = ReachTask(reward="precise")
     d = np.array([0.0, 0.0005, 0.001, 0.002, 0.005, 0.01, 0.1, 0.3])
@@ -243,7 +243,7 @@ def test_precise_reward_keeps_paying_near_the_goal():
 
 @pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
 def test_precise_observation_adds_a_log_scaled_error(backend):
-    from continuum_mj.task import ReachTask
+    from continuum_mj.tasks import ReachTask
 
     env = gym.make("ContinuumReach-v0", backend=backend, observation="precise", reward="precise")
     obs, info = env.reset(seed=2)
@@ -272,7 +272,7 @@ def boundary_shapes(rng, count):
 
 
 def test_no_reachable_goal_is_refused_even_on_the_faces_of_the_box():
-    from continuum_mj.task import ReachTask
+    from continuum_mj.tasks import ReachTask
 
     task = ReachTask()
     # Refused before the bound-aware search (issue 14): kappa = [16, 15.497, -0.638] reaches it to 1e-11 m.
@@ -284,7 +284,7 @@ def test_no_reachable_goal_is_refused_even_on_the_faces_of_the_box():
 def test_truly_unreachable_goals_are_all_refused():
     from scipy.spatial import cKDTree
 
-    from continuum_mj.task import ReachTask
+    from continuum_mj.tasks import ReachTask
 
     task = ReachTask()
     rng = np.random.default_rng(3)

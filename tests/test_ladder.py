@@ -14,7 +14,7 @@ from continuum_mj.evaluation import EvalProtocol, evaluate_policy
 from continuum_mj.ladder import LADDER, NAMES, in_ladder_order
 from continuum_mj.reachability import physical_reach, protocol_reach
 from continuum_mj.sensing import SensingConfig
-from continuum_mj.task import ReachTask
+from continuum_mj.tasks import ReachTask
 from continuum_mj.vector_env import ContinuumReachVectorEnv
 
 ROBOT = RobotSpec()

@@ -204,7 +204,7 @@ def test_shipped_policies_load_by_name_and_the_precise_one_ends_on_the_goal():
     assert {"ddpg_fast", "ddpg_precise"} <= set(shipped_names())
     fast, precise = load_policy("shipped"), load_policy("shipped:ddpg_precise")
     assert fast.name == "ddpg_fast" and precise.name == "ddpg_precise"
-    assert precise.env_kwargs == {"observation": "precise", "reward": "precise"}
+    assert precise.env_kwargs == {"task": "reach", "observation": "precise", "reward": "precise"}
     protocol = EvalProtocol(episodes=30)
     summary = evaluate_policy(precise.model, protocol, **precise.env_kwargs).summary()
     # 30 held-out episodes: the shipped precise policy ends within 2 mm on most of them.
@@ -216,7 +216,7 @@ def test_shipped_policies_load_by_name_and_the_precise_one_ends_on_the_goal():
 
 def test_the_shipped_ppo_policy_loads_without_pickle_and_reaches_its_goals():
     ppo = load_policy("shipped:ppo_fast")
-    assert ppo.config["algo"] == "ppo" and ppo.env_kwargs == {"observation": "default", "reward": "bonus"}
+    assert ppo.config["algo"] == "ppo" and ppo.env_kwargs == {"task": "reach", "observation": "default", "reward": "bonus"}
     summary = evaluate_policy(ppo.model, EvalProtocol(episodes=50)).summary()
     assert summary["success_final"]["value"] >= 0.95  # 99.0 % on the 1,000 held-out episodes
 

@@ -30,15 +30,22 @@ def test_make_vec_returns_the_native_env():
     assert envs.observation_space.shape == (8, 9) and envs.action_space.shape == (8, 3)
 
 
+# Each task's own info keys, compared beside the common ones.
+TASK_KEYS = {"ContinuumReach-v0": (), "ContinuumPose-v0": ("tip_angle", "angle_error", "reward_angle"),
+             "ContinuumTrack-v0": ("target",)}
+
+
+@pytest.mark.parametrize("env_id", sorted(TASK_KEYS))
 @pytest.mark.parametrize("backend,horizon,steps", [("kinematic", 4, 14), ("mujoco", 4, 14),
                                                    ("kinematic", 1, 40)])  # 20 resets: past 16 drawn ahead
-def test_matches_single_envs_step_by_step_with_autoreset(backend, horizon, steps):
+def test_matches_single_envs_step_by_step_with_autoreset(env_id, backend, horizon, steps):
     n = 3
     kwargs = dict(backend=backend, terminate_on_success=False)
     if backend == "mujoco":
         kwargs["preset"] = "default"
-    vec = ContinuumReachVectorEnv(n, max_episode_steps=horizon, **kwargs)
-    singles = [gym.make("ContinuumReach-v0", max_episode_steps=horizon, **kwargs) for _ in range(n)]
+    vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=horizon,
+                       **kwargs).unwrapped
+    singles = [gym.make(env_id, max_episode_steps=horizon, **kwargs) for _ in range(n)]
     obs, info = vec.reset(seed=100)
     for i, env in enumerate(singles):
         single_obs, single_info = env.reset(seed=100 + i)
@@ -61,7 +68,7 @@ def test_matches_single_envs_step_by_step_with_autoreset(backend, horizon, steps
             assert_same(obs[i], expected[0])
             assert_same(reward[i], expected[1])
             assert terminated[i] == expected[2] and truncated[i] == expected[3]
-            for key in KEYS:
+            for key in KEYS + TASK_KEYS[env_id]:
                 assert_same(info[key][i], expected_info[key])
 
 

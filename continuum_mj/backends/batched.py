@@ -6,7 +6,7 @@ runs their physics together with `mujoco.rollout` on native threads, which
 is how evaluation runs many MuJoCo episodes together.
 
 Both offer: ``reset(indices, kappa)``, ``step(kappa_rate)`` for all robots, and
-the readouts ``tip_position`` (B, 2), ``kappa`` (B, N), ``kappa_cmd`` (B, N),
+the readouts ``tip_position`` (B, 2), ``tip_angle`` (B,), ``kappa`` (B, N), ``kappa_cmd`` (B, N),
 ``failed`` (B,) bool and ``failures`` (B,) (None or the reason).  Readouts are
 arrays the batch never modifies afterwards (read-only views or new arrays), so
 callers may keep them without copying.
@@ -103,6 +103,12 @@ class KinematicBatch:
     @property
     def kappa(self) -> np.ndarray:
         return self._shape_cols.T
+
+    @property
+    def tip_angle(self) -> np.ndarray:
+        """(B,) rad: the sum of the sections' bending angles, with each robot's own lengths."""
+        lengths = self._lengths[:, None] if self.plant is None else self.plant.lengths
+        return (self._shape_cols * lengths).sum(axis=0)
 
     @property
     def kappa_cmd(self) -> np.ndarray:
@@ -231,6 +237,10 @@ class MujocoBatch:
     @property
     def kappa(self) -> np.ndarray:
         return np.array([robot.kappa for robot in self.robots])
+
+    @property
+    def tip_angle(self) -> np.ndarray:
+        return np.array([robot.tip_angle for robot in self.robots])
 
     @property
     def kappa_cmd(self) -> np.ndarray:

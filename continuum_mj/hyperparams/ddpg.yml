@@ -24,7 +24,7 @@ ContinuumReach-v0:
     net_arch: [128, 256, 256, 128]
     activation_fn: relu
   # Ours: tuned to learn the task on a 2-core CPU in minutes.
-  fast:
+  fast: &ddpg_fast
     env_kwargs: {observation: default, reward: bonus}
     n_envs: 16
     n_timesteps: 150000
@@ -91,3 +91,12 @@ ContinuumReach-v0:
     noise_std: 0.2
     net_arch: [256, 256]
     activation_fn: relu
+# The other tasks of the suite start from the reach task's `fast` preset (one definition, YAML
+# anchors); each keeps its own block, so a task's tuning is one edit here.
+ContinuumPose-v0:
+  fast: *ddpg_fast
+ContinuumTrack-v0:
+  # Tracking is scored in millimetres: the log-scaled reward keeps paying for each one.
+  fast:
+    <<: *ddpg_fast
+    env_kwargs: {observation: default, reward: precise}

@@ -8,7 +8,7 @@ ContinuumReach-v0:
   # held-out episodes), this one reached 98.5 % on the validation episodes after 225,000 steps
   # and 99.0 % held-out at the end; 16 envs x 256 steps, lr 3e-4, gamma 0.98, batch 256 learned
   # more slowly (95 % success on its training episodes at 0.68 M steps, this one 99 %).
-  fast:
+  fast: &ppo_fast
     env_kwargs: {observation: default, reward: bonus}
     n_envs: 32
     n_timesteps: 1000000
@@ -23,3 +23,12 @@ ContinuumReach-v0:
     ent_coef: 0.0
     net_arch: [256, 256]
     activation_fn: tanh
+# The other tasks of the suite start from the reach task's `fast` preset (one definition, YAML
+# anchors); each keeps its own block, so a task's tuning is one edit here.
+ContinuumPose-v0:
+  fast: *ppo_fast
+ContinuumTrack-v0:
+  # Tracking is scored in millimetres: the log-scaled reward keeps paying for each one.
+  fast:
+    <<: *ppo_fast
+    env_kwargs: {observation: default, reward: precise}

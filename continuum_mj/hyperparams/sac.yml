@@ -15,7 +15,7 @@ ContinuumReach-v0:
     gradient_steps: 1
     net_arch: [128, 256, 256, 128]
     activation_fn: relu
-  fast:
+  fast: &sac_fast
     env_kwargs: {observation: default, reward: bonus}
     n_envs: 16
     n_timesteps: 150000
@@ -30,3 +30,12 @@ ContinuumReach-v0:
     gradient_steps: 4
     net_arch: [256, 256]
     activation_fn: relu
+# The other tasks of the suite start from the reach task's `fast` preset (one definition, YAML
+# anchors); each keeps its own block, so a task's tuning is one edit here.
+ContinuumPose-v0:
+  fast: *sac_fast
+ContinuumTrack-v0:
+  # Tracking is scored in millimetres: the log-scaled reward keeps paying for each one.
+  fast:
+    <<: *sac_fast
+    env_kwargs: {observation: default, reward: precise}

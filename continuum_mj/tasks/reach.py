@@ -1,8 +1,8 @@
-"""The reach task: goal sampling, observation, reward and success.
+"""The reach task (``ContinuumReach-v0``): bring the tip to a goal point.
 
 `ReachTask` reads only Backend readouts (tip, curvatures), so the same task
 runs on every backend, single or batched: every method works on arrays with
-any leading batch dimensions.
+any leading batch dimensions.  The Task contract is `continuum_mj.tasks.base`.
 """
 
 from __future__ import annotations
@@ -10,26 +10,20 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from typing import Literal
+from typing import ClassVar, Literal
 
 import numpy as np
 
 from continuum_mj import kinematics
-from continuum_mj.spec import RobotSpec
+from continuum_mj.tasks.base import (ERROR_GAIN, PRECISION_SCALE, REWARDS as _SHARED_REWARDS, SUCCESS_BONUS,
+                                     Task, components_first as _components_first,
+                                     curvature_affine, error_columns as _error_columns, log_scaled)
 
 ObservationMode = Literal["default", "precise", "paper"]
 RewardMode = Literal["distance", "bonus", "precise", "precise_bonus", "paper"]
 OBSERVATIONS = ("default", "precise", "paper")
-REWARDS = ("distance", "bonus", "precise", "precise_bonus", "paper")
-
-# The goal-minus-tip observation is scaled by ERROR_GAIN / L: errors of a few
-# millimetres, which decide success, must be visible to the policy.
-ERROR_GAIN = 10.0
-# Reward "bonus": added on every step the tip is within tolerance.
-SUCCESS_BONUS = 0.5
-# Reward "precise" and the log-scaled error of observation "precise": ln(1 + d / PRECISION_SCALE),
-# a slope of 1 / PRECISION_SCALE at the goal where -d / L has only 1 / L.
-PRECISION_SCALE = 5e-4  # m
+REWARDS = _SHARED_REWARDS + ("paper",)
+__all__ = ["ERROR_GAIN", "OBSERVATIONS", "PRECISION_SCALE", "REWARDS", "SUCCESS_BONUS", "ReachTask"]
 
 # A goal whose closest reachable tip is farther than this is outside the task space.
 REACHABLE_WITHIN = 1e-5  # m
@@ -37,20 +31,8 @@ REACHABLE_WITHIN = 1e-5  # m
 REACH_QUICK_STARTS, REACH_STARTS = 8, 64
 
 
-def _components_first(values: np.ndarray) -> np.ndarray:
-    """(..., C) as a (C, ...) view (``.T`` for the common 2-D case: np.moveaxis costs more than the math)."""
-    return values.T if values.ndim == 2 else np.moveaxis(values, -1, 0)
-
-
-def _error_columns(tip_c: np.ndarray, goal_c: np.ndarray):
-    """goal - tip (2, ...) and the distance, from component-first arrays."""
-    delta_c = goal_c - tip_c
-    squares = delta_c * delta_c
-    return delta_c, np.sqrt(squares[0] + squares[1])
-
-
 @dataclasses.dataclass(frozen=True)
-class ReachTask:
+class ReachTask(Task):
     """Reach a goal point with the tip.
 
     observation:
@@ -75,18 +57,15 @@ class ReachTask:
     tolerance: success when d < tolerance (m); the paper-era code used 0.01.
     """
 
-    spec: RobotSpec = dataclasses.field(default_factory=RobotSpec)
-    observation: ObservationMode = "default"
-    reward: RewardMode = "distance"
-    tolerance: float = 0.01
+    name: ClassVar[str] = "reach"
+    env_id: ClassVar[str] = "ContinuumReach-v0"
+    observations: ClassVar[tuple[str, ...]] = OBSERVATIONS
+    rewards: ClassVar[tuple[str, ...]] = REWARDS
+    goal_option_widths: ClassVar[dict[str, str]] = {"goal": "goal", "goal_kappa": "sections"}
 
-    def __post_init__(self) -> None:
-        if self.observation not in OBSERVATIONS:
-            raise ValueError(f"observation must be one of {list(OBSERVATIONS)}, got {self.observation!r}")
-        if self.reward not in REWARDS:
-            raise ValueError(f"reward must be one of {list(REWARDS)}, got {self.reward!r}")
-        if not (np.isfinite(self.tolerance) and self.tolerance > 0):
-            raise ValueError(f"tolerance must be a positive number of metres, got {self.tolerance!r}")
+    @property
+    def goal_size(self) -> int:
+        return 2
 
     # -- derived ---------------------------------------------------------
     @property
@@ -111,23 +90,19 @@ class ReachTask:
         return -bound, bound
 
     # -- episode start ---------------------------------------------------
-    def sample_kappa(self, rng: np.random.Generator, batch: tuple[int, ...] = ()) -> np.ndarray:
-        """Curvatures uniform within the limits, as the paper's code samples them."""
-        return self.kappa_from_unit(rng.random(batch + (self.spec.n_sections,)))
-
-    def kappa_from_unit(self, unit: np.ndarray) -> np.ndarray:
-        """Curvatures from uniform [0, 1) draws: the same numbers as ``rng.uniform(kappa_min, kappa_max)``
-        on those draws, so a batch of envs can draw for each sub-env and scale all at once."""
-        spec = self.spec
-        return spec.kappa_min + (spec.kappa_max - spec.kappa_min) * unit
-
-    def sample_goal(self, rng: np.random.Generator, batch: tuple[int, ...] = ()) -> np.ndarray:
-        """A reachable goal: the tip of another uniformly sampled shape."""
-        return self.goal_of(self.sample_kappa(rng, batch))
+    def goals_from_unit(self, unit: np.ndarray) -> np.ndarray:
+        """Reachable goals: the tips of shapes drawn uniformly within the limits."""
+        return self.goal_of(self.kappa_from_unit(unit))
 
     def goal_of(self, kappa: np.ndarray) -> np.ndarray:
         """The goal point a sampled shape stands for: its tip."""
         return kinematics.forward(kappa, self.spec.lengths_array)[..., :2]
+
+    def goals_from_option(self, name: str, values: np.ndarray) -> np.ndarray:
+        """``goal``: points, checked reachable; ``goal_kappa``: the tips of those shapes."""
+        if name == "goal_kappa":
+            return self.goal_of(self.check_witnesses(values))
+        return self.check_goals(values)
 
     def check_goal(self, goal) -> np.ndarray:
         """``goal`` as an (x, y) array, or a ValueError if malformed or unreachable."""
@@ -147,21 +122,27 @@ class ReachTask:
         for goal in goals[np.hypot(goals[:, 0], goals[:, 1]) > spec.total_length]:
             raise ValueError(f"goal {goal.tolist()} is outside the reachable task space "
                              f"(farther than the robot's length {spec.total_length} m from the base)")
-        # A few starting points settle almost every reachable goal; only the others get the
-        # full search.  Its first starts are these, so the verdict is the full search's.
-        residual = self._closest_reach(goals, starts=REACH_QUICK_STARTS)
-        unsure = np.flatnonzero(residual > REACHABLE_WITHIN)
-        if len(unsure):
-            residual[unsure] = self._closest_reach(goals[unsure], starts=REACH_STARTS)
+        residual = self.closest_residual(goals)
         unreachable = residual > REACHABLE_WITHIN
         for goal, miss in zip(goals[unreachable], residual[unreachable]):
             raise ValueError(f"goal {goal.tolist()} is outside the reachable task space "
                              f"(closest reachable tip is {miss * 1000:.2f} mm away)")
         return goals
 
-    def _closest_reach(self, goals: np.ndarray, starts: int) -> np.ndarray:
+    def closest_residual(self, goals: np.ndarray) -> np.ndarray:
+        """How far (m) the nearest reachable tip (point or pose: `kinematics.inverse`) is from each
+        goal.  A few starting points settle almost every reachable goal; only the others get the
+        full search.  Its first starts are these, so the verdict is the full search's."""
         spec = self.spec
-        return kinematics.inverse(goals, spec.lengths_array, spec.kappa_min, spec.kappa_max, starts=starts)[1]
+
+        def search(rows, starts):
+            return kinematics.inverse(rows, spec.lengths_array, spec.kappa_min, spec.kappa_max, starts=starts)[1]
+
+        residual = search(goals, REACH_QUICK_STARTS)
+        unsure = np.flatnonzero(residual > REACHABLE_WITHIN)
+        if len(unsure):
+            residual[unsure] = search(goals[unsure], REACH_STARTS)
+        return residual
 
     # -- per step --------------------------------------------------------
     # One robot is computed on Python floats and small arrays (numpy's per-call
@@ -214,19 +195,17 @@ class ReachTask:
 
     def _log_error(self, delta):
         """sign(e) ln(1 + |e| / s) / ln(1 + L / s) of each error component (observation "precise")."""
-        return np.sign(delta) * np.log1p(np.abs(delta) / PRECISION_SCALE) / math.log1p(
-            self.spec.total_length / PRECISION_SCALE)
+        return log_scaled(delta, PRECISION_SCALE, self.spec.total_length)
 
     @functools.cached_property
     def _observation_affine(self) -> tuple[np.ndarray, np.ndarray]:
         """obs = raw * scale + offset for raw = (tip, goal, goal - tip, kappa)."""
         spec = self.spec
-        mid = 0.5 * (spec.kappa_min + spec.kappa_max)
-        half = 0.5 * (spec.kappa_max - spec.kappa_min)
+        curvature_scale, curvature_offset = curvature_affine(spec)
         n = spec.n_sections
         scale = np.concatenate([np.full(4, 1.0 / spec.total_length), np.full(2, ERROR_GAIN / spec.total_length),
-                                np.full(n, 1.0 / half)])
-        offset = np.concatenate([np.zeros(6), np.full(n, -mid / half)])
+                                np.full(n, curvature_scale)])
+        offset = np.concatenate([np.zeros(6), np.full(n, curvature_offset)])
         return scale, offset
 
     def decode(self, observation) -> dict[str, np.ndarray]:
@@ -237,11 +216,18 @@ class ReachTask:
         raw = (np.asarray(observation, dtype=np.float64)[..., :len(scale)] - offset) / scale
         return {"tip": raw[..., 0:2], "goal": raw[..., 2:4], "error": raw[..., 4:6], "kappa": raw[..., 6:]}
 
-    def readout(self, tip: np.ndarray, goal: np.ndarray, kappa: np.ndarray, kappa_cmd: np.ndarray,
-                sensed: tuple[np.ndarray, np.ndarray] | None = None):
-        """(observation, reward, info) from a backend's readouts; batched over leading dimensions.
+    def servo(self, observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(curvatures, error, Jacobian) from a default or precise observation: what a resolved-rate
+        controller drives to zero (goal - tip, m) and d(error)/d(kappa)'s negative, d(tip)/d(kappa)."""
+        readouts = self.decode(observation)
+        return readouts["kappa"], readouts["error"], kinematics.jacobian(readouts["kappa"], self.spec.lengths_array)
 
-        The one place that defines what every env puts in ``info``.  ``tip``,
+    def readout(self, tip: np.ndarray, goal: np.ndarray, kappa: np.ndarray, kappa_cmd: np.ndarray,
+                sensed: tuple[np.ndarray, np.ndarray] | None = None, *, angle=None, elapsed=None):
+        """(observation, reward, info) from a backend's readouts; batched over leading dimensions
+        (`Task.readout`; the reach task needs neither ``angle`` nor ``elapsed``).
+
+        The one place that defines what ``info`` holds for a point target.  ``tip``,
         ``kappa`` and ``kappa_cmd`` go into ``info`` as passed (backends hand out
         arrays they never modify afterwards); ``goal``, which an env keeps for
         the whole episode, is copied (Gymnasium: infos of two calls share no data).
@@ -271,20 +257,9 @@ class ReachTask:
         """Tip-to-goal distance (m); the expression `readout` evaluates."""
         return _error_columns(_components_first(np.asarray(tip)), _components_first(np.asarray(goal)))[1]
 
-    def reward_terms(self, distance):
-        """Reward and its named terms (they add up to the reward)."""
+    def reward_terms(self, distance, success=None):
+        """Reward and its named terms (they add up to the reward); "paper" is -d^2 (m^2)."""
         if self.reward == "paper":
             value = -distance * distance
             return value, {"reward_distance": value}
-        if self.reward in ("precise", "precise_bonus"):
-            scale = math.log1p(self.spec.total_length / PRECISION_SCALE)
-            value = -np.log1p(distance / PRECISION_SCALE) / scale
-        else:
-            value = -distance / self.spec.total_length
-        if self.reward in ("bonus", "precise_bonus"):
-            bonus = SUCCESS_BONUS * self.is_success(distance)
-            return value + bonus, {"reward_distance": value, "reward_success": bonus}
-        return value, {"reward_distance": value}
-
-    def is_success(self, distance):
-        return distance < self.tolerance
+        return super().reward_terms(distance, success)

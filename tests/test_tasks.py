@@ -1,0 +1,290 @@
+"""The task suite: the Task contract, the pose and tracking tasks, checked against closed forms."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import continuum_mj
+from continuum_mj import kinematics
+from continuum_mj.baselines import JacobianController
+from continuum_mj.evaluation import EvalProtocol, EvaluationResult, evaluate_policy
+from continuum_mj.tasks import ENV_IDS, PoseTask, TrackTask, make_task
+from continuum_mj.tasks.track import RATE_MARGIN, SPEED, START_SPREAD, WARMUP_STEPS
+
+LENGTHS = np.full(3, 0.1)
+
+
+def test_every_task_is_registered_on_the_one_generic_env():
+    assert set(continuum_mj.ENV_IDS) == {"ContinuumReach-v0", "ContinuumPose-v0", "ContinuumTrack-v0"}
+    for env_id, task in ENV_IDS.items():
+        spec = gym.spec(env_id)
+        assert spec.entry_point == "continuum_mj.envs:ContinuumEnv" and spec.kwargs["task"] == task
+        assert spec.max_episode_steps == 200
+
+
+@pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
+@pytest.mark.parametrize("env_id", ["ContinuumPose-v0", "ContinuumTrack-v0"])
+def test_checkers_pass_for_every_task(env_id, backend):
+    env = gym.make(env_id, backend=backend)
+    gym_check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(env.unwrapped, warn=True)
+    obs, info = env.reset(seed=3)
+    for _ in range(30):  # the observation stays inside its bounds under random actions
+        obs, *_ = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs)
+
+
+def test_unknown_task_and_task_options_are_one_line():
+    with pytest.raises(ValueError, match="unknown task 'grasp'"):
+        make_task("grasp")
+    with pytest.raises(ValueError, match=r"unknown task option\(s\) \['speed'\] for ContinuumPose-v0"):
+        gym.make("ContinuumPose-v0", task_options={"speed": 1})
+    with pytest.raises(ValueError, match="paths must be a non-empty subset"):
+        gym.make("ContinuumTrack-v0", task_options={"paths": ["spiral"]})
+    with pytest.raises(ValueError, match="angle_tolerance must be a positive"):
+        gym.make("ContinuumPose-v0", task_options={"angle_tolerance": -1})
+
+
+# -- pose -----------------------------------------------------------------------------------------
+def test_pose_goals_are_tip_poses_of_their_witnesses_and_the_ik_recovers_them(rng):
+    task = PoseTask()
+    witness = task.kappa_from_unit(rng.random((200, 3)))
+    goals = task.goals_from_option("goal_kappa", witness)
+    np.testing.assert_allclose(goals[:, 2], witness @ LENGTHS, rtol=0, atol=1e-12)  # theta = sum l_k kappa_k
+    np.testing.assert_array_equal(task.check_goals(goals), goals)  # every one reachable
+    found, residual = kinematics.inverse(goals, LENGTHS, -4, 16, starts=16)
+    assert residual.max() < 1e-9
+    np.testing.assert_allclose(kinematics.forward(found, LENGTHS), goals, atol=1e-9)
+
+
+def test_unreachable_poses_are_refused():
+    task = PoseTask()
+    x, y, theta = kinematics.forward(np.array([2.0, 3.0, 4.0]), LENGTHS)
+    with pytest.raises(ValueError, match="not reachable"):  # a reachable point with the wrong angle
+        task.check_goals([[x, y, theta + 1.0]])
+    with pytest.raises(ValueError, match="outside the tip angles"):
+        task.check_goals([[x, y, 6.0]])
+    env = gym.make("ContinuumPose-v0")
+    with pytest.raises(ValueError, match=r"reset option 'goal' must have shape \(3,\)"):
+        env.reset(options={"goal": [x, y]})
+    obs, info = env.reset(options={"goal": [x, y, theta]})
+    np.testing.assert_array_equal(info["goal"], [x, y, theta])
+
+
+def test_pose_success_needs_both_tolerances_and_five_degrees_weigh_as_one_centimetre():
+    task = PoseTask()
+    assert task.success_of(0.009, math.radians(4.9)) and not task.success_of(0.011, 0.0)
+    assert not task.success_of(0.0, math.radians(5.1))
+    _, terms = task.reward_terms(0.01, False, math.radians(5.0))
+    assert terms["reward_angle"] == pytest.approx(terms["reward_distance"], rel=1e-12)
+    reward, terms = PoseTask(reward="bonus").reward_terms(0.001, True, 0.01)
+    assert reward == pytest.approx(sum(terms.values())) and terms["reward_success"] == 0.5
+
+
+def test_pose_observation_shows_the_angles_and_the_controller_reads_them_back():
+    env = gym.make("ContinuumPose-v0")
+    obs, info = env.reset(seed=5)
+    task = env.unwrapped.task
+    assert obs.shape == (12,)
+    assert info["angle_error"] == pytest.approx(info["goal"][2] - info["tip_angle"])
+    assert info["tip_angle"] == pytest.approx(float(info["kappa"] @ LENGTHS))
+    kappa, error, jac = task.servo(obs)
+    np.testing.assert_allclose(kappa, info["kappa"], atol=1e-5)
+    np.testing.assert_allclose(error[:2], info["goal"][:2] - info["tip"], atol=1e-6)
+    assert error[2] == pytest.approx(task.metres_per_radian * info["angle_error"], rel=1e-5)
+    # The pose Jacobian against central differences of (x, y, w theta).
+    w, h = task.metres_per_radian, 1e-6
+    numeric = np.stack([(np.array([*kinematics.forward(kappa + h * e, LENGTHS)[:2],
+                                   w * kinematics.forward(kappa + h * e, LENGTHS)[2]])
+                         - np.array([*kinematics.forward(kappa - h * e, LENGTHS)[:2],
+                                     w * kinematics.forward(kappa - h * e, LENGTHS)[2]])) / (2 * h)
+                        for e in np.eye(3)], axis=1)
+    np.testing.assert_allclose(jac, numeric, atol=1e-8)
+
+
+def test_the_square_pose_jacobian_controller_reaches_an_interior_pose_exactly():
+    """Away from the limits, resolved rate on the 3 x 3 pose Jacobian is Newton's method on
+    the pose: it ends on the goal's unique solution."""
+    task = PoseTask()
+    controller = JacobianController(task=task)
+    env = gym.make("ContinuumPose-v0")
+    goal_kappa = np.array([5.0, 7.0, 9.0])
+    obs, _ = env.reset(options={"kappa": [6.0, 6.0, 8.0], "goal_kappa": goal_kappa})
+    for _ in range(60):
+        obs, _, _, _, info = env.step(controller.predict(obs)[0])
+    np.testing.assert_allclose(info["kappa"], goal_kappa, atol=1e-4)
+    assert info["is_success"] and abs(info["angle_error"]) < 1e-5
+
+
+# -- tracking -------------------------------------------------------------------------------------
+def test_path_shapes_are_their_closed_forms():
+    task = TrackTask()
+    times = np.linspace(0.0, 20.0, 201)
+    circle = np.zeros(task.goal_size)
+    circle[:7] = [0, -0.1, 0.2, 0.02, 0.02, 0.3, 0.5]
+    points = task.target(np.broadcast_to(circle, (len(times), task.goal_size)), times)
+    np.testing.assert_allclose(np.hypot(points[:, 0] + 0.1, points[:, 1] - 0.2), 0.02, atol=1e-15)
+    eight = circle.copy()
+    eight[[0, 3, 4]] = [1, 0.03, 0.01]
+    points = task.target(np.broadcast_to(eight, (len(times), task.goal_size)), times)
+    u = 0.3 * times + 0.5
+    np.testing.assert_allclose(points, np.stack([-0.1 + 0.03 * np.sin(u), 0.2 + 0.01 * np.sin(2 * u)], -1),
+                               atol=1e-15)
+    curve = np.zeros(task.goal_size)
+    curve[0] = 2
+    curve[7:10], curve[10:13], curve[13:16], curve[16:19] = [2, 5, 8], [1, 2, 3], [0.2, 0.1, 0.3], [0, 1, 2]
+    shapes = np.array([2, 5, 8]) + np.array([1, 2, 3]) * np.sin(np.outer(times, [0.2, 0.1, 0.3]) + [0, 1, 2])
+    np.testing.assert_allclose(task.target(np.broadcast_to(curve, (len(times), task.goal_size)), times),
+                               kinematics.forward(shapes, LENGTHS)[:, :2], atol=1e-15)
+
+
+def test_drawn_paths_are_feasible_within_the_rate_limit_and_batch_independent():
+    task = TrackTask()
+    seeds = np.arange(60) * 7919
+    paths, first = task.sample_paths(seeds)
+    kinds = paths[:, 0]
+    assert {0, 1, 2} <= set(kinds.tolist())
+    feasible, again = task.witness(paths)
+    assert feasible.all()
+    np.testing.assert_allclose(kinematics.forward(first, LENGTHS)[:, :2], task.target(paths, np.zeros(60)),
+                               atol=1e-4)
+    # Circles and figure-eights move no faster than the top speed (finite differences along the path).
+    times = np.arange(201) * 0.1
+    for row in paths[kinds < 2]:
+        points = task.target(np.broadcast_to(row, (len(times), task.goal_size)), times)
+        assert np.linalg.norm(np.diff(points, axis=0), axis=1).max() / 0.1 <= SPEED[1] * 1.001
+    # Curve witnesses stay within the limits and RATE_MARGIN of the rate limit.
+    for row in paths[kinds == 2]:
+        shapes = task.curve_shape(np.broadcast_to(row, (len(times), task.goal_size)), times)
+        assert shapes.min() >= -4 - 1e-9 and shapes.max() <= 16 + 1e-9
+        assert np.abs(np.diff(shapes, axis=0)).max() <= RATE_MARGIN * 0.1 + 1e-9
+    # A path is its seed's, whichever batch draws it.
+    alone, _ = task.sample_paths(seeds[[5]])
+    np.testing.assert_array_equal(alone[0], paths[5])
+
+
+def test_every_drawn_path_is_followed_by_its_witness_through_the_env():
+    """Feasibility checked on the env itself: the witness shapes, replayed as actions, stay within
+    RATE_MARGIN of the rate limit and keep the tip on the target (within 0.1 mm) at every step."""
+    task = TrackTask()
+    paths, _ = task.sample_paths(np.arange(24) * 104729)
+    feasible, shapes = task.witness_shapes(paths)
+    assert feasible.all() and shapes.shape == (24, 201, 3)
+    env = gym.make("ContinuumTrack-v0").unwrapped
+    for path, witness in zip(paths, shapes):
+        env.reset(options={"kappa": witness[0], "goal": path})
+        for k in range(1, 201):
+            action = (witness[k] - env.backend.kappa) / 0.1
+            assert np.abs(action).max() <= RATE_MARGIN + 1e-6
+            *_, info = env.step(action)
+            assert info["distance"] < 1e-4
+
+
+def test_the_feed_forward_jacobian_baseline_tracks_most_paths_to_a_millimetre():
+    """The greedy baseline does not use the redundancy: on some paths it runs into a curvature
+    limit the witness avoids.  On the others it tracks within 1 mm after the warm-up."""
+    result = evaluate_policy(JacobianController(task=TrackTask()), EvalProtocol(episodes=60), task="track")
+    tracked = result.distance[:, 1 + WARMUP_STEPS:].max(axis=1) < 1e-3
+    assert tracked.mean() >= 0.9
+    lost = np.flatnonzero(~tracked)
+    assert np.all((result.kappa[lost] <= -4 + 1e-9).any(axis=(1, 2)) | (result.kappa[lost] >= 16 - 1e-9).any(axis=(1, 2)))
+    assert result.summary()["tracking_error_mm"]["mean"] < 1.0
+
+
+def test_tracking_starts_near_its_path_and_observes_the_coming_displacement():
+    env = gym.make("ContinuumTrack-v0")
+    obs, info = env.reset(seed=11)
+    task = env.unwrapped.task
+    assert info["distance"] < 3 * START_SPREAD * 0.3 * 0.3  # a few centimetres at most
+    obs, _, _, _, info = env.step(np.zeros(3))
+    ahead = task.target(info["goal"], 2 * 0.1) - info["target"]
+    np.testing.assert_allclose(obs[-2:], ahead / (task.top_speed * 0.1), rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(info["target"], task.target(info["goal"], 0.1), atol=0)
+
+
+def test_infeasible_or_malformed_paths_are_refused():
+    env = gym.make("ContinuumTrack-v0")
+    task = env.unwrapped.task
+    path = np.zeros(task.goal_size)
+    path[:7] = [0, -0.1, 0.2, 0.2, 0.2, 0.05, 0.0]  # a circle of 20 cm: outside the task space
+    with pytest.raises(ValueError, match="path 0 is not feasible"):
+        env.reset(options={"goal": path})
+    path[0] = 7
+    with pytest.raises(ValueError, match="path kind must be 0"):
+        env.reset(options={"goal": path})
+
+
+# -- evaluation -----------------------------------------------------------------------------------
+def test_evaluation_keeps_the_task_and_its_records(tmp_path):
+    protocol = EvalProtocol(episodes=12)
+    result = evaluate_policy(JacobianController(task=PoseTask()), protocol, task="pose")
+    assert result.extras["angle_error"].shape == result.distance.shape
+    # Success is the task's rule: both tolerances at the final step.
+    expected = (result.distance[:, -1] < 0.01) & (np.abs(result.extras["angle_error"][:, -1]) < math.radians(5))
+    np.testing.assert_array_equal(result.success_final, expected)
+    paths = result.save(tmp_path)
+    loaded = EvaluationResult.load(paths["npz"])
+    assert loaded.task_name == "pose"
+    np.testing.assert_array_equal(loaded.extras["angle_error"], result.extras["angle_error"])
+    assert loaded.summary()["final_angle_error_deg"] == result.summary()["final_angle_error_deg"]
+    # The same protocol draws the same episodes every time, per task.
+    a, b = protocol.draw(TrackTask()), protocol.draw(TrackTask())
+    np.testing.assert_array_equal(a[1], b[1])
+
+
+# -- every command per task id ----------------------------------------------------------------------
+def _cli(cwd, *args, timeout=600):
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", *args], capture_output=True, text=True,
+                         cwd=cwd, timeout=timeout)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+PPO_TINY = ["--algo", "ppo", "--set", "n_envs=4", "--set", "n_steps=64", "--set", "batch_size=64",
+            "--set", "net_arch=[16]", "--set", "n_epochs=1"]
+
+
+@pytest.mark.parametrize("env_id", ["ContinuumPose-v0", "ContinuumTrack-v0"])
+def test_train_evaluate_gap_and_render_run_per_task_id(env_id, tmp_path):
+    _cli(tmp_path, "train", "--env", env_id, "--steps", "256", *PPO_TINY, "--runs-dir", "runs", "--no-progress",
+         "--eval-episodes", "2", "--eval-freq", "256")
+    (run,) = (tmp_path / "runs").iterdir()
+    assert run.name.startswith(env_id)
+    import yaml
+
+    assert yaml.safe_load((run / "config.yaml").read_text())["env_id"] == env_id
+    task_column = "final angle err." if env_id == "ContinuumPose-v0" else "tracking err. mean mm"
+    text = _cli(tmp_path, "evaluate", str(run), "--episodes", "3", "--horizon", "5")
+    assert "| kinematic | 3 |" in text and task_column in text
+    text = _cli(tmp_path, "gap", str(run), "--presets", "default", "--episodes", "3", "--horizon", "5")
+    assert "mujoco:default" in text and task_column in text
+    _cli(tmp_path, "render", str(run), "--side-by-side", "--episodes", "1", "--horizon", "3", "--frames-per-step", "1",
+         "--format", "gif", "--width", "160", "--height", "120", "--no-progress")
+    assert len(list((run / "videos").glob("*.gif"))) == 1
+
+
+def test_the_benchmark_runs_on_another_task(tmp_path):
+    text = _cli(tmp_path, "benchmark", "--env", "ContinuumTrack-v0", "--algos", "ppo", "--seeds", "1", "--steps", "256",
+                *PPO_TINY[2:], "--episodes", "5", "--presets", "default", "--workers", "2", "--out", "bench",
+                timeout=900)
+    assert "| jacobian |" in text and "| dls_nullspace |" in text and "tracking error mean mm" in text
+    import json
+
+    table = json.loads((tmp_path / "bench" / "leaderboard.json").read_text())
+    assert set(table["rows"]) == {"ppo", "jacobian", "dls_nullspace"}
+    record = json.loads((tmp_path / "bench" / "trials" / "ppo__seed0" / "trial.json").read_text())
+    assert record["trial"]["env_id"] == "ContinuumTrack-v0" and record["summaries"][0]["task"] == "track"
+
+
+def test_a_baseline_that_does_not_apply_to_the_task_is_one_line():
+    from continuum_mj.leaderboard import plan_trials
+
+    with pytest.raises(ValueError, match="baseline 'oracle' does not apply to ContinuumPose-v0"):
+        plan_trials(["ppo"], 1, baselines=["oracle"], env_id="ContinuumPose-v0")

@@ -166,8 +166,9 @@ class OracleController(_Controller):
     A plan is made for a sub-env whenever its goal differs from the one it had at the previous
     call (a new episode in that slot of the batch), from the curvatures it shows then."""
 
-    def __init__(self, robot: RobotSpec | None = None, within: float = 0.0, starts: int = 32, seed: int = 0):
-        super().__init__(robot)
+    def __init__(self, robot: RobotSpec | None = None, within: float = 0.0, starts: int = 32, seed: int = 0,
+                 task: Task | None = None):
+        super().__init__(robot, task)
         length = self.robot.total_length
         if not (isinstance(within, (int, float)) and 0 <= within < length):
             raise ValueError(f"OracleController.within must be a distance in [0, {length:g}) m, got {within!r}")
@@ -176,7 +177,7 @@ class OracleController(_Controller):
         self._plans: np.ndarray | None = None
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
-        readouts = self._task.decode(observation)
+        readouts = self._task.point.decode(observation)  # (the reach layout leads every point task's)
         goal, kappa = np.atleast_2d(readouts["goal"]), np.atleast_2d(readouts["kappa"])
         if self._goals is None or self._goals.shape != goal.shape:
             new = np.ones(len(goal), dtype=bool)

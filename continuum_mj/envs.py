@@ -47,6 +47,22 @@ def check_reset_options(options: Mapping[str, Any], task: Task, extra: tuple[str
     return given[0] if given else None
 
 
+def model_options(task: Task, backend: str | Backend, mujoco_options: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The MuJoCo options of the model: the task's needs (its obstacles) under the caller's."""
+    options = dict(mujoco_options or {})
+    if backend == "mujoco":
+        options = {**task.mujoco_options(), **options}
+    return options
+
+
+def task_readouts(task: Task, backend) -> dict[str, Any]:
+    """The readouts beyond tip and curvatures that the task asks for: the tip angle, the backbone."""
+    extra = {"angle": backend.tip_angle if task.needs_angle else None}
+    if task.needs_backbone:
+        extra["backbone"] = backend.backbone(task.backbone_points)
+    return extra
+
+
 def option_rows(name: str, value: Any, width: int, num: int, indices: np.ndarray | None = None) -> np.ndarray:
     """A reset option as rows (len(indices), width): one row for every robot, or one per robot of
     ``num`` (then those of ``indices``); a wrong shape is one ValueError line."""
@@ -247,12 +263,12 @@ class ContinuumEnv(gym.Env):
                  history: Mapping[str, int] | None = None,
                  render_mode: str | None = None, width: int = 640, height: int = 480, camera: str = "overview"):
         spec = robot_from(robot) if isinstance(backend, str) else backend.spec
+        self.task = make_task(task, spec, task_options=task_options, observation=observation, reward=reward,
+                              tolerance=tolerance)
         self.randomization = make_randomization(backend, randomize)
         self.backend = make_backend(backend, spec, preset, plant=self.randomization is not None,
-                                    **dict(mujoco_options or {}))
+                                    **model_options(self.task, backend, mujoco_options))
         self.robot = self.backend.spec
-        self.task = make_task(task, self.robot, task_options=task_options, observation=observation, reward=reward,
-                              tolerance=tolerance)
         self.terminate_on_success = bool(terminate_on_success)
         n = self.robot.n_sections
         self.sensing, self._sensor = make_sensor(self.backend.name, preset, sensing, 1, n, self.randomization)
@@ -292,6 +308,9 @@ class ContinuumEnv(gym.Env):
         kappa, goal = episode_from(self.task, unit, options, goal_option, 1, np.arange(1))
         self._goal = np.array(goal, dtype=np.float64)  # our own copy: the caller may reuse theirs
         self._elapsed = 0
+        centres = self.task.obstacle_centres(self._goal)
+        if centres is not None:
+            self.backend.set_obstacles(centres)
         self.backend.reset(kappa)
         if sensor is not None:
             sensor.reset([0], self.backend.tip_position, self.backend.kappa, [seed],
@@ -332,8 +351,8 @@ class ContinuumEnv(gym.Env):
         if self._sensor is not None:
             seen_tip, seen_kappa = self._sensor.sense(tip[None], kappa[None], kappa_cmd[None])
             sensed = (seen_tip[0], seen_kappa[0])
-        angle = backend.tip_angle if self.task.needs_angle else None
-        return self.task.readout(tip, self._goal, kappa, kappa_cmd, sensed, angle=angle, elapsed=self._elapsed)
+        return self.task.readout(tip, self._goal, kappa, kappa_cmd, sensed, elapsed=self._elapsed,
+                                 **task_readouts(self.task, backend))
 
     @property
     def goal(self) -> np.ndarray:

@@ -80,7 +80,7 @@ class EvalProtocol:
         start_unit = rng.random((self.episodes, task.spec.n_sections))
         goal_unit = rng.random((self.episodes, task.goal_uniforms))
         starts, goals = task.episode(start_unit, goal_unit)
-        return starts, goals, task.protocol_options(goal_unit)
+        return starts, goals, task.protocol_options(goal_unit, goals)
 
 
 def wilson_interval(successes: int, n: int) -> tuple[float, float]:
@@ -439,7 +439,7 @@ def _reach_text(summary: Mapping[str, Any]) -> str:
 
 def _task_columns(summary: Mapping[str, Any]) -> tuple[list[str], list[str]]:
     """(headers, cells) of a summary's task metrics: the pose task's final angle error, the
-    tracking task's error after its warm-up (none for reach)."""
+    tracking task's error after its warm-up, the obstacle task's collisions (none for reach)."""
     if "final_angle_error_deg" in summary:
         angle = summary["final_angle_error_deg"]
         return ["final angle err. median ° | p95 °"], [f"{angle['median']:.2f} | {angle['p95']:.2f}"]
@@ -449,6 +449,10 @@ def _task_columns(summary: Mapping[str, Any]) -> tuple[list[str], list[str]]:
         return [f"tracking err. mean mm | p95 mm | steps ≤ {headline} | ≤ 5 mm"], [
             f"{error['mean']:.2f} | {error['p95']:.2f} | {within[headline] * 100:.1f}% | "
             f"{within['5 mm'] * 100:.1f}%"]
+    if "collisions" in summary:
+        clearance = summary["min_clearance_mm"]
+        return ["collisions | min clearance median mm"], [
+            f"{summary['collisions']['value'] * 100:.1f}% | {clearance['median']:.1f}"]
     return [], []
 
 

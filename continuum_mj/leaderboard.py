@@ -52,7 +52,10 @@ DEFAULT_PRESETS = ("default", "realistic")
 BASELINE_ROWS = ("jacobian", "dls_nullspace", "oracle_exact", "oracle")
 # The baselines that apply to each task: the oracles plan to a goal point's nearest solution
 # (reach only); the null-space term needs redundancy, which the pose task has none of.
-BASELINES_FOR = {"reach": BASELINE_ROWS, "pose": ("jacobian",), "track": ("jacobian", "dls_nullspace")}
+# On the obstacle task the Jacobian row and the exact oracle go straight at the goal (in task space,
+# in curvature space), blind to the obstacles: how often that collides shows that they matter.
+BASELINES_FOR = {"reach": BASELINE_ROWS, "pose": ("jacobian",), "track": ("jacobian", "dls_nullspace"),
+                 "obstacles": ("jacobian", "oracle_exact")}
 ENV_ID = "ContinuumReach-v0"
 REFERENCE = "oracle"  # the row whose kinematic steps to reach are the time-optimal reference
 RETRIES = 3           # Ray re-runs a trial whose worker died this many times
@@ -126,9 +129,9 @@ def _baseline(name: str, protocol: EvalProtocol, env_id: str = ENV_ID):
     task = make_task(env_id, tolerance=protocol.tolerance)
     env_kwargs = {"task": task_name(env_id)}
     if name == "oracle":  # to the nearest curvatures within the tolerance: the fewest steps to reach
-        return OracleController(within=ORACLE_MARGIN * protocol.tolerance), env_kwargs
+        return OracleController(within=ORACLE_MARGIN * protocol.tolerance, task=task), env_kwargs
     if name == "oracle_exact":  # to the nearest exact inverse-kinematics solution
-        return OracleController(within=0.0), env_kwargs
+        return OracleController(within=0.0, task=task), env_kwargs
     return BASELINES[name](task=task), env_kwargs
 
 
@@ -353,7 +356,8 @@ def _steps_ratio(steps: Sequence[int], reference: Sequence[int]) -> float:
 
 # A task's own headline beside success: (summary key, statistic, column title).
 TASK_METRICS = (("tracking_error_mm", "mean", "tracking error mean mm"),
-                ("final_angle_error_deg", "median", "final angle error median °"))
+                ("final_angle_error_deg", "median", "final angle error median °"),
+                ("collisions", "value", "episodes with a collision"))
 
 
 def _task_metric(summaries: Sequence[dict[str, Any]]) -> dict[str, Any]:

@@ -6,7 +6,8 @@ for the kinematic backend, the hinge angles of the analytic shape (`mj_kinematic
 only, no physics).  So both backends look alike and differ only where the
 physics differs.  Drawn on top: the goal (or the tracking task's moving
 target) and its tolerance circle, the pose task's goal orientation as an arrow
-(and the tip's own), the tracking task's path, the tip's trail, on the MuJoCo
+(and the tip's own), the tracking task's path, the obstacle task's obstacles,
+the tip's trail, on the MuJoCo
 backend a translucent ghost of the analytic constant-curvature shape of the
 commanded curvatures, and a text overlay (step, the task's errors, success).
 
@@ -83,6 +84,7 @@ class SceneRenderer:
         self.trail = []
         self.path = None  # (P, 2): a moving target's path, drawn as a dotted line
         self.goal_angle = None  # rad: a pose goal's orientation, drawn as an arrow at the goal
+        self.discs = np.zeros((0, 3))  # (K, 3): obstacles (x, y, radius), drawn as grey discs
 
     def set_tolerance(self, tolerance: float) -> None:
         self.model.geom("goal_tolerance").size[0] = tolerance
@@ -119,6 +121,7 @@ class SceneRenderer:
         scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
         self._add_trail(scene)
         self._add_path(scene)
+        self._add_discs(scene)
         if self.goal_angle is not None:
             self._add_arrow(scene, goal[:2], self.goal_angle, GOAL_RGBA)
             tip_angle = float(np.sum(self.data.qpos))
@@ -160,6 +163,17 @@ class SceneRenderer:
         for a, b in zip(points[:-1:2], points[1::2]):  # every other segment: a dotted line
             self._add_segment(scene, [*a, 0.002], [*b, 0.002], 1.5, PATH_RGBA, kind=mujoco.mjtGeom.mjGEOM_LINE)
 
+    def _add_discs(self, scene) -> None:
+        from continuum_mj.backends.mujoco_model import OBSTACLE_RGBA
+
+        for x, y, radius in self.discs:
+            if scene.ngeom >= scene.maxgeom:
+                return
+            mujoco.mjv_initGeom(scene.geoms[scene.ngeom], mujoco.mjtGeom.mjGEOM_CYLINDER,
+                                np.array([radius, radius, 0.004]), np.array([x, y, 0.0]), np.eye(3).ravel(),
+                                np.asarray(OBSTACLE_RGBA, dtype=np.float32))
+            scene.ngeom += 1
+
     def _add_arrow(self, scene, at, angle: float, rgba) -> None:
         """An arrow of 15 % of the robot's length from ``at`` along the tangent at ``angle``
         (from +y, counter-clockwise)."""
@@ -184,6 +198,7 @@ class SceneRenderer:
             self.goal_angle = float(env.goal[2])
         if self.path is None:
             self.path = task.path_points(env.goal, getattr(env, "horizon", 200))
+        self.discs = task.scene_discs(env.goal)
         ghost = backend.kappa_cmd if backend.name == "mujoco" else None
         step = int(round(backend.time / env.robot.dt))
         success, lines = task.judge(backend.tip_position, backend.tip_angle, env.goal, env.elapsed)

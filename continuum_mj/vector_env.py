@@ -29,8 +29,8 @@ from gymnasium.vector.utils import batch_space
 from continuum_mj.backends import make_backend
 from continuum_mj.io import generator_from_state, generator_state
 from continuum_mj.envs import (DEFAULT_MAX_EPISODE_STEPS, action_to_rate, check_reset_options, episode_from,
-                               make_randomization, make_sensor, observation_layout, robot_from,
-                               sensor_parameters)
+                               make_randomization, make_sensor, model_options, observation_layout, robot_from,
+                               sensor_parameters, task_readouts)
 from continuum_mj.randomization import draw, uniforms_per_episode
 from continuum_mj.sensing import noise_seed
 from continuum_mj.tasks import make_task
@@ -126,11 +126,12 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
             raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
         self.num_envs = int(num_envs)
         self.robot = robot_from(robot)
-        self.randomization = make_randomization(backend, randomize)
-        self.backend = make_backend(backend, self.robot, preset, batch=self.num_envs, threads=threads,
-                                    plant=self.randomization is not None, **dict(mujoco_options or {}))
         self.task = make_task(task, self.robot, task_options=task_options, observation=observation, reward=reward,
                               tolerance=tolerance)
+        self.randomization = make_randomization(backend, randomize)
+        self.backend = make_backend(backend, self.robot, preset, batch=self.num_envs, threads=threads,
+                                    plant=self.randomization is not None,
+                                    **model_options(self.task, backend, mujoco_options))
         self.terminate_on_success = bool(terminate_on_success)
         self.max_episode_steps = int(max_episode_steps)
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
@@ -176,6 +177,9 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         draws = self._draws.take(indices)
         kappa, goal = episode_from(self.task, draws[:, :first], options, goal_option, self.num_envs, indices)
         self._goal_cols[:, indices] = np.asarray(goal).T
+        centres = self.task.obstacle_centres(np.asarray(goal))
+        if centres is not None:
+            self.backend.set_obstacles(indices, centres)
         self._elapsed[indices] = 0
         self._ended[indices] = False
         params = sensed = None
@@ -260,9 +264,8 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
                 seen_tip[sense_rows], seen_kappa[sense_rows] = self._sensor.sense(
                     tip[sense_rows], kappa[sense_rows], kappa_cmd[sense_rows], rows=sense_rows)
                 sensed = (seen_tip, seen_kappa)
-        angle = backend.tip_angle if self.task.needs_angle else None
-        obs, reward, info = self.task.readout(tip, self._goal_cols.T, kappa, kappa_cmd, sensed, angle=angle,
-                                              elapsed=self._elapsed)
+        obs, reward, info = self.task.readout(tip, self._goal_cols.T, kappa, kappa_cmd, sensed,
+                                              elapsed=self._elapsed, **task_readouts(self.task, backend))
         info.update({f"_{key}": self._everyone for key in list(info)})
         return obs, reward, info
 

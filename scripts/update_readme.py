@@ -26,11 +26,10 @@ BLOCKS = {
     "methods": ("methods/methods.md", (0,)),
     "plant_surrogate": ("plant_surrogate/surrogate.md", (0,)),
     "leaderboard": ("leaderboard/leaderboard.md", (0, 1)),
+    "ladder_pose": ("tasks/pose/gap.md", (0,)),
+    "ladder_track": ("tasks/track/gap.md", (0,)),
+    "ladder_obstacles": ("tasks/obstacles/gap.md", (0,)),
 }
-# Blocks built from a folder of runs: each subfolder holds about.txt (a description line, then
-# the training command), evaluations.csv (the run's validation log: its last wall time is the
-# training time) and the `continuum-mj evaluate` summaries (kinematic.json, mujoco_default.json).
-FOLDER_BLOCKS = {"precision": "precision"}
 
 
 def precision_table(folder: Path) -> str:
@@ -55,6 +54,48 @@ def precision_table(folder: Path) -> str:
                          + f" | {s['final_distance_mm']['median']:.2f} | {s['final_distance_mm']['p95']:.2f} | "
                          f"{training} |")
     return "\n".join(lines)
+
+
+def tasks_table(folder: Path) -> str:
+    """One row per task of the suite: its shipped policy, training cost and headline numbers on
+    kinematic and MuJoCo ``default``, from each task folder's about.txt (the policy's name, then
+    the training command), evaluations.csv (the run's validation log) and gap.json."""
+    import json
+
+    lines = ["| task | shipped policy | training | model | success (final) | task metric |",
+             "|---|---|---|---|---|---|"]
+    for task in sorted(p for p in folder.iterdir() if p.is_dir()):
+        about = (task / "about.txt").read_text().splitlines()
+        wall = (task / "evaluations.csv").read_text().strip().splitlines()[-1].split(",")
+        training = f"{int(wall[0]):,} steps, {float(wall[1]) / 60:.1f} min"
+        summaries = json.loads((task / "gap.json").read_text())["reports"][0]["summaries"]
+        for s in summaries:
+            if s["backend"] == "mujoco" and s["preset"] != "default":
+                continue
+            label = s["backend"] if s["preset"] is None else f"{s['backend']}:{s['preset']}"
+            lo, hi = s["success_final"]["ci95"]
+            lines.append(f"| {task.name} | `{about[0]}` | {training} | {label} | "
+                         f"{s['success_final']['value'] * 100:.1f}% [{lo * 100:.1f}, {hi * 100:.1f}] | "
+                         f"{_task_metric(s)} |")
+    return "\n".join(lines)
+
+
+def _task_metric(summary) -> str:
+    if "final_angle_error_deg" in summary:
+        return f"final angle error median {summary['final_angle_error_deg']['median']:.2f}°"
+    if "tracking_error_mm" in summary:
+        error = summary["tracking_error_mm"]
+        return f"tracking error mean {error['mean']:.2f} mm, p95 {error['p95']:.2f} mm"
+    if "collisions" in summary:
+        return f"episodes with a collision {summary['collisions']['value'] * 100:.1f}%"
+    return "—"
+
+
+# Blocks built from a folder of runs: each subfolder holds about.txt (a description line, then
+# the training command), evaluations.csv (the run's validation log: its last wall time is the
+# training time) and the run's summaries (precision: the `continuum-mj evaluate` JSONs; tasks:
+# the `continuum-mj gap` report).
+FOLDER_BLOCKS = {"precision": ("precision", precision_table), "tasks": ("tasks", tasks_table)}
 
 
 def tables(markdown: str) -> list[str]:
@@ -83,8 +124,8 @@ def render(readme: str) -> str:
             raise SystemExit(f"update_readme: {path} is missing (run the command recorded in the README)")
         found = tables(path.read_text())
         readme = replace_block(readme, name, "\n\n".join(found[i] for i in which))
-    for name, folder in FOLDER_BLOCKS.items():
-        readme = replace_block(readme, name, precision_table(RESULTS / folder))
+    for name, (folder, table) in FOLDER_BLOCKS.items():
+        readme = replace_block(readme, name, table(RESULTS / folder))
     return readme
 
 

@@ -12,14 +12,16 @@ import continuum_mj
 from continuum_mj import kinematics
 from continuum_mj.baselines import JacobianController
 from continuum_mj.evaluation import EvalProtocol, EvaluationResult, evaluate_policy
-from continuum_mj.tasks import ENV_IDS, PoseTask, TrackTask, make_task
+from continuum_mj.tasks import ENV_IDS, ObstaclesTask, PoseTask, TrackTask, make_task
+from continuum_mj.tasks.obstacles import COLLISION_PENALTY, segment_distance
 from continuum_mj.tasks.track import RATE_MARGIN, SPEED, START_SPREAD, WARMUP_STEPS
 
 LENGTHS = np.full(3, 0.1)
 
 
 def test_every_task_is_registered_on_the_one_generic_env():
-    assert set(continuum_mj.ENV_IDS) == {"ContinuumReach-v0", "ContinuumPose-v0", "ContinuumTrack-v0"}
+    assert set(continuum_mj.ENV_IDS) == {"ContinuumReach-v0", "ContinuumPose-v0", "ContinuumTrack-v0",
+                                         "ContinuumObstacles-v0"}
     for env_id, task in ENV_IDS.items():
         spec = gym.spec(env_id)
         assert spec.entry_point == "continuum_mj.envs:ContinuumEnv" and spec.kwargs["task"] == task
@@ -27,7 +29,7 @@ def test_every_task_is_registered_on_the_one_generic_env():
 
 
 @pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
-@pytest.mark.parametrize("env_id", ["ContinuumPose-v0", "ContinuumTrack-v0"])
+@pytest.mark.parametrize("env_id", ["ContinuumPose-v0", "ContinuumTrack-v0", "ContinuumObstacles-v0"])
 def test_checkers_pass_for_every_task(env_id, backend):
     env = gym.make(env_id, backend=backend)
     gym_check_env(env.unwrapped, skip_render_check=True)
@@ -218,6 +220,78 @@ def test_infeasible_or_malformed_paths_are_refused():
         env.reset(options={"goal": path})
 
 
+# -- obstacles ------------------------------------------------------------------------------------
+def test_clearance_is_the_closed_form_distance_to_the_backbone():
+    task = ObstaclesTask(obstacles=2)
+    straight = np.zeros(3)  # the segment from (0, 0) to (0, 0.3)
+    centres = np.array([[0.04, 0.15], [-0.03, 0.35]])
+    clearance = task.shape_clearance(straight, centres)
+    contact = task.obstacle_radius + task.robot_radius
+    np.testing.assert_allclose(clearance, [0.04 - contact, math.hypot(0.03, 0.05) - contact], atol=1e-12)
+    # On a bent shape: against the distance to 20,000 points on its arcs.
+    kappa = np.array([6.0, -3.0, 12.0])
+    dense = kinematics.backbone(kappa, LENGTHS, 20_000)
+    centres = np.array([[-0.05, 0.2], [0.02, 0.1]])
+    brute = np.sqrt(((dense[:, None, :] - centres) ** 2).sum(-1)).min(axis=0)
+    np.testing.assert_allclose(segment_distance(kinematics.backbone(kappa, LENGTHS, 10), centres), brute, atol=2.5e-4)
+    assert task.robot_radius == pytest.approx(0.005)  # the default MuJoCo rod's
+
+
+def test_layouts_have_a_free_witness_path_and_block_the_straight_line():
+    task = ObstaclesTask()
+    rng = np.random.default_rng(5)
+    blocked = 0
+    for episode in range(40):
+        start = task.kappa_from_unit(rng.random(3))
+        row, corners = task.layout(start, np.random.default_rng(episode))
+        centres = task.centres(row)[None]
+        np.testing.assert_allclose(row[:2], task.tip_of(corners[2]), atol=0)
+        for a, b in zip(corners[:-1], corners[1:]):
+            assert task.segment_free(a[None], b[None], centres)[0]
+        blocked += not task.segment_free(corners[None, 0], corners[None, 2], centres)[0]
+        # Independently of the planner's bound: 50 times denser checks along the witness path.
+        dense = np.concatenate([a + np.linspace(0, 1, 2000)[:, None] * (b - a) for a, b in zip(corners[:-1], corners[1:])])
+        assert task.shape_clearance(dense, np.broadcast_to(centres[0], (len(dense),) + centres.shape[1:])).min() > 0
+    assert blocked >= 30  # the obstacles stand on the oracle's straight line in most episodes
+    again, _ = task.layout(start, np.random.default_rng(39))
+    np.testing.assert_array_equal(again, row)
+
+
+def test_a_collision_ends_the_episode_with_its_penalty():
+    env = gym.make("ContinuumObstacles-v0")
+    task = env.unwrapped.task
+    goal = np.concatenate([task.tip_of(np.array([12.0, 12.0, 12.0])), [-0.03, 0.28, 0.5, 0.5, 0.5, -0.5]])
+    obs, info = env.reset(options={"kappa": [0.0, 0.0, 0.0], "goal": goal})
+    assert not info["collision"] and info["clearance"] > 0
+    for step in range(100):  # bend toward -x, into the obstacle beside the tip
+        obs, reward, terminated, truncated, info = env.step(np.ones(3))
+        if terminated:
+            break
+    assert terminated and info["collision"] and info["clearance"] < 0
+    assert info["reward_collision"] < -COLLISION_PENALTY and not info["is_success"]
+    assert reward == pytest.approx(sum(v for k, v in info.items() if k.startswith("reward_")))
+
+
+def test_mujoco_obstacles_push_the_robot_back():
+    """The same commands into an obstacle: the exact model passes through it, the MuJoCo chain's
+    links touch the obstacle's geom and are held outside (much less penetration)."""
+    goal_row = None
+    depth = {}
+    for backend in ("kinematic", "mujoco"):
+        env = gym.make("ContinuumObstacles-v0", backend=backend, max_episode_steps=400).unwrapped
+        task = env.task
+        if goal_row is None:
+            goal_row = np.concatenate([task.tip_of(np.array([12.0, 12.0, 12.0])), [-0.035, 0.26, 0.5, 0.5, 0.5, -0.5]])
+        env.reset(options={"kappa": [0.0, 0.0, 0.0], "goal": goal_row})
+        clearances = []
+        for _ in range(40):  # keep pushing after the contact
+            *_, info = env.step(np.ones(3))
+            clearances.append(info["clearance"])
+        depth[backend] = -min(clearances)
+    assert depth["kinematic"] > 0.015           # 1.5 cm deep into the obstacle
+    assert depth["mujoco"] < 0.25 * depth["kinematic"]
+
+
 # -- evaluation -----------------------------------------------------------------------------------
 def test_evaluation_keeps_the_task_and_its_records(tmp_path):
     protocol = EvalProtocol(episodes=12)
@@ -288,3 +362,20 @@ def test_a_baseline_that_does_not_apply_to_the_task_is_one_line():
 
     with pytest.raises(ValueError, match="baseline 'oracle' does not apply to ContinuumPose-v0"):
         plan_trials(["ppo"], 1, baselines=["oracle"], env_id="ContinuumPose-v0")
+
+
+@pytest.mark.parametrize("name, env_id", [("ppo_pose", "ContinuumPose-v0"), ("ppo_track", "ContinuumTrack-v0"),
+                                          ("ppo_obstacles", "ContinuumObstacles-v0")])
+def test_each_task_ships_a_policy_that_loads_without_pickle_and_does_its_task(name, env_id):
+    from continuum_mj.policies import load_policy
+
+    policy = load_policy(f"shipped:{name}")
+    assert policy.config["env_id"] == env_id and policy.env_kwargs["task"] == ENV_IDS[env_id]
+    result = evaluate_policy(policy.model, EvalProtocol(episodes=50), **policy.env_kwargs)
+    summary = result.summary()
+    if env_id == "ContinuumTrack-v0":
+        assert summary["tracking_error_mm"]["mean"] <= 5.0
+    elif env_id == "ContinuumObstacles-v0":  # short of the issue's 90 % (the README says so): what it does do
+        assert summary["success_final"]["value"] >= 0.15 and summary["collisions"]["value"] <= 0.25
+    else:
+        assert summary["success_final"]["value"] >= 0.85  # (the README's 1,000-episode figures are higher)

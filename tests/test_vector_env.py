@@ -32,7 +32,8 @@ def test_make_vec_returns_the_native_env():
 
 # Each task's own info keys, compared beside the common ones.
 TASK_KEYS = {"ContinuumReach-v0": (), "ContinuumPose-v0": ("tip_angle", "angle_error", "reward_angle"),
-             "ContinuumTrack-v0": ("target",)}
+             "ContinuumTrack-v0": ("target",),
+             "ContinuumObstacles-v0": ("collision", "clearance", "reward_proximity", "reward_collision")}
 
 
 @pytest.mark.parametrize("env_id", sorted(TASK_KEYS))

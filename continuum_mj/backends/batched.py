@@ -104,6 +104,14 @@ class KinematicBatch:
     def kappa(self) -> np.ndarray:
         return self._shape_cols.T
 
+    def set_obstacles(self, indices: np.ndarray, centres: np.ndarray) -> None:
+        """Nothing to place: on the exact model the task checks collisions analytically."""
+
+    def backbone(self, points_per_section: int = 10) -> np.ndarray:
+        """(B, N * points_per_section + 1, 2) m: points on each robot's arcs (its own lengths)."""
+        lengths = self._lengths if self.plant is None else self.plant.lengths.T
+        return kinematics.backbone(self._shape_cols.T, lengths, points_per_section)
+
     @property
     def tip_angle(self) -> np.ndarray:
         """(B,) rad: the sum of the sections' bending angles, with each robot's own lengths."""
@@ -173,7 +181,9 @@ class MujocoBatch:
         self._substeps = self.robots[0].n_substeps
         size = mujoco.mj_stateSize(model, self._STATE)
         self._state = np.empty((self.num_robots, size))
-        self._control = np.empty((self.num_robots, 1, model.nu))  # held for the whole period
+        # The controls, and each robot's obstacle positions (mocap), held for the whole period.
+        self._control_spec = mujoco.mjtState.mjSTATE_CTRL | (mujoco.mjtState.mjSTATE_MOCAP_POS if model.nmocap else 0)
+        self._control = np.empty((self.num_robots, 1, mujoco.mj_stateSize(model, self._control_spec)))
         self._trajectory = np.empty((self.num_robots, self._substeps, size))
 
     def reset(self, indices: np.ndarray, kappa: np.ndarray) -> None:
@@ -181,6 +191,15 @@ class MujocoBatch:
         kappa = np.asarray(kappa).reshape(len(indices), self.spec.n_sections)
         for i, k in zip(indices.tolist(), kappa):
             self.robots[i].reset(k)
+
+    def set_obstacles(self, indices: np.ndarray, centres: np.ndarray) -> None:
+        """Robots ``indices`` get obstacles at ``centres`` (len(indices), K, 2) from their next reset."""
+        for i, c in zip(np.asarray(indices).reshape(-1).tolist(), np.asarray(centres)):
+            self.robots[i].set_obstacles(c)
+
+    def backbone(self, points_per_section: int = 10) -> np.ndarray:
+        """(B, N * points_per_section + 1, 2) m: points along each chain (`MujocoBackend.backbone`)."""
+        return np.array([robot.backbone(points_per_section) for robot in self.robots])
 
     def hold(self, kappa: np.ndarray) -> None:
         """Every robot commanded its row of ``kappa`` at once, shapes kept (`MujocoBackend.hold`)."""
@@ -197,13 +216,13 @@ class MujocoBatch:
             robot = self.robots[i]
             robot.begin_step(rate[i])
             mujoco.mj_getState(model, robot.data, state[i], self._STATE)
-            self._control[i, 0] = robot.data.ctrl
+            mujoco.mj_getState(model, robot.data, self._control[i, 0], self._control_spec)
         if len(healthy) == self.num_robots:
             trajectory = self._rollout.rollout(model, self._scratch, state, self._control, nstep=self._substeps,
-                                               state=self._trajectory)[0]
+                                               state=self._trajectory, control_spec=self._control_spec)[0]
         else:
             trajectory = self._rollout.rollout(model, self._scratch, state[healthy], self._control[healthy],
-                                               nstep=self._substeps)[0]
+                                               nstep=self._substeps, control_spec=self._control_spec)[0]
         final = trajectory[:, -1]
         # time is the state's first entry; a MuJoCo reset mid-period leaves it short
         expected = state[healthy, 0] + self._substeps * model.opt.timestep

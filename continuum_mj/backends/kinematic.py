@@ -76,6 +76,9 @@ class KinematicBackend:
     def backbone(self, points_per_section: int = 20) -> np.ndarray:
         return kinematics.backbone(self._kappa, self._lengths, points_per_section)
 
+    def set_obstacles(self, centres) -> None:
+        """Nothing to place: on the exact model the task checks collisions analytically."""
+
     def close(self) -> None:
         pass
 

@@ -74,6 +74,7 @@ class MujocoBackend:
         self._kappa_cmd = np.zeros(self.spec.n_sections)
         self._failure: str | None = None
         self._time0 = 0.0
+        self._obstacles = np.zeros((self.model.nmocap, 2))  # placed by set_obstacles
         self.reset(np.zeros(self.spec.n_sections))
 
     # -- control ---------------------------------------------------------
@@ -85,6 +86,7 @@ class MujocoBackend:
         kappa = self.spec.check_kappa(kappa)
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
+        self._place_obstacles()
         d.qpos[:] = self.layout.joint_angles(kappa)
         d.act[:] = self._actuator_values(kappa)
         if self._lagged:
@@ -99,6 +101,19 @@ class MujocoBackend:
             self._check_health()
         d.time = 0.0
         mujoco.mj_forward(m, d)
+
+    def set_obstacles(self, centres) -> None:
+        """Place the model's obstacles (``MujocoConfig.obstacles``) at ``centres`` (K, 2) m, from
+        the next `reset` on (the robot starts among them; they never move within an episode)."""
+        centres = np.asarray(centres, dtype=np.float64).reshape(-1, 2)
+        if centres.shape != self._obstacles.shape:
+            raise ValueError(f"this model has {len(self._obstacles)} obstacles, got {len(centres)} centres")
+        self._obstacles = centres.copy()
+
+    def _place_obstacles(self) -> None:
+        if len(self._obstacles):
+            self.data.mocap_pos[:, :2] = self._obstacles
+            self.data.mocap_pos[:, 2] = 0.0
 
     def hold(self, kappa) -> None:
         """Command ``kappa`` at once (a step, past the rate limit), keeping the present shape.

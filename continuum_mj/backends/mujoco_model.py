@@ -57,6 +57,10 @@ SECTION_RGBA = (
 )
 
 
+OBSTACLE_RGBA = (0.45, 0.45, 0.5, 1.0)
+OBSTACLE_PARKED = -1.0  # m along z: an obstacle no robot has placed, out of every link's reach
+
+
 # Each field's kind, allowed range and unit: the one table the validation and its messages read
 # (`continuum_mj.validation.check_field`).
 _FIELDS: dict[str, tuple] = {
@@ -80,6 +84,8 @@ _FIELDS: dict[str, tuple] = {
     "gravity": (("none", "vertical"),),
     "tip_mass": ("float", 0.0, True, None, "kg"),
     "settle_time": ("float", 0.0, True, None, "s"),
+    "obstacles": ("int", 0, True, 16, ""),
+    "obstacle_radius": ("float", 0.0, True, None, "m"),
 }
 
 
@@ -126,6 +132,12 @@ class MujocoConfig:
             gravity is -9.81 m/s^2 along y).
         settle_time: physics time (s) run at reset, holding the command, so the
             robot starts at rest (needed only where gravity loads it).
+    Obstacles (the obstacle task's, set by the env from the task):
+        obstacles: circular obstacles, mocap cylinders of ``obstacle_radius`` (m)
+            across the plane whose positions each robot sets
+            (`MujocoBackend.set_obstacles`); with any, contacts are on between the
+            robot's links and the obstacles (never between links), so the physics
+            pushes back.
 
     ``material=`` (a name from `continuum_mj.backends.materials.MATERIALS`) is
     accepted by `config_from` / `preset_config` and fills in the material's
@@ -153,6 +165,8 @@ class MujocoConfig:
     gravity: Literal["none", "vertical"] = "none"
     tip_mass: float = 0.0
     settle_time: float = 0.0
+    obstacles: int = 0
+    obstacle_radius: float = 0.0
 
     def __post_init__(self) -> None:
         for name, rule in _FIELDS.items():
@@ -269,9 +283,12 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
     opt.timestep = config.timestep
     opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{config.integrator.upper()}")
     opt.gravity = [0.0, -GRAVITY if config.gravity == "vertical" else 0.0, 0.0]
-    # Links of a tightly bent section overlap, and nothing else is in the
-    # scene: no contacts at all.
-    opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    # Links of a tightly bent section overlap: they never touch each other.  Without
+    # obstacles nothing else is in the scene: no contacts at all.
+    if config.obstacles == 0:
+        opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    # With obstacles, links (contype 1, conaffinity 0) touch obstacles (0, 1) and nothing else.
+    touch = 1 if config.obstacles else 0
     if config.tendon_friction > 0:
         # MuJoCo's frictionloss is a soft constraint: on these light links it lets the
         # tendon creep through the friction (measured: a 2 1/m dead band came out 0.07 1/m).
@@ -311,13 +328,18 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
             _add_hinge(body, robot, config, k, i, n)
             body.add_geom(name=f"s{k}_geom{i}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
                           fromto=[0, 0, 0, 0, ds, 0], size=[drawn, 0, 0],
-                          rgba=rgba, contype=0, conaffinity=0, group=1)
+                          rgba=rgba, contype=touch, conaffinity=0, group=1)
             parent = body
     last = robot.n_sections - 1
     tip = parent.add_body(name="tip", pos=[0.0, robot.lengths[last] / n, 0.0], **inertials["tip"])
     _add_hinge(tip, robot, config, last, n, n)
     tip.add_geom(name="tip_cap", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[drawn, 0, 0],
-                 rgba=[0.15, 0.15, 0.15, 1], contype=0, conaffinity=0, group=1)
+                 rgba=[0.15, 0.15, 0.15, 1], contype=touch, conaffinity=0, group=1)
+    for j in range(config.obstacles):  # parked out of the plane until a robot places them
+        obstacle = world.add_body(name=f"obstacle{j}", mocap=True, pos=[0.0, 0.0, OBSTACLE_PARKED])
+        obstacle.add_geom(name=f"obstacle{j}", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                          size=[config.obstacle_radius, 4 * drawn, 0], rgba=list(OBSTACLE_RGBA),
+                          contype=0, conaffinity=1, group=1)
     if config.tip_mass > 0:
         tip.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[2 * drawn, 0, 0],
                      rgba=[0.3, 0.3, 0.3, 1], contype=0, conaffinity=0, group=1)

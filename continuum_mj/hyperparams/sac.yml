@@ -39,3 +39,6 @@ ContinuumTrack-v0:
   fast:
     <<: *sac_fast
     env_kwargs: {observation: default, reward: precise}
+ContinuumObstacles-v0:
+  # The reach preset; the task adds its proximity and collision terms to the bonus reward.
+  fast: *sac_fast

@@ -1,12 +1,13 @@
 """The task suite: one module per task, each a `Task` (`continuum_mj.tasks.base`).
 
-========================  =======  ==============================================
-env id                    task     what the tip must do
-========================  =======  ==============================================
-``ContinuumReach-v0``     reach    reach a goal point (the paper's task)
-``ContinuumPose-v0``      pose     reach a goal point with a goal tip angle
-``ContinuumTrack-v0``     track    follow a target moving along a feasible path
-========================  =======  ==============================================
+=========================  =========  ==============================================
+env id                     task       what the tip must do
+=========================  =========  ==============================================
+``ContinuumReach-v0``      reach      reach a goal point (the paper's task)
+``ContinuumPose-v0``       pose       reach a goal point with a goal tip angle
+``ContinuumTrack-v0``      track      follow a target moving along a feasible path
+``ContinuumObstacles-v0``  obstacles  reach a goal point without touching obstacles
+=========================  =========  ==============================================
 
 Every env id is the one generic env (`continuum_mj.envs.ContinuumEnv`) and its
 vectorised twin over its task; a new task is a new module here and a line in
@@ -20,11 +21,12 @@ from typing import Any, Mapping
 
 from continuum_mj.spec import RobotSpec
 from continuum_mj.tasks.base import Task
+from continuum_mj.tasks.obstacles import ObstaclesTask
 from continuum_mj.tasks.pose import PoseTask
 from continuum_mj.tasks.reach import ReachTask
 from continuum_mj.tasks.track import TrackTask
 
-TASKS: dict[str, type[Task]] = {cls.name: cls for cls in (ReachTask, PoseTask, TrackTask)}
+TASKS: dict[str, type[Task]] = {cls.name: cls for cls in (ReachTask, PoseTask, TrackTask, ObstaclesTask)}
 ENV_IDS: dict[str, str] = {cls.env_id: name for name, cls in TASKS.items()}
 
 
@@ -59,4 +61,4 @@ def make_task(task: str = "reach", spec: RobotSpec | None = None, *, task_option
     return cls(spec or RobotSpec(), **fields, **options)
 
 
-__all__ = ["ENV_IDS", "TASKS", "PoseTask", "ReachTask", "Task", "TrackTask", "make_task", "own_fields", "task_name"]
+__all__ = ["ENV_IDS", "TASKS", "ObstaclesTask", "PoseTask", "ReachTask", "Task", "TrackTask", "make_task", "own_fields", "task_name"]

@@ -104,6 +104,9 @@ class Task:
     record: ClassVar[tuple[str, ...]] = ()
     # True when the readout needs the tip angle (the envs then read it from the backend).
     needs_angle: ClassVar[bool] = False
+    # True when the readout needs the backbone's points (``backbone=``, `backbone_points` per section).
+    needs_backbone: ClassVar[bool] = False
+    backbone_points: ClassVar[int] = 10
 
     def __post_init__(self) -> None:
         if self.observation not in self.observations:
@@ -163,9 +166,9 @@ class Task:
         """Goal rows (B, goal_size) from a reset option's rows (B, width), checked (ValueError)."""
         raise NotImplementedError
 
-    def protocol_options(self, goal_unit: np.ndarray) -> dict[str, np.ndarray]:
-        """The reset options that set the evaluation protocol's goals from its draws without a
-        search: by default the witness shapes (``goal_kappa``)."""
+    def protocol_options(self, goal_unit: np.ndarray, goals: np.ndarray) -> dict[str, np.ndarray]:
+        """The reset options that set the evaluation protocol's goals (drawn from ``goal_unit`` as
+        ``goals``) without a search: by default the witness shapes (``goal_kappa``)."""
         return {"goal_kappa": self.kappa_from_unit(goal_unit)}
 
     def check_witnesses(self, values: np.ndarray) -> np.ndarray:
@@ -234,7 +237,20 @@ class Task:
         """Task-specific metrics for the evaluation summary (none by default)."""
         return {}
 
+    # -- what the models must hold ----------------------------------------
+    def mujoco_options(self) -> dict[str, Any]:
+        """`MujocoConfig` fields the task needs in the MuJoCo model (the obstacle task's obstacles)."""
+        return {}
+
+    def obstacle_centres(self, goal: np.ndarray) -> np.ndarray | None:
+        """Obstacle centres (..., K, 2) of goal rows, for the backends to place; None: no obstacles."""
+        return None
+
     # -- for videos ------------------------------------------------------
+    def scene_discs(self, goal: np.ndarray) -> np.ndarray:
+        """(K, 3) discs (x, y, radius) a video draws: the obstacles (none here)."""
+        return np.zeros((0, 3))
+
     def target_point(self, goal: np.ndarray, elapsed) -> np.ndarray:
         """The point the tip is to be at after ``elapsed`` steps: the goal's (x, y) here."""
         return np.asarray(goal)[..., :2]

@@ -246,9 +246,9 @@ class TrackTask(Task):
                              f"{RATE_MARGIN:.0%} of the rate limit for {self.horizon} steps")
         return paths
 
-    def protocol_options(self, goal_unit):
+    def protocol_options(self, goal_unit, goals):
         """The protocol's paths, given whole (they are checked again: the witness walk)."""
-        return {"goal": self.goals_from_unit(goal_unit)}
+        return {"goal": goals}
 
     # -- per step --------------------------------------------------------
     @property

@@ -355,16 +355,16 @@ def _steps_ratio(steps: Sequence[int], reference: Sequence[int]) -> float:
 
 
 # A task's own headline beside success: (summary key, statistic, column title).
-TASK_METRICS = (("tracking_error_mm", "mean", "tracking error mean mm"),
-                ("final_angle_error_deg", "median", "final angle error median °"),
-                ("collisions", "value", "episodes with a collision"))
+TASK_METRICS = (("tracking_error_mm", "mean", "tracking error mean mm", "{:.2f}"),
+                ("final_angle_error_deg", "median", "final angle error median °", "{:.2f}"),
+                ("collisions", "value", "episodes with a collision", "{:.1%}"))
 
 
 def _task_metric(summaries: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """The task's own headline metric (`TASK_METRICS`), mean over seeds; none for reach."""
-    for key, statistic, title in TASK_METRICS:
+    for key, statistic, title, form in TASK_METRICS:
         if key in summaries[0]:
-            return {"task_metric": {"title": title,
+            return {"task_metric": {"title": title, "format": form,
                                     "value": float(np.mean([s[key][statistic] for s in summaries]))}}
     return {}
 
@@ -377,7 +377,8 @@ def aggregate(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
     labels = [summary_label(s) for s in records[0]["summaries"]]
     reference = next((r for r in records if r["trial"]["name"] == REFERENCE), None)
     reference_steps = None if reference is None else reference["first_reach_step"]["kinematic"]
-    table = {"format": FORMAT, "models": labels, "evaluation": records[0]["evaluation"], "rows": {}}
+    table = {"format": FORMAT, "models": labels, "evaluation": records[0]["evaluation"], "rows": {},
+             "task": records[0]["summaries"][0].get("task", "reach")}
     for name, group in rows.items():
         trial = group[0]["trial"]
         entry = {"kind": trial["kind"], "seeds": [r["trial"]["seed"] for r in group],
@@ -409,8 +410,11 @@ def markdown(table: dict[str, Any]) -> str:
     protocol = table["evaluation"]["protocol"]
     first = next(iter(rows.values()))["models"][labels[0]]
     metric = first.get("task_metric")
+    from continuum_mj.tasks import TASKS
+
+    rule = TASKS[table.get("task", "reach")].success_rule
     lines = [f"Held-out protocol: {protocol['episodes']} episodes (seed {protocol['seed']}), T = {protocol['horizon']} "
-             f"steps, success = final distance < {protocol['tolerance'] * 100:g} cm. Learned rows: mean over seeds "
+             f"steps, success = {rule.format(cm=protocol['tolerance'] * 100)}. Learned rows: mean over seeds "
              "[95% t-interval]; baselines are deterministic (one trial).", "",
              "### Success at the final step", "",
              "| method | seeds | " + " | ".join(labels) + " | training wall time | env steps |",
@@ -432,7 +436,7 @@ def markdown(table: dict[str, Any]) -> str:
         for label in labels:
             m = row["models"][label]
             ratio = "—" if math.isnan(m["steps_over_oracle"]) else f"{m['steps_over_oracle']:.2f}"
-            extra = f" {m['task_metric']['value']:.2f} |" if metric else ""
+            extra = f" {m['task_metric'].get('format', '{:.2f}').format(m['task_metric']['value'])} |" if metric else ""
             lines.append(f"| {name} | {label} | {m['final_distance_median_mm']:.2f} | {m['final_distance_p95_mm']:.2f} | "
                          f"{m['success_5mm'] * 100:.1f}% | {m['success_2mm'] * 100:.1f}% | {ratio} |{extra}")
     lines += ["", "### Per seed (success at the final step)", "",

@@ -29,6 +29,7 @@ BLOCKS = {
     "ladder_pose": ("tasks/pose/gap.md", (0,)),
     "ladder_track": ("tasks/track/gap.md", (0,)),
     "ladder_obstacles": ("tasks/obstacles/gap.md", (0,)),
+    "leaderboard_obstacles": ("tasks/obstacles/leaderboard.md", (0, 1)),
 }
 
 

@@ -102,6 +102,8 @@ class Task:
     goal_option_widths: ClassVar[dict[str, str]] = {}
     # Info keys the evaluation records at every step beyond distance, tip, kappa and kappa_cmd.
     record: ClassVar[tuple[str, ...]] = ()
+    # The success rule in words (reports), with the tolerance in cm for {cm}.
+    success_rule: ClassVar[str] = "final distance < {cm:g} cm"
     # True when the readout needs the tip angle (the envs then read it from the backend).
     needs_angle: ClassVar[bool] = False
     # True when the readout needs the backbone's points (``backbone=``, `backbone_points` per section).

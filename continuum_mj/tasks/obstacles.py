@@ -112,6 +112,7 @@ class ObstaclesTask(Task):
     goal_option_widths: ClassVar[dict[str, str]] = {"goal": "goal"}
     record: ClassVar[tuple[str, ...]] = ("collision", "clearance")
     needs_backbone: ClassVar[bool] = True
+    success_rule: ClassVar[str] = "final distance < {cm:g} cm and no collision on any step"
 
     def __post_init__(self) -> None:
         super().__post_init__()

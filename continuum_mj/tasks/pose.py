@@ -57,6 +57,7 @@ class PoseTask(Task):
     goal_option_widths: ClassVar[dict[str, str]] = {"goal": "goal", "goal_kappa": "sections"}
     record: ClassVar[tuple[str, ...]] = ("angle_error",)
     needs_angle: ClassVar[bool] = True
+    success_rule: ClassVar[str] = "final distance < {cm:g} cm and final angle error < 5° (by default)"
 
     def __post_init__(self) -> None:
         super().__post_init__()

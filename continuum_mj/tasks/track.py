@@ -73,6 +73,7 @@ class TrackTask(Task):
     env_id: ClassVar[str] = "ContinuumTrack-v0"
     goal_option_widths: ClassVar[dict[str, str]] = {"goal": "goal"}
     record: ClassVar[tuple[str, ...]] = ("target",)
+    success_rule: ClassVar[str] = "the moving target within {cm:g} cm at the final step"
 
     def __post_init__(self) -> None:
         super().__post_init__()

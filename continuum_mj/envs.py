@@ -1,7 +1,7 @@
 """The Gymnasium environments of the task suite: one env over any task (`continuum_mj.tasks`).
 
-``ContinuumReach-v0``, ``ContinuumPose-v0`` and ``ContinuumTrack-v0`` are all
-`ContinuumEnv` with its ``task`` argument set at registration; the vectorised
+``ContinuumReach-v0``, ``ContinuumPose-v0``, ``ContinuumTrack-v0`` and
+``ContinuumObstacles-v0`` are all `ContinuumEnv` with its ``task`` argument set at registration; the vectorised
 twin is `continuum_mj.vector_env.ContinuumVectorEnv`.  The helpers below are the
 one implementation both envs use.
 """
@@ -163,7 +163,9 @@ class ContinuumEnv(gym.Env):
     * ``ContinuumPose-v0`` (``task="pose"``): a goal point and a goal tip angle,
       success within 1 cm and 5 degrees (`continuum_mj.tasks.pose`);
     * ``ContinuumTrack-v0`` (``task="track"``): keep the tip on a target moving
-      along a feasible circle, figure-eight or smooth curve (`continuum_mj.tasks.track`).
+      along a feasible circle, figure-eight or smooth curve (`continuum_mj.tasks.track`);
+    * ``ContinuumObstacles-v0`` (``task="obstacles"``): reach a goal point without the
+      backbone touching three discs; a collision ends the episode (`continuum_mj.tasks.obstacles`).
 
     ## Action Space
     ``Box(-1, 1, (N,), float32)``: the curvature rate of each section as a
@@ -181,7 +183,7 @@ class ContinuumEnv(gym.Env):
     (x, y, x_goal, y_goal) in metres (not Markov for a redundant robot, kept
     for reproduction).  Pose adds the tip angle, the goal angle and their
     error (``Box((9 + N,))``); tracking adds the target's coming displacement
-    (``Box((8 + N,))``).  With a sensor model (``sensing=``, or a ladder preset
+    (``Box((8 + N,))``); obstacles add six numbers per obstacle (``Box((6 + N + 6K,))``).  With a sensor model (``sensing=``, or a ladder preset
     that has one) the tip and curvatures in the observation are the sensed
     ones (noise, latency, commanded curvatures; `continuum_mj.sensing`);
     ``info`` keeps the true values.
@@ -205,7 +207,8 @@ class ContinuumEnv(gym.Env):
     or ``"goal_kappa": [...]`` (the goal as the tip of those curvatures, its own
     witness: checked against the limits, never searched); pose ``"goal": [x, y,
     theta]`` or ``"goal_kappa"``; tracking ``"goal"``: a path row
-    (`continuum_mj.tasks.track.PATH_FIELDS`).  Curvatures outside the limits or
+    (`continuum_mj.tasks.track.PATH_FIELDS`); obstacles ``"goal"``: the goal point and
+    the K obstacle centres.  Curvatures outside the limits or
     an unreachable goal (a bound-aware search, `kinematics.inverse`) or an
     infeasible path raise ``ValueError``.  The robot starts at rest.
 
@@ -213,7 +216,7 @@ class ContinuumEnv(gym.Env):
     Truncation after ``max_episode_steps`` (200 at registration, the
     evaluation horizon; the paper used 1000: pass ``max_episode_steps=1000``).
     With ``terminate_on_success=True`` the episode terminates when the step is
-    a success; the default is False, so success must be held to the last step
+    a success (the obstacle task always terminates on a collision); the default is False, so success must be held to the last step
     (what the evaluation protocol scores).  On the MuJoCo backend a physics
     blow-up truncates the episode with ``info["physics_failure"]`` set to the
     reason.
@@ -223,7 +226,8 @@ class ContinuumEnv(gym.Env):
     ``kappa`` (measured, 1/m), ``kappa_cmd`` (1/m), ``distance`` (m, to the
     goal point or the moving target), ``is_success``, ``reward_distance``;
     pose: ``tip_angle``, ``angle_error`` (rad, goal - tip), ``reward_angle``;
-    tracking: ``target`` (m); ``physics_failure`` on a blow-up.
+    tracking: ``target`` (m); obstacles: ``collision``, ``clearance`` (m),
+    ``reward_proximity``, ``reward_collision``; ``physics_failure`` on a blow-up.
 
     ## Arguments
     ``gym.make(ENV_ID, backend="kinematic" | "mujoco",
@@ -234,7 +238,8 @@ class ContinuumEnv(gym.Env):
     camera="overview")``.
     ``task_options``: the task's own fields (pose: ``angle_tolerance`` in rad; tracking:
     ``paths``, a subset of ["circle", "figure8", "curve"], and ``horizon``, the steps over
-    which a path's feasibility is checked).
+    which a path's feasibility is checked; obstacles: ``obstacles``, ``obstacle_radius``,
+    ``robot_radius``, ``horizon``).
     ``history={"observations": k, "actions": m}`` appends the previous k observations and the
     last m actions to the observation (`continuum_mj.history`).
     ``randomize`` (kinematic backend) makes every episode's robot a different imperfect one:
@@ -248,7 +253,8 @@ class ContinuumEnv(gym.Env):
 
     ## Version History
     * v0: initial release; the gap ladder's presets and ``sensing`` added without changing
-      the default behaviour; ContinuumPose-v0 and ContinuumTrack-v0 added on the same env.
+      the default behaviour; ContinuumPose-v0, ContinuumTrack-v0 and ContinuumObstacles-v0
+      added on the same env.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}

@@ -168,6 +168,16 @@ class Task:
         """Goal rows (B, goal_size) from a reset option's rows (B, width), checked (ValueError)."""
         raise NotImplementedError
 
+    def goal_rows(self, goals, name: str, units: str) -> np.ndarray:
+        """``goals`` as a float array (G, goal_size) of finite rows, or a ValueError naming the
+        first bad one (``name`` and ``units`` word the message)."""
+        goals = np.asarray(goals, dtype=np.float64)
+        if goals.ndim != 2 or goals.shape[1] != self.goal_size:
+            raise ValueError(f"{name} must have shape (G, {self.goal_size}) ({units}), got {goals.shape}")
+        for goal in goals[~np.isfinite(goals).all(axis=1)]:
+            raise ValueError(f"goal must be finite, got {goal.tolist()}")
+        return goals
+
     def protocol_options(self, goal_unit: np.ndarray, goals: np.ndarray) -> dict[str, np.ndarray]:
         """The reset options that set the evaluation protocol's goals (drawn from ``goal_unit`` as
         ``goals``) without a search: by default the witness shapes (``goal_kappa``)."""

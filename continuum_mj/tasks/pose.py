@@ -94,11 +94,7 @@ class PoseTask(Task):
         """Pose goals (G, 3), each reachable within the limits (the bound-aware search on the pose,
         `kinematics.inverse`; the angle error counts as L theta), or a ValueError naming the first
         that is not."""
-        goals = np.asarray(goals, dtype=np.float64)
-        if goals.ndim != 2 or goals.shape[1] != 3:
-            raise ValueError(f"pose goals must have shape (G, 3) (x, y in m, theta in rad), got {goals.shape}")
-        for goal in goals[~np.isfinite(goals).all(axis=1)]:
-            raise ValueError(f"goal must be finite, got {goal.tolist()}")
+        goals = self.goal_rows(goals, "pose goals", "x, y in m, theta in rad")
         spec = self.spec
         low, high = self.angle_range
         for goal in goals[(goals[:, 2] < low) | (goals[:, 2] > high)]:

@@ -96,7 +96,7 @@ class ReachTask(Task):
 
     def goal_of(self, kappa: np.ndarray) -> np.ndarray:
         """The goal point a sampled shape stands for: its tip."""
-        return kinematics.forward(kappa, self.spec.lengths_array)[..., :2]
+        return self.tip_of(kappa)
 
     def goals_from_option(self, name: str, values: np.ndarray) -> np.ndarray:
         """``goal``: points, checked reachable; ``goal_kappa``: the tips of those shapes."""
@@ -113,11 +113,7 @@ class ReachTask(Task):
 
     def check_goals(self, goals) -> np.ndarray:
         """A batch of goals (G, 2), checked as `check_goal` checks one, all solved at once."""
-        goals = np.asarray(goals, dtype=np.float64)
-        if goals.ndim != 2 or goals.shape[1] != 2:
-            raise ValueError(f"goals must have shape (G, 2) (x, y in m), got {goals.shape}")
-        for goal in goals[~np.isfinite(goals).all(axis=1)]:
-            raise ValueError(f"goal must be finite, got {goal.tolist()}")
+        goals = self.goal_rows(goals, "goals", "x, y in m")
         spec = self.spec
         for goal in goals[np.hypot(goals[:, 0], goals[:, 1]) > spec.total_length]:
             raise ValueError(f"goal {goal.tolist()} is outside the reachable task space "

@@ -102,15 +102,12 @@ class TrackTask(Task):
     def target(self, paths: np.ndarray, time) -> np.ndarray:
         """The target point (..., 2) of path rows (..., 7 + 4N) at ``time`` (s, broadcast)."""
         paths = np.asarray(paths, dtype=np.float64)
-        n = self.spec.n_sections
         time = np.asarray(time, dtype=np.float64)
         kind = paths[..., 0]
         u = paths[..., 5] * time + paths[..., 6]
         sin_u, cos_u = np.sin(u), np.cos(u)
         second = np.where(kind == 0, cos_u, np.sin(2.0 * u))
-        shape = paths[..., 7:7 + n] + paths[..., 7 + n:7 + 2 * n] * np.sin(
-            paths[..., 7 + 2 * n:7 + 3 * n] * time[..., None] + paths[..., 7 + 3 * n:])
-        curve = kinematics.forward(shape, self.spec.lengths_array)[..., :2]
+        curve = self.tip_of(self.curve_shape(paths, time))
         drawn = paths[..., 1:3] + np.stack([paths[..., 3] * sin_u, paths[..., 4] * second], axis=-1)
         return np.where((kind == 2)[..., None], curve, drawn)
 

@@ -9,6 +9,7 @@ from continuum_mj.backends.mujoco_model import build_model_spec, preset_config
 from continuum_mj.spec import RobotSpec
 
 DEFAULT_MJCF = "continuum_planar_3x10.xml"
+SPATIAL_MJCF = "continuum_spatial_3x10.xml"  # the spatial robot's, `RobotSpec(spatial=True)`
 
 
 def assets_dir() -> Path:
@@ -16,8 +17,8 @@ def assets_dir() -> Path:
     return Path(str(resources.files("continuum_mj.assets")))
 
 
-def default_mjcf_path() -> Path:
-    return assets_dir() / DEFAULT_MJCF
+def default_mjcf_path(spatial: bool = False) -> Path:
+    return assets_dir() / (SPATIAL_MJCF if spatial else DEFAULT_MJCF)
 
 
 def export_mjcf(preset: str = "default", links_per_section: int = 10, robot: RobotSpec | None = None) -> str:

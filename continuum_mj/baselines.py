@@ -31,17 +31,18 @@ from gymnasium import spaces
 
 from continuum_mj import kinematics
 from continuum_mj.spec import RobotSpec
-from continuum_mj.tasks import ReachTask, Task
+from continuum_mj.tasks import Task, make_task
 
 
 class _Controller:
-    """Reads the default observation of ``task`` (default: reach); turns a curvature change per
-    step into an action."""
+    """Reads the default observation of ``task`` (default: reach, in 3-D on the spatial robot);
+    turns a curvature change per step into an action."""
 
     def __init__(self, robot: RobotSpec | None = None, task: Task | None = None):
-        self.robot = robot or RobotSpec()
-        self._task = task or ReachTask(self.robot)  # decodes the env's default observation
-        n = self.robot.n_sections
+        self.robot = robot or (task.spec if task is not None else RobotSpec())
+        # decodes the env's default observation
+        self._task = task or make_task("reach3d" if self.robot.spatial else "reach", self.robot)
+        n = self.robot.n_curvatures
         self.observation_space = spaces.Box(-np.inf, np.inf, (self._task.observation_size,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
 
@@ -98,7 +99,7 @@ class NullspaceController(_Controller):
         step = np.where(held, 0.0, _task_step(jac, error, self.damping))
         pinv = np.swapaxes(jac, -1, -2) @ np.linalg.inv(jac @ np.swapaxes(jac, -1, -2)
                                                         + 1e-12 * np.eye(jac.shape[-2]))
-        null = np.eye(robot.n_sections) - pinv @ jac                                  # (..., N, N)
+        null = np.eye(robot.n_curvatures) - pinv @ jac                                  # (..., N, N)
         middle = 0.5 * (robot.kappa_min + robot.kappa_max)
         centre = -self.centering * (null @ (kappa - middle)[..., None])[..., 0]
         return self._action(self.gain * step + np.where(held, 0.0, centre)), state
@@ -106,7 +107,7 @@ class NullspaceController(_Controller):
 
 def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, within: float = 0.0,
                      starts: int = 32, seed: int = 0) -> np.ndarray:
-    """For each (start curvatures (N,), goal (2,)) pair of a batch (B, ...): the curvatures within
+    """For each (start curvatures (N,), goal (2,) or (3,) on the spatial robot) pair of a batch (B, ...): the curvatures within
     the limits whose tip is the goal (``within`` = 0) or within ``within`` metres of it, nearest
     to the start in the max norm.
 
@@ -120,27 +121,29 @@ def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, wit
     kappa0 = np.atleast_2d(np.asarray(kappa0, dtype=np.float64))
     goal = np.atleast_2d(np.asarray(goal, dtype=np.float64))
     lo, hi, lengths = robot.kappa_min, robot.kappa_max, robot.lengths_array
+    model = kinematics.model_of(robot)
     rng = np.random.default_rng(seed)
-    box = rng.uniform(lo, hi, (starts, robot.n_sections))
+    n = robot.n_curvatures
+    box = rng.uniform(lo, hi, (starts, n))
     points = np.concatenate([kappa0[:, None, :], np.broadcast_to(box, (len(kappa0),) + box.shape)], axis=1)
-    found, cost = kinematics.refine(goal[:, None, :], points, lengths, lo, hi)
+    found, cost = kinematics.refine(goal[:, None, :], points, lengths, lo, hi, model=model)
     distance = np.max(np.abs(found - kappa0[:, None, :]), axis=-1)
     converged = cost < 1e-12                                                      # within 1 µm
     distance = np.where(converged, distance, np.inf)
     best = np.where(converged.any(axis=1), np.argmin(distance, axis=1), np.argmin(cost, axis=1))
     plans = found[np.arange(len(found)), best]
-    n = robot.n_sections
+    dims = robot.dims
     for i in np.flatnonzero(converged.any(axis=1)):
         start, target = kappa0[i], goal[i]
         x0 = np.append(plans[i], np.max(np.abs(plans[i] - start)))
         if within > 0:
             reach = {"type": "ineq", "fun": lambda x, g=target: np.array(
-                         [within ** 2 - np.sum((kinematics.forward(x[:n], lengths)[:2] - g) ** 2)]),
-                     "jac": lambda x, g=target: np.hstack([-2 * (kinematics.forward(x[:n], lengths)[:2] - g)
-                                                           @ kinematics.jacobian(x[:n], lengths), [0.0]])[None]}
+                         [within ** 2 - np.sum((model.tip(x[:n], lengths) - g) ** 2)]),
+                     "jac": lambda x, g=target: np.hstack([-2 * (model.tip(x[:n], lengths) - g)
+                                                           @ model.jacobian(x[:n], lengths), [0.0]])[None]}
         else:
-            reach = {"type": "eq", "fun": lambda x, g=target: kinematics.forward(x[:n], lengths)[:2] - g,
-                     "jac": lambda x: np.hstack([kinematics.jacobian(x[:n], lengths), np.zeros((2, 1))])}
+            reach = {"type": "eq", "fun": lambda x, g=target: model.tip(x[:n], lengths) - g,
+                     "jac": lambda x: np.hstack([model.jacobian(x[:n], lengths), np.zeros((dims, 1))])}
         constraints = [
             reach,
             {"type": "ineq", "fun": lambda x, s=start: np.concatenate([x[n] - (x[:n] - s), x[n] + (x[:n] - s)]),
@@ -150,7 +153,7 @@ def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, wit
                           bounds=[(lo, hi)] * n + [(0.0, None)], constraints=constraints,
                           options={"maxiter": 100, "ftol": 1e-12})
         kappa = np.clip(result.x[:n], lo, hi)
-        residual = np.linalg.norm(kinematics.forward(kappa, lengths)[:2] - target)
+        residual = np.linalg.norm(model.tip(kappa, lengths) - target)
         if residual < within + 1e-6 and np.max(np.abs(kappa - start)) < x0[n]:
             plans[i] = kappa
     return plans

@@ -10,7 +10,7 @@
     continuum-mj benchmark [--algos ddpg td3 sac ppo] [--seeds 5] [--presets default realistic] [--address ADDR]
     continuum-mj render MODEL_OR_RUN --backend kinematic|mujoco [--episodes N] [--side-by-side]
     continuum-mj figures RUN             (training curve and task space from a run directory)
-    continuum-mj export-mjcf [--out PATH]
+    continuum-mj export-mjcf [--spatial] [--out PATH]
     continuum-mj main                    (train -> evaluate on both -> gap report -> video)
 
 MODEL_OR_RUN is a run directory, a model .zip, ``shipped`` (the pretrained ddpg_fast) or ``shipped:NAME``
@@ -82,8 +82,11 @@ def _cmd_info(args: argparse.Namespace) -> int:
 def _cmd_export_mjcf(args: argparse.Namespace) -> int:
     from continuum_mj.assets_io import default_mjcf_path, export_mjcf
 
-    out = Path(args.out) if args.out else default_mjcf_path()
-    atomic_write_text(out, export_mjcf(preset=args.preset, links_per_section=args.links))
+    from continuum_mj.spec import RobotSpec
+
+    out = Path(args.out) if args.out else default_mjcf_path(args.spatial)
+    atomic_write_text(out, export_mjcf(preset=args.preset, links_per_section=args.links,
+                                       robot=RobotSpec(spatial=args.spatial)))
     print(f"wrote {out}")
     return 0
 
@@ -250,11 +253,10 @@ def render_videos(policy, backend, preset, protocol, count, out_dir: Path, fmt="
     from continuum_mj.evaluation import with_overrides
     from continuum_mj.progress import progress_bar
     from continuum_mj.rendering import SceneRenderer, episode_frames, write_video
-    from continuum_mj.spec import RobotSpec
-
+    from continuum_mj.envs import robot_from
     from continuum_mj.evaluation import protocol_task
 
-    robot = RobotSpec()
+    robot = robot_from(None, policy.env_kwargs.get("task", "reach"))
     task, task_kwargs = protocol_task(protocol, policy.env_kwargs, robot)
     starts, goals = protocol.episodes_for(robot, task)
     count = min(count, protocol.episodes)
@@ -395,6 +397,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="output path (default: the shipped assets/continuum_planar_3x10.xml)")
     p.add_argument("--preset", default="default", choices=list(MJ_PRESETS), help="MuJoCo fidelity preset")
     p.add_argument("--links", type=int, default=10, help="links per section")
+    p.add_argument("--spatial", action="store_true",
+                   help="the spatial robot (default output: the shipped assets/continuum_spatial_3x10.xml)")
     p.set_defaults(func=_cmd_export_mjcf)
 
     p = sub.add_parser("train", help="train a policy (stable-baselines3)")

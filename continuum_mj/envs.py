@@ -1,7 +1,7 @@
 """The Gymnasium environments of the task suite: one env over any task (`continuum_mj.tasks`).
 
-``ContinuumReach-v0``, ``ContinuumPose-v0``, ``ContinuumTrack-v0`` and
-``ContinuumObstacles-v0`` are all `ContinuumEnv` with its ``task`` argument set at registration; the vectorised
+``ContinuumReach-v0``, ``ContinuumPose-v0``, ``ContinuumTrack-v0``, ``ContinuumObstacles-v0``
+and ``ContinuumReach3D-v0`` are all `ContinuumEnv` with its ``task`` argument set at registration; the vectorised
 twin is `continuum_mj.vector_env.ContinuumVectorEnv`.  The helpers below are the
 one implementation both envs use.
 """
@@ -25,12 +25,17 @@ ENV_ID = "ContinuumReach-v0"
 DEFAULT_MAX_EPISODE_STEPS = 200
 
 
-def robot_from(robot: RobotSpec | Mapping[str, Any] | None) -> RobotSpec:
+def robot_from(robot: RobotSpec | Mapping[str, Any] | None, task: str = "reach") -> RobotSpec:
+    """The robot: a `RobotSpec`, or fields that update the task's own robot (planar, or
+    spatial for ``ContinuumReach3D-v0``), or None for that robot."""
+    from continuum_mj.tasks import TASKS, task_name
+
+    default = TASKS[task_name(task)].default_robot()
     if robot is None:
-        return RobotSpec()
+        return default
     if isinstance(robot, RobotSpec):
         return robot
-    return RobotSpec.from_dict(robot)
+    return RobotSpec.from_dict({**default.to_dict(), **dict(robot)})
 
 
 def check_reset_options(options: Mapping[str, Any], task: Task, extra: tuple[str, ...] = ()) -> str | None:
@@ -80,7 +85,7 @@ def episode_from(task: Task, unit: np.ndarray, options: Mapping[str, Any], goal_
                  indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(start shapes, goal rows) of the robots ``indices`` from their draws ``unit`` (rows of
     N + goal_uniforms uniforms, start first) and the reset options, which replace either."""
-    n = task.spec.n_sections
+    n = task.spec.n_curvatures
     kappa, goal = task.episode(unit[..., :n], unit[..., n:n + task.goal_uniforms])
     if options.get("kappa") is not None:
         given = option_rows("kappa", options["kappa"], n, num, indices)
@@ -91,7 +96,7 @@ def episode_from(task: Task, unit: np.ndarray, options: Mapping[str, Any], goal_
     return kappa, goal
 
 
-def make_sensor(backend: str | Backend, preset: Any, sensing: Any, num: int, n_sections: int,
+def make_sensor(backend: str | Backend, preset: Any, sensing: Any, num: int, robot: RobotSpec,
                 randomization: Randomization | None = None):
     """(SensingConfig, Sensor or None): the rung's sensing on the MuJoCo backend, updated by
     ``sensing``; a sensor also whenever the randomisation varies the sensing."""
@@ -100,7 +105,7 @@ def make_sensor(backend: str | Backend, preset: Any, sensing: Any, num: int, n_s
         return config, None
     extra = {} if randomization is None else {"max_latency": randomization.max_latency,
                                               "max_tip_noise": randomization.max_tip_noise}
-    return config, Sensor(config, num, n_sections, **extra)
+    return config, Sensor(config, num, robot.n_curvatures, dims=robot.dims, **extra)
 
 
 def make_randomization(backend: str | Backend, randomize: Any) -> Randomization | None:
@@ -120,7 +125,7 @@ def observation_layout(task: Task, sensing: SensingConfig, randomization: Random
     randomisation's); the history repeats them and appends the actions' [-1, 1]."""
     noise = max(sensing.tip_noise, randomization.max_tip_noise if randomization else 0.0)
     low, high = task.observation_bounds(noise * 1e-3)
-    made = make_history(history, num, len(low), task.spec.n_sections)
+    made = make_history(history, num, len(low), task.spec.n_curvatures)
     return (made, low, high) if made is None else (made, *made.bounds(low, high))
 
 
@@ -145,7 +150,8 @@ def action_to_rate(action, shape: tuple[int, ...], rate_max: float, name: str = 
 
 
 class ContinuumEnv(gym.Env):
-    """A planar multi-section continuum robot and one task of the suite.
+    """A multi-section continuum robot (planar, or spatial for ``ContinuumReach3D-v0``) and one
+    task of the suite.
 
     ## Description
     A planar continuum robot of N constant-curvature sections (default 3 x
@@ -165,11 +171,15 @@ class ContinuumEnv(gym.Env):
     * ``ContinuumTrack-v0`` (``task="track"``): keep the tip on a target moving
       along a feasible circle, figure-eight or smooth curve (`continuum_mj.tasks.track`);
     * ``ContinuumObstacles-v0`` (``task="obstacles"``): reach a goal point without the
-      backbone touching three discs; a collision ends the episode (`continuum_mj.tasks.obstacles`).
+      backbone touching three discs; a collision ends the episode (`continuum_mj.tasks.obstacles`);
+    * ``ContinuumReach3D-v0`` (``task="reach3d"``): the reach task on the spatial robot
+      (``RobotSpec(spatial=True)``: each section also bends out of the plane, 2N curvatures,
+      u_z of every section then u_x; the tip and goal have three coordinates;
+      `continuum_mj.tasks.reach3d`).
 
     ## Action Space
-    ``Box(-1, 1, (N,), float32)``: the curvature rate of each section as a
-    fraction of the rate limit (default 1 1/m/s).  The commanded curvature
+    ``Box(-1, 1, (N,), float32)`` (``(2N,)`` on the spatial robot): the curvature rate of each
+    section (each component) as a fraction of the rate limit (default 1 1/m/s).  The commanded curvature
     integrates rate * dt (dt = 0.1 s) and is clipped to the curvature limits.
     Finite actions outside [-1, 1] are clipped; NaN/inf or a wrong shape raise
     ``ValueError``.
@@ -183,7 +193,8 @@ class ContinuumEnv(gym.Env):
     (x, y, x_goal, y_goal) in metres (not Markov for a redundant robot, kept
     for reproduction).  Pose adds the tip angle, the goal angle and their
     error (``Box((9 + N,))``); tracking adds the target's coming displacement
-    (``Box((8 + N,))``); obstacles add six numbers per obstacle (``Box((6 + N + 6K,))``).  With a sensor model (``sensing=``, or a ladder preset
+    (``Box((8 + N,))``); obstacles add six numbers per obstacle (``Box((6 + N + 6K,))``); the
+    spatial reach task has three coordinates per point (``Box((9 + 2N,))``).  With a sensor model (``sensing=``, or a ladder preset
     that has one) the tip and curvatures in the observation are the sensed
     ones (noise, latency, commanded curvatures; `continuum_mj.sensing`);
     ``info`` keeps the true values.
@@ -245,7 +256,8 @@ class ContinuumEnv(gym.Env):
     ``randomize`` (kinematic backend) makes every episode's robot a different imperfect one:
     lag, rate gain, offsets, backlash, length errors, sensor noise and latency drawn from
     ranges (`continuum_mj.randomization`); ``info`` and the reward stay the true values.
-    ``robot`` is a `RobotSpec` or its fields as a dict; ``preset`` (a rung of
+    ``robot`` is a `RobotSpec` or its fields as a dict (they update the task's own robot: the
+    planar one, or the spatial one for ``ContinuumReach3D-v0``); ``preset`` (a rung of
     the gap ladder, `continuum_mj.ladder`) and ``mujoco_options`` (fields of
     `MujocoConfig`, or ``material=``) apply to the MuJoCo backend;
     ``sensing`` (fields of `SensingConfig`) applies to both and updates the
@@ -254,7 +266,7 @@ class ContinuumEnv(gym.Env):
     ## Version History
     * v0: initial release; the gap ladder's presets and ``sensing`` added without changing
       the default behaviour; ContinuumPose-v0, ContinuumTrack-v0 and ContinuumObstacles-v0
-      added on the same env.
+      added on the same env; ContinuumReach3D-v0 (the spatial robot) added on the same env.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -268,7 +280,7 @@ class ContinuumEnv(gym.Env):
                  terminate_on_success: bool = False, randomize: Mapping[str, Any] | None = None,
                  history: Mapping[str, int] | None = None,
                  render_mode: str | None = None, width: int = 640, height: int = 480, camera: str = "overview"):
-        spec = robot_from(robot) if isinstance(backend, str) else backend.spec
+        spec = robot_from(robot, task) if isinstance(backend, str) else backend.spec
         self.task = make_task(task, spec, task_options=task_options, observation=observation, reward=reward,
                               tolerance=tolerance)
         self.randomization = make_randomization(backend, randomize)
@@ -276,8 +288,9 @@ class ContinuumEnv(gym.Env):
                                     **model_options(self.task, backend, mujoco_options))
         self.robot = self.backend.spec
         self.terminate_on_success = bool(terminate_on_success)
-        n = self.robot.n_sections
-        self.sensing, self._sensor = make_sensor(self.backend.name, preset, sensing, 1, n, self.randomization)
+        n = self.robot.n_curvatures
+        self.sensing, self._sensor = make_sensor(self.backend.name, preset, sensing, 1, self.robot,
+                                                 self.randomization)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         self._history, low, high = observation_layout(self.task, self.sensing, self.randomization, history, 1)
         self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
@@ -302,7 +315,7 @@ class ContinuumEnv(gym.Env):
         options = dict(options or {})
         goal_option = check_reset_options(options, self.task)
         # Always draw both, so the random stream does not depend on which options are given.
-        n = self.robot.n_sections
+        n = self.robot.n_curvatures
         unit = np.concatenate([self.np_random.random(n), self.np_random.random(self.task.goal_uniforms)])
         sensor = self._sensor
         seed = noise_seed(self.np_random.random()) if sensor is not None and sensor.noisy else None

@@ -39,6 +39,7 @@ import numpy as np
 from continuum_mj.io import atomic_write_json
 from continuum_mj.spec import RobotSpec
 from continuum_mj.tasks import Task, make_task, own_fields
+from continuum_mj.envs import robot_from
 from continuum_mj.vector_env import ContinuumVectorEnv
 
 Z95 = 1.959963984540054
@@ -77,7 +78,7 @@ class EvalProtocol:
         """(starts, goal rows, reset options that set those goals): the task's episodes drawn as the
         env draws them (the start shapes' uniforms, then the goals'), from the protocol's own seed."""
         rng = np.random.default_rng(self.seed)
-        start_unit = rng.random((self.episodes, task.spec.n_sections))
+        start_unit = rng.random((self.episodes, task.spec.n_curvatures))
         goal_unit = rng.random((self.episodes, task.goal_uniforms))
         starts, goals = task.episode(start_unit, goal_unit)
         return starts, goals, task.protocol_options(goal_unit, goals)
@@ -125,7 +126,7 @@ class EvaluationResult:
     preset: str | None
     protocol: EvalProtocol
     distance: np.ndarray      # (E, T + 1) m, step 0 is the start (to the goal point or moving target)
-    tip: np.ndarray           # (E, T + 1, 2) m
+    tip: np.ndarray           # (E, T + 1, D) m (D = 2 planar, 3 spatial)
     goal: np.ndarray          # (E, goal_size) the goal rows (reach: x, y in m)
     kappa: np.ndarray         # (E, T + 1, N) measured, 1/m
     kappa_cmd: np.ndarray     # (E, T + 1, N) 1/m
@@ -140,12 +141,16 @@ class EvaluationResult:
     def label(self) -> str:
         return model_label(self.backend, self.preset)
 
+    @property
+    def robot(self) -> RobotSpec:
+        """The robot evaluated (the first round's records give only the section lengths)."""
+        return RobotSpec.from_dict(self.task["robot"]) if "robot" in self.task else \
+            RobotSpec(lengths=tuple(self.lengths.tolist()))
+
     def task_at(self, tolerance: float | None = None) -> Task:
         """The task evaluated, judged at ``tolerance`` (default: the protocol's)."""
         kwargs = {k: v for k, v in self.task.items() if k not in ("task", "observation", "reward", "tolerance", "robot")}
-        robot = RobotSpec.from_dict(self.task["robot"]) if "robot" in self.task else \
-            RobotSpec(lengths=tuple(self.lengths.tolist()))
-        return make_task(self.task["task"], robot, task_options=kwargs,
+        return make_task(self.task["task"], self.robot, task_options=kwargs,
                          tolerance=self.protocol.tolerance if tolerance is None else tolerance)
 
     @property
@@ -159,11 +164,11 @@ class EvaluationResult:
 
     @property
     def target_point(self) -> np.ndarray:
-        """(E, T + 1, 2) m: the point the tip was to be at, each step (the goal point, or the
+        """(E, T + 1, D) m: the point the tip was to be at, each step (the goal point, or the
         tracking task's moving target)."""
         if "target" in self.extras:
             return self.extras["target"]
-        return np.broadcast_to(self.goal[:, None, :2], self.tip.shape)
+        return np.broadcast_to(self.goal[:, None, :self.tip.shape[-1]], self.tip.shape)
 
     @property
     def final_distance(self) -> np.ndarray:
@@ -193,7 +198,7 @@ class EvaluationResult:
         i.e. how far the model is from constant curvature (0 on the kinematic model)."""
         from continuum_mj import kinematics
 
-        analytic = kinematics.forward(self.kappa_cmd, self.lengths)[..., :2]
+        analytic = kinematics.model_of(self.robot).tip(self.kappa_cmd, self.lengths)
         return np.linalg.norm(self.tip - analytic, axis=-1)
 
     def summary(self) -> dict[str, Any]:
@@ -358,7 +363,7 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
     The result records the physics and sensing it ran with.
     """
     protocol = protocol or EvalProtocol()
-    robot = robot or RobotSpec()
+    robot = robot or robot_from(None, env_kwargs.get("task", "reach"))
     task, env_kwargs = protocol_task(protocol, env_kwargs, robot)
     starts, goals, goal_options = protocol.draw(task)
     batch = min(batch_size or protocol.episodes, protocol.episodes)

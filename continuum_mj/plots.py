@@ -20,7 +20,7 @@ from continuum_mj.backends.mujoco_model import SECTION_RGBA  # noqa: E402
 from continuum_mj.evaluation import Z95, EvaluationResult  # noqa: E402
 from continuum_mj.io import atomic_write_bytes  # noqa: E402
 from continuum_mj.spec import RobotSpec  # noqa: E402
-from continuum_mj.tasks import ReachTask  # noqa: E402
+from continuum_mj.tasks import make_task  # noqa: E402
 
 BACKEND_COLOURS = {"kinematic": "black", "mujoco:ideal": "tab:green", "mujoco:default": "tab:blue",
                    "mujoco:gravity": "tab:orange", "mujoco:payload": "tab:red", "mujoco:open_loop": "tab:brown",
@@ -45,24 +45,26 @@ def save_figure(fig, path_without_suffix: str | Path) -> list[Path]:
 
 
 def task_space(out: str | Path, robot: RobotSpec | None = None, samples: int = 20000, seed: int = 0) -> list[Path]:
-    """Paper Fig. 7: reachable tip positions of uniformly sampled curvatures, with example shapes."""
+    """Paper Fig. 7: reachable tip positions of uniformly sampled curvatures, with example shapes;
+    coloured by the tip angle (planar) or, for the spatial robot, seen along z and coloured by z."""
     robot = robot or RobotSpec()
-    task = ReachTask(robot)
+    task = make_task("reach3d" if robot.spatial else "reach", robot)
     rng = np.random.default_rng(seed)
     kappa = task.sample_kappa(rng, (samples,))
-    tips = kinematics.forward(kappa, robot.lengths_array)
+    tips = kinematics.forward(kappa, robot.lengths_array) if not robot.spatial else task.tip_of(kappa)
     fig, ax = plt.subplots(figsize=(5.5, 5))
     ax.scatter(tips[:, 0], tips[:, 1], s=1, c=tips[:, 2], cmap="viridis", alpha=0.5, rasterized=True)
     for k in kappa[:5]:
         _draw_robot(ax, k, robot, alpha=0.9)
     ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal",
-           title=f"Task space: {samples} tips, κ ~ U({robot.kappa_min:g}, {robot.kappa_max:g}) 1/m")
+           title=f"Task space{' (seen along z, coloured by z)' if robot.spatial else ''}: {samples} tips, "
+                 f"κ ~ U({robot.kappa_min:g}, {robot.kappa_max:g}) 1/m")
     ax.grid(alpha=0.3)
     return save_figure(fig, out)
 
 
 def _draw_robot(ax, kappa, robot: RobotSpec, alpha=1.0, linestyle="-", label=None, points=None) -> None:
-    pts = points if points is not None else kinematics.backbone(kappa, robot.lengths_array, 20)
+    pts = points if points is not None else kinematics.model_of(robot).backbone(kappa, robot.lengths_array, 20)
     per = (len(pts) - 1) // robot.n_sections
     for k in range(robot.n_sections):
         seg = pts[k * per:(k + 1) * per + 1]
@@ -71,8 +73,9 @@ def _draw_robot(ax, kappa, robot: RobotSpec, alpha=1.0, linestyle="-", label=Non
 
 
 def _draw_shape(ax, kappa, robot: RobotSpec, colour, linestyle="-", label=None) -> None:
-    """The backbone in one neutral colour (figures whose colours belong to backends)."""
-    pts = kinematics.backbone(kappa, robot.lengths_array, 20)
+    """The backbone in one neutral colour (figures whose colours belong to backends); the spatial
+    robot's seen along z."""
+    pts = kinematics.model_of(robot).backbone(kappa, robot.lengths_array, 20)
     ax.plot(pts[:, 0], pts[:, 1], color=colour, lw=3, ls=linestyle, label=label, solid_capstyle="round", zorder=1)
 
 
@@ -110,8 +113,8 @@ def training_curve(monitor_csv: str | Path, out: str | Path, window: int = 250) 
 def trajectories(results: Sequence[EvaluationResult], out: str | Path, episodes: Sequence[int] = (0, 1, 2, 3),
                  robot: RobotSpec | None = None) -> list[Path]:
     """Paper Fig. 10: test trajectories in the x-y plane with the robot's start and end shapes,
-    kinematic and MuJoCo rollouts of the same episode overlaid."""
-    robot = robot or RobotSpec()
+    kinematic and MuJoCo rollouts of the same episode overlaid (the spatial robot's seen along z)."""
+    robot = robot or results[0].robot
     episodes = [e for e in episodes if e < len(results[0].goal)] or [0]
     fig, axes = plt.subplots(1, len(episodes), figsize=(4 * len(episodes), 4.2), squeeze=False)
     # The robot is drawn in greys, so the backends' colours are theirs alone; paths that coincide
@@ -126,8 +129,8 @@ def trajectories(results: Sequence[EvaluationResult], out: str | Path, episodes:
             colour = _colour(result.label)
             ax.plot(result.tip[ep, :, 0], result.tip[ep, :, 1], color=colour, lw=widths[index],
                     ls="-" if index == 0 else (0, (4, 1.5)), alpha=0.9, label=result.label)
-            ax.plot(*result.tip[ep, -1], marker="os^vD<>p"[index % 8], color=colour, ms=5, mec="white", mew=0.5)
-        target = reference.target_point[ep]
+            ax.plot(*result.tip[ep, -1, :2], marker="os^vD<>p"[index % 8], color=colour, ms=5, mec="white", mew=0.5)
+        target = reference.target_point[ep][:, :2]  # (the spatial robot's seen along z)
         goal = target[-1]
         if reference.task_name == "track":  # the target's path, ending where the goal marker is
             ax.plot(target[:, 0], target[:, 1], color="tab:red", lw=1, ls=":", label="target path")
@@ -167,26 +170,29 @@ def error_vs_step(results: Sequence[EvaluationResult], out: str | Path) -> list[
 
 
 def episode_detail(results: Sequence[EvaluationResult], out: str | Path, episode: int = 0) -> list[Path]:
-    """Paper Fig. 11b-d for one episode: x/y error, x/y position and curvatures vs step,
-    each overlaying the backends."""
-    fig, axes = plt.subplots(3, 2, figsize=(10, 8), sharex=True)
+    """Paper Fig. 11b-d for one episode: the error and position of each coordinate (x, y, and z
+    on the spatial robot) and the curvatures vs step, each overlaying the backends."""
+    dims = results[0].tip.shape[-1]
+    fig, axes = plt.subplots(3, dims, figsize=(5 * dims, 8), sharex=True)
     for result in results:
         colour = _colour(result.label)
         tip, target = result.tip[episode], result.target_point[episode]
         steps = np.arange(tip.shape[0])
-        for j in range(2):
+        for j in range(dims):
             axes[0][j].plot(steps, (target[:, j] - tip[:, j]) * 1000, color=colour, label=result.label)
             axes[1][j].plot(steps, tip[:, j], color=colour, label=result.label)
         for k in range(result.kappa.shape[2]):
             ax = axes[2][0] if k < 2 else axes[2][1]
             ax.plot(steps, result.kappa[episode, :, k], color=colour, ls=["-", "--", ":"][k % 3],
                     label=f"{result.label} κ{k + 1}")
-    for j, axis in enumerate("xy"):
+    for j, axis in enumerate("xyz"[:dims]):
         axes[0][j].set(ylabel=f"{axis} error (mm)")
         axes[1][j].plot(results[0].target_point[episode][:, j], color="tab:red", ls="--", lw=1)
         axes[1][j].set(ylabel=f"{axis} (m)")
     axes[2][0].set(ylabel="κ1, κ2 (1/m)", xlabel="step")
     axes[2][1].set(ylabel="κ3… (1/m)", xlabel="step")
+    for ax in axes[2][2:]:
+        ax.axis("off")
     for ax in axes.ravel():
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=7)
@@ -256,7 +262,7 @@ def gap_figures(results: Sequence[EvaluationResult], folder: str | Path) -> dict
         "error_vs_step": error_vs_step(results, folder / "error_vs_step")[0],
         "trajectories": trajectories(results, folder / "trajectories")[0],
         "episode_detail": episode_detail(results, folder / "episode_detail")[0],
-        "task_space": task_space(folder / "task_space")[0],
+        "task_space": task_space(folder / "task_space", results[0].robot)[0],
     }
     return written
 

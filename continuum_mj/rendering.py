@@ -76,8 +76,12 @@ class SceneRenderer:
         goal = spec.worldbody.add_body(name="goal", mocap=True, pos=[0, 0, 0])
         goal.add_geom(name="goal_marker", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012 * scale, 0, 0],
                       rgba=list(GOAL_RGBA), contype=0, conaffinity=0, group=2)
-        goal.add_geom(name="goal_tolerance", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.01, 0.0005, 0],
-                      pos=[0, 0, -0.006], rgba=list(TOLERANCE_RGBA), contype=0, conaffinity=0, group=2)
+        if self.robot.spatial:  # the tolerance as a translucent ball around the goal
+            goal.add_geom(name="goal_tolerance", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01, 0, 0],
+                          rgba=list(TOLERANCE_RGBA), contype=0, conaffinity=0, group=2)
+        else:
+            goal.add_geom(name="goal_tolerance", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.01, 0.0005, 0],
+                          pos=[0, 0, -0.006], rgba=list(TOLERANCE_RGBA), contype=0, conaffinity=0, group=2)
         return spec.compile()
 
     def reset(self) -> None:
@@ -109,7 +113,7 @@ class SceneRenderer:
 
     def draw(self, joint_angles: np.ndarray, goal: np.ndarray, *, ghost_kappa: np.ndarray | None = None,
              text: Sequence[str] = (), record_trail: bool = False) -> np.ndarray:
-        self.data.mocap_pos[self._goal_body] = [goal[0], goal[1], 0.0]
+        self.data.mocap_pos[self._goal_body] = _in_space(goal[:self.robot.dims])
         self.pose(joint_angles)
         tip = self.data.site("tip").xpos.copy()
         if record_trail:
@@ -185,8 +189,8 @@ class SceneRenderer:
     def _add_ghost(self, scene, kappa: np.ndarray) -> None:
         # Under the robot and wider than it: a halo where the shapes agree, the whole
         # ghost where the physics has moved the robot away from constant curvature.
-        pts = kinematics.backbone(kappa, self.robot.lengths_array, GHOST_POINTS_PER_SECTION)
-        pts3 = np.concatenate([pts, np.full((len(pts), 1), -0.004)], axis=1)
+        pts = kinematics.model_of(self.robot).backbone(kappa, self.robot.lengths_array, GHOST_POINTS_PER_SECTION)
+        pts3 = pts if self.robot.spatial else np.concatenate([pts, np.full((len(pts), 1), -0.004)], axis=1)
         for a, b in zip(pts3[:-1], pts3[1:]):
             self._add_segment(scene, a, b, 0.0075, GHOST_RGBA)
 
@@ -201,7 +205,8 @@ class SceneRenderer:
         self.discs = task.scene_discs(env.goal)
         ghost = backend.kappa_cmd if backend.name == "mujoco" else None
         step = int(round(backend.time / env.robot.dt))
-        success, lines = task.judge(backend.tip_position, backend.tip_angle, env.goal, env.elapsed)
+        success, lines = task.judge(backend.tip_position, backend.tip_angle if task.needs_angle else None,
+                                    env.goal, env.elapsed)
         return self.draw(self.joint_angles_of(backend), env.target, ghost_kappa=ghost, record_trail=record_trail,
                          text=self.caption(label or backend.name, step, lines, success))
 
@@ -211,7 +216,7 @@ class SceneRenderer:
 
     def record_step(self, env) -> None:
         """Called by the env after each step so the trail has every control step."""
-        self.trail.append(np.array([*env.backend.tip_position, 0.0]))
+        self.trail.append(_in_space(env.backend.tip_position))
 
     def close(self) -> None:
         if self._renderer is not None:
@@ -223,6 +228,12 @@ class SceneRenderer:
             self.close()
         except Exception:
             pass
+
+
+def _in_space(point) -> np.ndarray:
+    """A point of the task space as a scene point: (x, y) in the plane z = 0, or (x, y, z)."""
+    point = np.asarray(point, dtype=np.float64)
+    return point if len(point) == 3 else np.array([point[0], point[1], 0.0])
 
 
 def _overlay_text(image: np.ndarray, lines: Sequence[str]) -> np.ndarray:

@@ -97,19 +97,20 @@ class Sensor:
     ``max_tip_noise`` (mm) can make any robot noisy.
     """
 
-    def __init__(self, config: SensingConfig, num: int, n_sections: int, *, max_latency: int = 0,
+    def __init__(self, config: SensingConfig, num: int, n_curvatures: int, *, dims: int = 2, max_latency: int = 0,
                  max_tip_noise: float = 0.0):
         self.config = config
         self.num = int(num)
         self._depth = max(config.latency, int(max_latency)) + 1
-        self._tips = np.zeros((self._depth, self.num, 2))
-        self._kappas = np.zeros((self._depth, self.num, n_sections))
+        self._dims = int(dims)  # the tip's coordinates: 2 planar, 3 spatial
+        self._tips = np.zeros((self._depth, self.num, self._dims))
+        self._kappas = np.zeros((self._depth, self.num, n_curvatures))
         self.noisy = config.noisy or max_tip_noise > 0
         self._sigma = np.full(self.num, config.tip_noise * 1e-3)  # m
         self._latency = np.full(self.num, config.latency, dtype=np.int64)
         self._commanded = np.full(self.num, config.curvature == "commanded")
         self._rngs: list[np.random.Generator | None] = [None] * self.num
-        self._noise = np.zeros((self.num, NOISE_BLOCK, 2))
+        self._noise = np.zeros((self.num, NOISE_BLOCK, self._dims))
         self._next = np.full(self.num, NOISE_BLOCK)
 
     def reset(self, indices, tip: np.ndarray, kappa: np.ndarray, noise_seeds=None,
@@ -165,7 +166,7 @@ class Sensor:
         for i in rows[self._next[rows] >= NOISE_BLOCK].tolist():
             if self._rngs[i] is None:
                 raise RuntimeError("Sensor.sense() before reset(): the noise streams are not seeded")
-            self._noise[i] = self._rngs[i].standard_normal((NOISE_BLOCK, 2))
+            self._noise[i] = self._rngs[i].standard_normal((NOISE_BLOCK, self._dims))
             self._next[i] = 0
         out = self._noise[rows, self._next[rows]]
         self._next[rows] += 1

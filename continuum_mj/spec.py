@@ -24,9 +24,16 @@ def _is_bad_number(value: Any) -> bool:
 
 @dataclasses.dataclass(frozen=True)
 class RobotSpec:
-    """A planar continuum robot of ``n_sections`` constant-curvature sections.
+    """A continuum robot of ``n_sections`` constant-curvature sections, planar or spatial.
 
     Units: metres, seconds, radians; curvature in 1/m.
+
+    The planar robot bends in the x-y plane: one curvature per section.  The spatial robot
+    (``spatial=True``, `continuum_mj.kinematics.spatial`) also bends out of it: each section
+    has a curvature vector (u_x, 0, u_z) in its body frame, and the robot's curvatures are
+    one vector of 2N numbers, u_z of every section (the planar curvatures) then u_x.  The
+    limits are a box: every component within [kappa_min, kappa_max], each driven at up to
+    kappa_rate_max, so the spatial robot with its u_x held at zero is the planar robot.
 
     Attributes:
         n_sections: number of sections, any N >= 1 (paper: 3).
@@ -35,6 +42,7 @@ class RobotSpec:
         kappa_min, kappa_max: curvature limits in 1/m (paper: -4 and 16).
         kappa_rate_max: largest |dκ/dt| in 1/m/s; an action of ±1 commands it.
         dt: control period in s (paper: 0.1 s).
+        spatial: False for the planar robot, True for the spatial one.
     """
 
     n_sections: int = 3
@@ -43,6 +51,7 @@ class RobotSpec:
     kappa_max: float = 16.0
     kappa_rate_max: float = 1.0
     dt: float = 0.1
+    spatial: bool = False
 
     def __post_init__(self) -> None:
         if isinstance(self.n_sections, bool) or not isinstance(self.n_sections, (int, np.integer)):
@@ -77,6 +86,9 @@ class RobotSpec:
             raise ValueError(f"RobotSpec.kappa_rate_max must be positive, got {self.kappa_rate_max}")
         if self.dt <= 0.0:
             raise ValueError(f"RobotSpec.dt must be positive, got {self.dt}")
+        if not isinstance(self.spatial, (bool, np.bool_)):
+            raise ValueError(f"RobotSpec.spatial must be true or false, got {self.spatial!r}")
+        object.__setattr__(self, "spatial", bool(self.spatial))
 
     # Derived values: computed, never configured.
     @property
@@ -88,12 +100,27 @@ class RobotSpec:
         return float(sum(self.lengths))
 
     @property
+    def n_curvatures(self) -> int:
+        """Entries of the curvature vector (and of the action): N planar, 2N spatial."""
+        return self.n_sections * (2 if self.spatial else 1)
+
+    @property
+    def dims(self) -> int:
+        """The tip's coordinates: 2 (x, y) planar, 3 (x, y, z) spatial."""
+        return 3 if self.spatial else 2
+
+    @property
+    def curvature_lengths(self) -> np.ndarray:
+        """The length of the section each curvature entry belongs to, shape (n_curvatures,)."""
+        return np.tile(self.lengths_array, self.n_curvatures // self.n_sections)
+
+    @property
     def kappa_low(self) -> np.ndarray:
-        return np.full(self.n_sections, self.kappa_min)
+        return np.full(self.n_curvatures, self.kappa_min)
 
     @property
     def kappa_high(self) -> np.ndarray:
-        return np.full(self.n_sections, self.kappa_max)
+        return np.full(self.n_curvatures, self.kappa_max)
 
     def to_dict(self) -> dict[str, Any]:
         return {f.name: (list(v) if isinstance(v := getattr(self, f.name), tuple) else v)
@@ -111,10 +138,10 @@ class RobotSpec:
         return cls(**values)
 
     def check_kappa(self, kappa: Any, name: str = "kappa") -> np.ndarray:
-        """Return ``kappa`` as a float array of shape (n_sections,), or raise ValueError."""
+        """Return ``kappa`` as a float array of shape (n_curvatures,), or raise ValueError."""
         arr = np.asarray(kappa, dtype=np.float64)
-        if arr.shape != (self.n_sections,):
-            raise ValueError(f"{name} must have shape ({self.n_sections},), got {arr.shape}")
+        if arr.shape != (self.n_curvatures,):
+            raise ValueError(f"{name} must have shape ({self.n_curvatures},), got {arr.shape}")
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"{name} must be finite, got {arr.tolist()}")
         if np.any(arr < self.kappa_min) or np.any(arr > self.kappa_max):

@@ -125,7 +125,7 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         if int(max_episode_steps) < 1:
             raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
         self.num_envs = int(num_envs)
-        self.robot = robot_from(robot)
+        self.robot = robot_from(robot, task)
         self.task = make_task(task, self.robot, task_options=task_options, observation=observation, reward=reward,
                               tolerance=tolerance)
         self.randomization = make_randomization(backend, randomize)
@@ -137,8 +137,8 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode,
                          "render_fps": round(1.0 / self.robot.dt)}
-        n = self.robot.n_sections
-        self.sensing, self._sensor = make_sensor(backend, preset, sensing, self.num_envs, n, self.randomization)
+        n = self.robot.n_curvatures
+        self.sensing, self._sensor = make_sensor(backend, preset, sensing, self.num_envs, self.robot, self.randomization)
         self.single_action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         self._history, low, high = observation_layout(self.task, self.sensing, self.randomization, history,
                                                       self.num_envs)
@@ -173,7 +173,7 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
     def _reset_envs(self, indices: np.ndarray, options: Mapping[str, Any], goal_option: str | None = None) -> None:
         # The same draws, in the same order, as ContinuumEnv.reset (start shape, then the goal),
         # the task's episodes made for all sub-envs at once.
-        n, first = self.robot.n_sections, self._n_episode
+        n, first = self.robot.n_curvatures, self._n_episode
         draws = self._draws.take(indices)
         kappa, goal = episode_from(self.task, draws[:, :first], options, goal_option, self.num_envs, indices)
         self._goal_cols[:, indices] = np.asarray(goal).T

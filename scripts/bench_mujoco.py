@@ -6,7 +6,9 @@ and batched vs serial evaluation.
 One control step = dt = 0.1 s of physics (10 physics steps at the default 10 ms).
 Targets (issues 3, 6, 10): >= 1,000 control steps/s on one core for 3 x 10 links
 (>= 100x real time), on `default` and on `realistic` (friction, lag, payload);
-1,000 held-out episodes x 200 steps on `default` in <= 2 min.
+1,000 held-out episodes x 200 steps on `default` in <= 2 min.  Issue 16: the spatial
+robot (two hinges per node, two actuators per section) >= 500 control steps/s at 3 x 10,
+measured beside the planar one on every rung.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import time
 
 import numpy as np
 
-from continuum_mj import RobotSpec
+from continuum_mj import RobotSpec, kinematics
 from continuum_mj.backends.mujoco_backend import MujocoBackend
 from continuum_mj.backends.mujoco_model import PRESETS, preset_config
 from continuum_mj.baselines import JacobianController
@@ -31,16 +33,17 @@ def main() -> None:
     print(f"machine: {machine_line()}")
     robot = RobotSpec()
     rng = np.random.default_rng(0)
-    actions = rng.uniform(-1, 1, (1000, 3))
-    def control_rate(preset: str, links: int) -> tuple[MujocoBackend, float]:
-        backend = MujocoBackend(robot, preset_config(preset, links_per_section=links))
-        backend.reset(np.full(3, 4.0))
+    actions = rng.uniform(-1, 1, (1000, 6))
+
+    def control_rate(preset: str, links: int, spec: RobotSpec = robot, **physics) -> tuple[MujocoBackend, float]:
+        backend = MujocoBackend(spec, preset_config(preset, links_per_section=links, **physics))
+        backend.reset(np.full(spec.n_curvatures, 4.0))
         steps = max(5, 400 // links)
         counter = iter(range(10**9))
 
         def run():
             for _ in range(steps):
-                backend.step(actions[next(counter) % 1000])
+                backend.step(actions[next(counter) % 1000, :spec.n_curvatures])
 
         return backend, rate(run, steps, min_seconds=0.5, repeats=2)
 
@@ -62,6 +65,34 @@ def main() -> None:
     print("\nevery ladder rung, 3 x 10 links, one core, random actions (target >= 1,000 control steps/s)")
     print_table(["preset", "actuators", "noslip iterations", "control steps/s", "real-time factor",
                  "vs ideal"], rows)
+
+    spatial = RobotSpec(spatial=True)
+    rows = []
+    for preset in PRESETS:
+        flat, flat_rate = control_rate(preset, 10)
+        backend, per_s = control_rate(preset, 10, spatial)
+        rows.append([preset, backend.model.nv, backend.model.nu, f"{flat_rate:,.0f}", f"{per_s:,.0f}",
+                     f"{per_s / flat_rate:.2f}", f"{per_s * robot.dt:,.0f}x"])
+    print("\nthe spatial robot beside the planar one, 3 x 10 links, one core, random actions "
+          "(target >= 500 control steps/s)")
+    print_table(["preset", "spatial dofs", "spatial actuators", "planar steps/s", "spatial steps/s",
+                 "spatial / planar", "spatial real-time factor"], rows)
+
+    shapes = np.random.default_rng(1).uniform(spatial.kappa_min, spatial.kappa_max, (200, spatial.n_curvatures))
+    rows = []
+    for joints in ("alternating", "fixed", "symmetric"):
+        for links in (10, 20):
+            backend = MujocoBackend(spatial, preset_config("default", links_per_section=links, spatial_joints=joints))
+            errors = []
+            for kappa in shapes:
+                backend.reset(kappa)
+                errors.append(np.linalg.norm(backend.tip_position - kinematics.spatial.forward(kappa, spatial.lengths)))
+            per_s = control_rate("default", links, spatial, spatial_joints=joints)[1]
+            rows.append([joints, f"3 x {links}", backend.model.nv, f"{max(errors) * 1e3:.3f}",
+                         f"{np.mean(errors) * 1e3:.3f}", f"{per_s:,.0f}"])
+    print("\nthe spatial hinge arrangements (`spatial_joints`): static tip error against the exact kinematics, "
+          "200 random shapes of the curvature box, and speed on `default`, one core")
+    print_table(["spatial_joints", "links", "dofs", "static error max mm", "mean mm", "control steps/s"], rows)
 
     episodes = 100 if args.quick else 1000
     protocol = EvalProtocol(episodes=episodes)

@@ -30,6 +30,7 @@ BLOCKS = {
     "ladder_track": ("tasks/track/gap.md", (0,)),
     "ladder_obstacles": ("tasks/obstacles/gap.md", (0,)),
     "leaderboard_obstacles": ("tasks/obstacles/leaderboard.md", (0, 1)),
+    "ladder_reach3d": ("tasks/reach3d/gap.md", (0,)),
 }
 
 

@@ -15,6 +15,14 @@ def test_shipped_mjcf_loads_in_mujoco():
     assert model.nu == 3 and model.ntendon == 3 and model.nq == 33
 
 
+def test_shipped_spatial_mjcf_equals_regenerated_and_loads():
+    from continuum_mj import RobotSpec
+
+    assert default_mjcf_path(spatial=True).read_text() == export_mjcf(robot=RobotSpec(spatial=True))
+    model = mujoco.MjModel.from_xml_path(str(default_mjcf_path(spatial=True)))
+    assert model.nu == 6 and model.ntendon == 6 and model.nq == 66
+
+
 def test_assets_resolved_from_the_package_not_the_cwd(tmp_path):
     code = "from continuum_mj.assets_io import default_mjcf_path; print(default_mjcf_path().is_file())"
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True)

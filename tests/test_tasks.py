@@ -21,7 +21,7 @@ LENGTHS = np.full(3, 0.1)
 
 def test_every_task_is_registered_on_the_one_generic_env():
     assert set(continuum_mj.ENV_IDS) == {"ContinuumReach-v0", "ContinuumPose-v0", "ContinuumTrack-v0",
-                                         "ContinuumObstacles-v0"}
+                                         "ContinuumObstacles-v0", "ContinuumReach3D-v0"}
     for env_id, task in ENV_IDS.items():
         spec = gym.spec(env_id)
         assert spec.entry_point == "continuum_mj.envs:ContinuumEnv" and spec.kwargs["task"] == task
@@ -29,7 +29,8 @@ def test_every_task_is_registered_on_the_one_generic_env():
 
 
 @pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
-@pytest.mark.parametrize("env_id", ["ContinuumPose-v0", "ContinuumTrack-v0", "ContinuumObstacles-v0"])
+@pytest.mark.parametrize("env_id", ["ContinuumPose-v0", "ContinuumTrack-v0", "ContinuumObstacles-v0",
+                                    "ContinuumReach3D-v0"])
 def test_checkers_pass_for_every_task(env_id, backend):
     env = gym.make(env_id, backend=backend)
     gym_check_env(env.unwrapped, skip_render_check=True)
@@ -325,7 +326,7 @@ PPO_TINY = ["--algo", "ppo", "--set", "n_envs=4", "--set", "n_steps=64", "--set"
             "--set", "net_arch=[16]", "--set", "n_epochs=1"]
 
 
-@pytest.mark.parametrize("env_id", ["ContinuumPose-v0", "ContinuumTrack-v0"])
+@pytest.mark.parametrize("env_id", ["ContinuumPose-v0", "ContinuumTrack-v0", "ContinuumReach3D-v0"])
 def test_train_evaluate_gap_and_render_run_per_task_id(env_id, tmp_path):
     _cli(tmp_path, "train", "--env", env_id, "--steps", "256", *PPO_TINY, "--runs-dir", "runs", "--no-progress",
          "--eval-episodes", "2", "--eval-freq", "256")
@@ -334,7 +335,8 @@ def test_train_evaluate_gap_and_render_run_per_task_id(env_id, tmp_path):
     import yaml
 
     assert yaml.safe_load((run / "config.yaml").read_text())["env_id"] == env_id
-    task_column = "final angle err." if env_id == "ContinuumPose-v0" else "tracking err. mean mm"
+    task_column = {"ContinuumPose-v0": "final angle err.", "ContinuumTrack-v0": "tracking err. mean mm",
+                   "ContinuumReach3D-v0": "final dist. mean mm"}[env_id]
     text = _cli(tmp_path, "evaluate", str(run), "--episodes", "3", "--horizon", "5")
     assert "| kinematic | 3 |" in text and task_column in text
     text = _cli(tmp_path, "gap", str(run), "--presets", "default", "--episodes", "3", "--horizon", "5")
@@ -365,7 +367,8 @@ def test_a_baseline_that_does_not_apply_to_the_task_is_one_line():
 
 
 @pytest.mark.parametrize("name, env_id", [("ppo_pose", "ContinuumPose-v0"), ("ppo_track", "ContinuumTrack-v0"),
-                                          ("ppo_obstacles", "ContinuumObstacles-v0")])
+                                          ("ppo_obstacles", "ContinuumObstacles-v0"),
+                                          ("ppo_reach3d", "ContinuumReach3D-v0")])
 def test_each_task_ships_a_policy_that_loads_without_pickle_and_does_its_task(name, env_id):
     from continuum_mj.policies import load_policy
 

@@ -33,7 +33,8 @@ def test_make_vec_returns_the_native_env():
 # Each task's own info keys, compared beside the common ones.
 TASK_KEYS = {"ContinuumReach-v0": (), "ContinuumPose-v0": ("tip_angle", "angle_error", "reward_angle"),
              "ContinuumTrack-v0": ("target",),
-             "ContinuumObstacles-v0": ("collision", "clearance", "reward_proximity", "reward_collision")}
+             "ContinuumObstacles-v0": ("collision", "clearance", "reward_proximity", "reward_collision"),
+             "ContinuumReach3D-v0": ()}
 
 
 @pytest.mark.parametrize("env_id", sorted(TASK_KEYS))
@@ -55,7 +56,7 @@ def test_matches_single_envs_step_by_step_with_autoreset(env_id, backend, horizo
     rng = np.random.default_rng(0)
     ended = [False] * n
     for _ in range(steps):  # crosses autoresets
-        actions = rng.uniform(-1.5, 1.5, (n, 3)).astype(np.float32)
+        actions = rng.uniform(-1.5, 1.5, (n,) + vec.single_action_space.shape).astype(np.float32)
         obs, reward, terminated, truncated, info = vec.step(actions)
         for i, env in enumerate(singles):
             if ended[i]:  # next-step autoreset: the sub-env resets, its action is ignored

@@ -20,7 +20,7 @@ from continuum_mj.spec import RobotSpec
 
 @runtime_checkable
 class Backend(Protocol):
-    """A planar continuum robot model.  Units: m, rad, s, 1/m."""
+    """A continuum robot model, planar or spatial (``spec.spatial``).  Units: m, rad, s, 1/m."""
 
     spec: RobotSpec
     name: str
@@ -37,19 +37,19 @@ class Backend(Protocol):
 
     @property
     def kappa(self) -> np.ndarray:
-        """Measured section curvatures (1/m), shape (n_sections,)."""
+        """Measured section curvatures (1/m), shape (n_curvatures,)."""
 
     @property
     def kappa_cmd(self) -> np.ndarray:
-        """Commanded section curvatures (1/m), shape (n_sections,)."""
+        """Commanded section curvatures (1/m), shape (n_curvatures,)."""
 
     @property
     def tip_position(self) -> np.ndarray:
-        """Tip (x, y) in m."""
+        """Tip (x, y), or (x, y, z) on the spatial robot, in m."""
 
     @property
     def tip_angle(self) -> float:
-        """Tangent angle at the tip (rad, from +y, counter-clockwise)."""
+        """Tangent angle at the tip (rad, from +y, counter-clockwise); the planar robot only."""
 
     @property
     def time(self) -> float:
@@ -60,17 +60,23 @@ class Backend(Protocol):
         """None while the model is healthy; else why it failed (e.g. a physics blow-up)."""
 
     def backbone(self, points_per_section: int = 20) -> np.ndarray:
-        """Points along the robot, shape (n_sections * points_per_section + 1, 2)."""
+        """Points along the robot, shape (n_sections * points_per_section + 1, spec.dims)."""
 
     def close(self) -> None:
         """Release resources."""
 
 
+def planar_only(spec: RobotSpec, what: str) -> None:
+    """A ValueError naming ``what`` when the robot is the spatial one."""
+    if spec.spatial:
+        raise ValueError(f"{what} is defined for the planar robot only (this robot is spatial)")
+
+
 def check_kappa_rate(spec: RobotSpec, kappa_rate) -> np.ndarray:
-    """The curvature-rate command as a float array of shape (n_sections,), or a ValueError."""
+    """The curvature-rate command as a float array of shape (n_curvatures,), or a ValueError."""
     rate = np.asarray(kappa_rate, dtype=np.float64)
-    if rate.shape != (spec.n_sections,):
-        raise ValueError(f"kappa_rate must have shape ({spec.n_sections},), got {rate.shape}")
+    if rate.shape != (spec.n_curvatures,):
+        raise ValueError(f"kappa_rate must have shape ({spec.n_curvatures},), got {rate.shape}")
     if not np.isfinite(rate).all():
         raise ValueError(f"kappa_rate must be finite, got {rate.tolist()}")
     return rate

@@ -21,7 +21,7 @@ import mujoco
 import numpy as np
 
 from continuum_mj import kinematics
-from continuum_mj.backends.base import CommandIntegrator
+from continuum_mj.backends.base import CommandIntegrator, planar_only
 from continuum_mj.spec import RobotSpec
 
 
@@ -62,7 +62,8 @@ class KinematicBatch:
         self._integrator = CommandIntegrator(spec)
         self._lengths = spec.lengths_array
         self.plant = Plant(spec, self.num_robots) if plant else None
-        self._set(np.zeros((spec.n_sections, self.num_robots)))
+        self._model = kinematics.model_of(spec)
+        self._set(np.zeros((spec.n_curvatures, self.num_robots)))
         self.failures = np.full(self.num_robots, None, dtype=object)
         self.failed = _frozen(np.zeros(self.num_robots, dtype=bool))  # the exact model never fails
 
@@ -72,11 +73,11 @@ class KinematicBatch:
         self._shape_cols = self._kappa_cols if shape_cols is None else _frozen(shape_cols)
         if tip_cols is None:
             lengths = self._lengths if self.plant is None else self.plant.lengths
-            tip_cols = kinematics.forward_columns(self._shape_cols, lengths, angle=False)
+            tip_cols = self._model.forward_columns(self._shape_cols, lengths, angle=False)
         self._tip_cols = _frozen(tip_cols)
 
     def reset(self, indices: np.ndarray, kappa: np.ndarray, params: dict[str, np.ndarray] | None = None) -> None:
-        new = np.asarray(kappa, dtype=np.float64).reshape(-1, self.spec.n_sections).T
+        new = np.asarray(kappa, dtype=np.float64).reshape(-1, self.spec.n_curvatures).T
         kappa_cols = self._kappa_cols.copy()
         kappa_cols[:, indices] = new
         if self.plant is not None:
@@ -86,11 +87,11 @@ class KinematicBatch:
             self._set(kappa_cols, shape_cols=self.plant.shape.copy())
             return
         tip_cols = self._tip_cols.copy()
-        tip_cols[:, indices] = kinematics.forward_columns(new, self._lengths, angle=False)
+        tip_cols[:, indices] = self._model.forward_columns(new, self._lengths, angle=False)
         self._set(kappa_cols, tip_cols)
 
     def step(self, kappa_rate: np.ndarray) -> None:
-        rate = _check_batch("kappa_rate", kappa_rate, (self.num_robots, self.spec.n_sections))
+        rate = _check_batch("kappa_rate", kappa_rate, (self.num_robots, self.spec.n_curvatures))
         # rate.T made contiguous first: the integrator's output takes its input's layout.
         rate_cols = np.ascontiguousarray(rate.T)
         command = self._integrator.advance(self._kappa_cols, rate_cols)
@@ -108,13 +109,14 @@ class KinematicBatch:
         """Nothing to place: on the exact model the task checks collisions analytically."""
 
     def backbone(self, points_per_section: int = 10) -> np.ndarray:
-        """(B, N * points_per_section + 1, 2) m: points on each robot's arcs (its own lengths)."""
+        """(B, N * points_per_section + 1, dims) m: points on each robot's arcs (its own lengths)."""
         lengths = self._lengths if self.plant is None else self.plant.lengths.T
-        return kinematics.backbone(self._shape_cols.T, lengths, points_per_section)
+        return self._model.backbone(self._shape_cols.T, lengths, points_per_section)
 
     @property
     def tip_angle(self) -> np.ndarray:
-        """(B,) rad: the sum of the sections' bending angles, with each robot's own lengths."""
+        """(B,) rad: the sum of the sections' bending angles, with each robot's own lengths (planar)."""
+        planar_only(self.spec, "the tip angle")
         lengths = self._lengths[:, None] if self.plant is None else self.plant.lengths
         return (self._shape_cols * lengths).sum(axis=0)
 
@@ -188,7 +190,7 @@ class MujocoBatch:
 
     def reset(self, indices: np.ndarray, kappa: np.ndarray) -> None:
         indices = np.asarray(indices).reshape(-1)
-        kappa = np.asarray(kappa).reshape(len(indices), self.spec.n_sections)
+        kappa = np.asarray(kappa).reshape(len(indices), self.spec.n_curvatures)
         for i, k in zip(indices.tolist(), kappa):
             self.robots[i].reset(k)
 
@@ -198,16 +200,16 @@ class MujocoBatch:
             self.robots[i].set_obstacles(c)
 
     def backbone(self, points_per_section: int = 10) -> np.ndarray:
-        """(B, N * points_per_section + 1, 2) m: points along each chain (`MujocoBackend.backbone`)."""
+        """(B, N * points_per_section + 1, dims) m: points along each chain (`MujocoBackend.backbone`)."""
         return np.array([robot.backbone(points_per_section) for robot in self.robots])
 
     def hold(self, kappa: np.ndarray) -> None:
         """Every robot commanded its row of ``kappa`` at once, shapes kept (`MujocoBackend.hold`)."""
-        for robot, k in zip(self.robots, np.asarray(kappa).reshape(self.num_robots, self.spec.n_sections)):
+        for robot, k in zip(self.robots, np.asarray(kappa).reshape(self.num_robots, self.spec.n_curvatures)):
             robot.hold(k)
 
     def step(self, kappa_rate: np.ndarray) -> None:
-        rate = _check_batch("kappa_rate", kappa_rate, (self.num_robots, self.spec.n_sections))
+        rate = _check_batch("kappa_rate", kappa_rate, (self.num_robots, self.spec.n_curvatures))
         model, state = self.model, self._state
         healthy = [i for i, robot in enumerate(self.robots) if robot.failure is None]
         if not healthy:  # (an empty rollout crashes MuJoCo 4.0.1)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from continuum_mj import kinematics
-from continuum_mj.backends.base import CommandIntegrator, check_kappa_rate
+from continuum_mj.backends.base import CommandIntegrator, check_kappa_rate, planar_only
 from continuum_mj.spec import RobotSpec
 
 
@@ -13,9 +13,9 @@ class KinematicBackend:
     """Constant-curvature robot that takes the commanded curvature exactly.
 
     Each step integrates the command (`CommandIntegrator`) and recomputes the
-    exact shape from it with `kinematics.forward`; nothing is Euler-integrated
-    in task space, so the tip never drifts from FK(kappa) (the reference
-    code's tip did).
+    exact shape from it with the robot's forward kinematics (`kinematics.model_of`:
+    planar or spatial); nothing is Euler-integrated in task space, so the tip never
+    drifts from FK(kappa) (the reference code's tip did).
     """
 
     name = "kinematic"
@@ -24,7 +24,8 @@ class KinematicBackend:
         self.spec = spec or RobotSpec()
         self._integrator = CommandIntegrator(self.spec)
         self._lengths = list(self.spec.lengths)
-        self.reset(np.zeros(self.spec.n_sections))
+        self._model = kinematics.model_of(self.spec)
+        self.reset(np.zeros(self.spec.n_curvatures))
 
     def reset(self, kappa) -> None:
         self._set(self.spec.check_kappa(kappa))
@@ -49,7 +50,7 @@ class KinematicBackend:
 
     def _set(self, kappa: np.ndarray) -> None:
         self._kappa = kappa
-        self._pose = kinematics.forward_one(kappa.tolist(), self._lengths)
+        self._pose = self._model.forward_one(kappa.tolist(), self._lengths)
 
     @property
     def kappa(self) -> np.ndarray:
@@ -59,10 +60,11 @@ class KinematicBackend:
 
     @property
     def tip_position(self) -> np.ndarray:
-        return np.array(self._pose[:2])
+        return np.array(self._pose[:self.spec.dims])
 
     @property
     def tip_angle(self) -> float:
+        planar_only(self.spec, "the tip angle")
         return self._pose[2]
 
     @property
@@ -74,7 +76,7 @@ class KinematicBackend:
         return None
 
     def backbone(self, points_per_section: int = 20) -> np.ndarray:
-        return kinematics.backbone(self._kappa, self._lengths, points_per_section)
+        return self._model.backbone(self._kappa, self._lengths, points_per_section)
 
     def set_obstacles(self, centres) -> None:
         """Nothing to place: on the exact model the task checks collisions analytically."""

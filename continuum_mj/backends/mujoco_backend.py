@@ -7,7 +7,7 @@ from typing import Any, Sequence
 import mujoco
 import numpy as np
 
-from continuum_mj.backends.base import CommandIntegrator, check_kappa_rate
+from continuum_mj.backends.base import CommandIntegrator, check_kappa_rate, planar_only
 from continuum_mj.backends.mujoco_model import JointLayout, MujocoConfig, build_model, config_from
 from continuum_mj.spec import RobotSpec
 
@@ -56,7 +56,7 @@ class MujocoBackend:
         self.config = config_from(config)
         self.model = model if model is not None else build_model(self.spec, self.config)
         self.data = data if data is not None else mujoco.MjData(self.model)
-        self.layout = JointLayout.build(self.spec, self.config.links_per_section)
+        self.layout = JointLayout.build(self.spec, self.config.links_per_section, self.config.spatial_joints)
         if self.model.nq != len(self.layout.names):
             raise ValueError(f"model has {self.model.nq} hinges, the layout expects {len(self.layout.names)}: "
                              "pass a model built from the same RobotSpec and MujocoConfig")
@@ -64,6 +64,8 @@ class MujocoBackend:
         self.raise_on_failure = raise_on_failure
         self._integrator = CommandIntegrator(self.spec)
         self._lengths = self.spec.lengths_array
+        self._entry_lengths = self.spec.curvature_lengths
+        self._dims = self.spec.dims
         self._tip_site = self.model.site("tip").id
         n = self.config.links_per_section
         self._frame_bodies = np.array(
@@ -71,11 +73,11 @@ class MujocoBackend:
             + [self.model.body("tip").id])
         self._joint_actuation = self.config.actuation == "joint"
         self._lagged = self.config.actuator_lag > 0
-        self._kappa_cmd = np.zeros(self.spec.n_sections)
+        self._kappa_cmd = np.zeros(self.spec.n_curvatures)
         self._failure: str | None = None
         self._time0 = 0.0
         self._obstacles = np.zeros((self.model.nmocap, 2))  # placed by set_obstacles
-        self.reset(np.zeros(self.spec.n_sections))
+        self.reset(np.zeros(self.spec.n_curvatures))
 
     # -- control ---------------------------------------------------------
     def _actuator_values(self, kappa: np.ndarray) -> np.ndarray:
@@ -206,7 +208,7 @@ class MujocoBackend:
     # -- readouts --------------------------------------------------------
     @property
     def kappa(self) -> np.ndarray:
-        return self.layout.section_curvature(self.data.qpos, self._lengths)
+        return self.layout.section_curvature(self.data.qpos, self._entry_lengths)
 
     @property
     def kappa_cmd(self) -> np.ndarray:
@@ -214,10 +216,11 @@ class MujocoBackend:
 
     @property
     def tip_position(self) -> np.ndarray:
-        return self.data.site_xpos[self._tip_site, :2].copy()
+        return self.data.site_xpos[self._tip_site, :self._dims].copy()
 
     @property
     def tip_angle(self) -> float:
+        planar_only(self.spec, "the tip angle")
         return float(np.sum(self.data.qpos))
 
     @property
@@ -229,8 +232,8 @@ class MujocoBackend:
         return self._failure
 
     def frame_points(self) -> np.ndarray:
-        """Link frame origins base to tip, shape (n_sections * links + 1, 2)."""
-        return self.data.xpos[self._frame_bodies, :2].copy()
+        """Link frame origins base to tip, shape (n_sections * links + 1, dims)."""
+        return self.data.xpos[self._frame_bodies, :self._dims].copy()
 
     def backbone(self, points_per_section: int = 20) -> np.ndarray:
         """Points at equal arc-length fractions of each section, on the link chords."""
@@ -244,7 +247,7 @@ class MujocoBackend:
         starts = np.concatenate([[0.0], np.cumsum(self._lengths)[:-1]])
         frac = np.arange(1, int(points_per_section) + 1) / int(points_per_section)
         wanted = np.concatenate([[0.0], (starts[:, None] + self._lengths[:, None] * frac).ravel()])
-        return np.stack([np.interp(wanted, link_s, frames[:, 0]), np.interp(wanted, link_s, frames[:, 1])], -1)
+        return np.stack([np.interp(wanted, link_s, frames[:, c]) for c in range(self._dims)], -1)
 
     def close(self) -> None:
         pass

@@ -29,6 +29,18 @@ Every modelling choice is recorded in ``assets/README.md``; in short:
   is exactly the commanded constant-curvature shape.  ``joint`` actuation (the
   ``ideal`` preset): a stiff position servo on every hinge, target = the
   hinge's share of the commanded curvature.
+* The spatial robot (``RobotSpec(spatial=True)``): every hinge above is a pair
+  of orthogonal hinges at the same point, about the body's z axis (u_z, the
+  planar bending) and its x axis (u_x, out of the plane), each with its share
+  and spring (``spatial_joints``): "alternating" (the default) turns the pair's
+  order from one hinge point to the next (z then x, x then z), which cancels
+  the pair's second-order twist about the tangent between neighbours; "fixed"
+  keeps z then x everywhere (kept to show what the alternation buys);
+  "symmetric" puts three hinges at each point, z by half, x, z by half (more
+  exact, a third more joints; measured in ``assets/README.md``).  Each
+  curvature component has its fixed tendon and actuator, as above: the two
+  bending moments of the section, which is what its pull-only tendons apply
+  together (the two-moment equivalent, ``assets/README.md`` says why).
 """
 
 from __future__ import annotations
@@ -84,6 +96,7 @@ _FIELDS: dict[str, tuple] = {
     "gravity": (("none", "vertical"),),
     "tip_mass": ("float", 0.0, True, None, "kg"),
     "settle_time": ("float", 0.0, True, None, "s"),
+    "spatial_joints": (("alternating", "fixed", "symmetric"),),
     "obstacles": ("int", 0, True, 16, ""),
     "obstacle_radius": ("float", 0.0, True, None, "m"),
 }
@@ -138,6 +151,9 @@ class MujocoConfig:
             (`MujocoBackend.set_obstacles`); with any, contacts are on between the
             robot's links and the obstacles (never between links), so the physics
             pushes back.
+    The spatial robot's hinges (ignored by the planar robot):
+        spatial_joints: "alternating" (default), "fixed" or "symmetric": how each
+            hinge point's bending about z and x is split into hinges (module docstring).
 
     ``material=`` (a name from `continuum_mj.backends.materials.MATERIALS`) is
     accepted by `config_from` / `preset_config` and fills in the material's
@@ -165,6 +181,7 @@ class MujocoConfig:
     gravity: Literal["none", "vertical"] = "none"
     tip_mass: float = 0.0
     settle_time: float = 0.0
+    spatial_joints: Literal["alternating", "fixed", "symmetric"] = "alternating"
     obstacles: int = 0
     obstacle_radius: float = 0.0
 
@@ -221,38 +238,62 @@ def preset_config(name: str = "default", **overrides: Any) -> MujocoConfig:
 class JointLayout:
     """How hinge angles relate to section curvatures.
 
-    ``share`` (n_joints, n_sections): hinge angle = share @ kappa for a
+    ``share`` (n_joints, n_curvatures): hinge angle = share @ kappa for a
     constant-curvature shape (entries ds or ds/2, one nonzero per row).
-    ``section`` (n_joints,): the section each hinge belongs to.
-    ``names``: hinge names in qpos order.
+    ``section`` (n_joints,): the curvature entry each hinge belongs to (its section's,
+    planar; on the spatial robot section k's u_z is entry k, its u_x entry N + k).
+    ``names``: hinge names in qpos order; ``axes``: each hinge's axis in its body;
+    ``fractions``: the part of its hinge point's bending about that axis each hinge carries
+    (1, or 1/2 for the two z hinges of a "symmetric" point: springs in series).
     """
 
     share: np.ndarray
     section: np.ndarray
     names: tuple[str, ...]
+    axes: tuple[tuple[float, float, float], ...] = ()
+    fractions: tuple[float, ...] = ()
 
     @classmethod
-    def build(cls, robot: RobotSpec, links_per_section: int) -> "JointLayout":
-        rows, sections, names = [], [], []
+    def build(cls, robot: RobotSpec, links_per_section: int, spatial_joints: str = "alternating") -> "JointLayout":
+        rows, sections, names, axes, fractions = [], [], [], [], []
+        n_sections = robot.n_sections
+        point = 0  # hinge points so far: the alternating pair's order turns with it
         for k, length in enumerate(robot.lengths):
             ds = length / links_per_section
             for i in range(links_per_section + 1):
-                row = np.zeros(robot.n_sections)
-                row[k] = ds / 2 if i in (0, links_per_section) else ds
-                rows.append(row)
-                sections.append(k)
-                names.append(joint_name(k, i, links_per_section))
+                z, x = (k, "", (0.0, 0.0, 1.0), 1.0), (n_sections + k, "_x", (1.0, 0.0, 0.0), 1.0)
+                if not robot.spatial:
+                    hinges = [z]
+                elif spatial_joints == "symmetric":
+                    hinges = [(k, "", z[2], 0.5), x, (k, "_z2", z[2], 0.5)]
+                else:
+                    hinges = [z, x] if spatial_joints == "fixed" or point % 2 == 0 else [x, z]
+                point += 1
+                for entry, suffix, axis, fraction in hinges:
+                    row = np.zeros(robot.n_curvatures)
+                    row[entry] = fraction * (ds / 2 if i in (0, links_per_section) else ds)
+                    rows.append(row)
+                    sections.append(entry)
+                    names.append(joint_name(k, i, links_per_section) + suffix)
+                    axes.append(axis)
+                    fractions.append(fraction)
         # qpos order follows the body tree: in each body the previous section's
         # end hinge comes before the next section's start hinge, which is the
         # order above already.
-        return cls(np.array(rows), np.array(sections), tuple(names))
+        return cls(np.array(rows), np.array(sections), tuple(names), tuple(axes), tuple(fractions))
 
     def joint_angles(self, kappa: np.ndarray) -> np.ndarray:
         return self.share @ kappa
 
     def section_curvature(self, qpos: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-        """Bending angle of each section (sum of its hinge angles) over its length."""
+        """Bending angle of each curvature entry (sum of its hinge angles) over its section's
+        length (``lengths``: `RobotSpec.curvature_lengths`)."""
         return np.bincount(self.section, weights=qpos, minlength=len(lengths)) / lengths
+
+    def hinges_of(self, section: int, index: int, links_per_section: int) -> list[int]:
+        """Rows of the hinges at hinge point ``index`` of ``section`` (one planar, two or three spatial)."""
+        name = joint_name(section, index, links_per_section)
+        return [j for j, joint in enumerate(self.names) if joint in (name, name + "_x", name + "_z2")]
 
 
 def joint_name(section: int, index: int, links_per_section: int) -> str:
@@ -274,7 +315,7 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
     n = config.links_per_section
     ei = config.bending_stiffness
     spec = mujoco.MjSpec()
-    spec.modelname = f"continuum_planar_{robot.n_sections}x{n}"
+    spec.modelname = f"continuum_{'spatial' if robot.spatial else 'planar'}_{robot.n_sections}x{n}"
     spec.compiler.degree = False
     # Every body's mass and inertia are written explicitly from the line density
     # (`_body_inertials`); the geoms are only drawn, so capsule end caps add no mass.
@@ -305,17 +346,34 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
     spec.stat.center = [0.0, 0.3 * reach, 0.0]
 
     world = spec.worldbody
-    world.add_light(name="key", pos=[0.0, 0.3 * reach, 3 * reach], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=0)
-    world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2 * reach, 2 * reach, 0.01],
-                   pos=[0, 0, -2 * drawn], rgba=[0.97, 0.97, 0.97, 1], contype=0, conaffinity=0)
-    world.add_geom(name="base", type=mujoco.mjtGeom.mjGEOM_BOX, size=[3 * drawn, drawn, drawn],
+    if robot.spatial:
+        # The 3-D scene: y up, a floor below the task space, a light sky, an oblique perspective camera.
+        spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX, builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+                         rgb1=[1.0, 1.0, 1.0], rgb2=[0.82, 0.86, 0.92], width=64, height=64)
+        world.add_light(name="key", pos=[reach, 3 * reach, 2 * reach], dir=[-0.3, -1, -0.6],
+                        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=0)
+        world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2 * reach, 2 * reach, 0.01],
+                       pos=[0, -0.5 * reach, 0], quat=[math.sqrt(0.5), -math.sqrt(0.5), 0, 0],
+                       rgba=[0.97, 0.97, 0.97, 1], contype=0, conaffinity=0)
+    else:
+        world.add_light(name="key", pos=[0.0, 0.3 * reach, 3 * reach], dir=[0, 0, -1],
+                        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=0)
+        world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2 * reach, 2 * reach, 0.01],
+                       pos=[0, 0, -2 * drawn], rgba=[0.97, 0.97, 0.97, 1], contype=0, conaffinity=0)
+    world.add_geom(name="base", type=mujoco.mjtGeom.mjGEOM_BOX, size=[3 * drawn, drawn, 3 * drawn if robot.spatial else drawn],
                    pos=[0, -drawn, 0], rgba=[0.2, 0.2, 0.2, 1], contype=0, conaffinity=0)
-    # A fixed camera looking down -z at the whole task space; the renderer adds a
-    # tracking camera on the tip body below.
-    # Framed on the task space of the default limits: x in about [-L, 0.35 L], y in [-0.4 L, L].
-    world.add_camera(name="overview", pos=[-0.25 * reach, 0.33 * reach, 1.9 * reach], quat=[1, 0, 0, 0], fovy=45)
+    # A fixed camera on the whole task space; the renderer adds a tracking camera on the tip body below.
+    if robot.spatial:
+        # Perspective, from the side the robot bends away from (+x, +z), on the task space of the
+        # default limits: x in about [-L, 0.35 L], y in [-0.4 L, L], z in [-0.35 L, L].
+        world.add_camera(name="overview", **_looking_at([0.9 * reach, 0.9 * reach, 2.0 * reach],
+                                                        [-0.3 * reach, 0.25 * reach, 0.3 * reach]), fovy=45)
+    else:
+        # Looking down -z: x in about [-L, 0.35 L], y in [-0.4 L, L].
+        world.add_camera(name="overview", pos=[-0.25 * reach, 0.33 * reach, 1.9 * reach], quat=[1, 0, 0, 0], fovy=45)
 
     inertials = _body_inertials(robot, config)
+    layout = JointLayout.build(robot, n, config.spatial_joints)
     parent = world
     for k, length in enumerate(robot.lengths):
         ds = length / n
@@ -324,15 +382,15 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
             offset = 0.0 if parent is world else robot.lengths[k - (i == 0)] / n
             body = parent.add_body(name=link_name(k, i), pos=[0.0, offset, 0.0], **inertials[(k, i)])
             if i == 0 and k > 0:
-                _add_hinge(body, robot, config, k - 1, n, n)
-            _add_hinge(body, robot, config, k, i, n)
+                _add_hinges(body, layout, robot, config, k - 1, n, n)
+            _add_hinges(body, layout, robot, config, k, i, n)
             body.add_geom(name=f"s{k}_geom{i}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
                           fromto=[0, 0, 0, 0, ds, 0], size=[drawn, 0, 0],
                           rgba=rgba, contype=touch, conaffinity=0, group=1)
             parent = body
     last = robot.n_sections - 1
     tip = parent.add_body(name="tip", pos=[0.0, robot.lengths[last] / n, 0.0], **inertials["tip"])
-    _add_hinge(tip, robot, config, last, n, n)
+    _add_hinges(tip, layout, robot, config, last, n, n)
     tip.add_geom(name="tip_cap", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[drawn, 0, 0],
                  rgba=[0.15, 0.15, 0.15, 1], contype=touch, conaffinity=0, group=1)
     for j in range(config.obstacles):  # parked out of the plane until a robot places them
@@ -347,7 +405,6 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
     tip.add_camera(name="tip_follow", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
                    pos=[0.0, 0.0, 1.2 * reach], quat=[1, 0, 0, 0], fovy=45)
 
-    layout = JointLayout.build(robot, n)
     lag = config.actuator_lag
     # With a lag the control is the command itself (held over the period) and the
     # activation follows it with time constant `lag`; without, the activation is the
@@ -365,15 +422,18 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
                     actlimited=True, actrange=command)
 
     if config.actuation == "section":
-        for k, length in enumerate(robot.lengths):
-            tendon = spec.add_tendon(name=f"s{k}_bend")
+        # One tendon and actuator per curvature entry: section k's u_z (entry k, the planar
+        # bending), then on the spatial robot its u_x (entry N + k, names ending in "_x").
+        for entry, length in enumerate(robot.curvature_lengths):
+            k, suffix = entry % robot.n_sections, "_x" if entry >= robot.n_sections else ""
+            tendon = spec.add_tendon(name=f"s{k}_bend{suffix}")
             tendon.frictionloss = config.tendon_friction
             for name, section in zip(layout.names, layout.section):
-                if section == k:
+                if section == entry:
                     tendon.wrap_joint(name, 1.0)
             kp = config.feedback_gain * ei
             spec.add_actuator(
-                name=f"s{k}_curvature", trntype=mujoco.mjtTrn.mjTRN_TENDON, target=f"s{k}_bend",
+                name=f"s{k}_curvature{suffix}", trntype=mujoco.mjtTrn.mjTRN_TENDON, target=f"s{k}_bend{suffix}",
                 gaintype=mujoco.mjtGain.mjGAIN_FIXED, gainprm=[ei + kp] + [0.0] * 9,
                 biastype=mujoco.mjtBias.mjBIAS_AFFINE,
                 biasprm=[0.0, -kp / length, -config.feedback_damping / length] + [0.0] * 7,
@@ -390,6 +450,19 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
     spec.add_sensor(name="tip_pos", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
                     objtype=mujoco.mjtObj.mjOBJ_SITE, objname="tip")
     return spec
+
+
+def _looking_at(position, target, up=(0.0, 1.0, 0.0)) -> dict[str, list[float]]:
+    """A camera's pos and quat at ``position`` looking at ``target`` with ``up`` up in the image
+    (a MuJoCo camera looks along its -z, its +y up)."""
+    position, target = np.asarray(position, float), np.asarray(target, float)
+    back = (position - target) / np.linalg.norm(position - target)
+    right = np.cross(up, back)
+    right /= np.linalg.norm(right)
+    frame = np.stack([right, np.cross(back, right), back], axis=1)  # columns: the camera's x, y, z
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, frame.ravel())
+    return {"pos": position.tolist(), "quat": quat.tolist()}
 
 
 def _body_inertials(robot: RobotSpec, config: MujocoConfig) -> dict[Any, dict[str, Any]]:
@@ -442,15 +515,21 @@ def _body_inertials(robot: RobotSpec, config: MujocoConfig) -> dict[Any, dict[st
     return out
 
 
-def _add_hinge(body, robot: RobotSpec, config: MujocoConfig, section: int, index: int, n: int) -> None:
+def _add_hinges(body, layout: JointLayout, robot: RobotSpec, config: MujocoConfig, section: int, index: int,
+                n: int) -> None:
+    """The hinge(s) of hinge point ``index`` of ``section``: about z, and on the spatial robot
+    also about x, in the layout's order; each a spring EI / h about its own axis (EI / (f h) for
+    a hinge carrying a fraction f of the point's bending: springs in series)."""
     ds = robot.lengths[section] / n
     represented = ds / 2 if index in (0, n) else ds
     # With joint servos the servo supplies the stiffness; the backbone is still elastic
     # but its springs are then part of what the servo overrides, so leave them out.
     stiffness = config.bending_stiffness / represented if config.actuation == "section" else 0.0
-    body.add_joint(name=joint_name(section, index, n), type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
-                   stiffness=stiffness, springref=0.0, damping=config.bending_damping / represented,
-                   armature=config.armature)
+    for j in layout.hinges_of(section, index, n):
+        f = layout.fractions[j]
+        body.add_joint(name=layout.names[j], type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(layout.axes[j]),
+                       stiffness=stiffness / f, springref=0.0, damping=config.bending_damping / (represented * f),
+                       armature=config.armature)
 
 
 def build_model(robot: RobotSpec | None = None, config: MujocoConfig | None = None) -> mujoco.MjModel:

@@ -103,3 +103,6 @@ ContinuumTrack-v0:
 ContinuumObstacles-v0:
   # The reach preset; the task adds its proximity and collision terms to the bonus reward.
   fast: *ddpg_fast
+ContinuumReach3D-v0:
+  # The spatial robot: the reach preset (one definition, the anchor above).
+  fast: *ddpg_fast

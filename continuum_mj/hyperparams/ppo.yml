@@ -35,3 +35,15 @@ ContinuumTrack-v0:
 ContinuumObstacles-v0:
   # The reach preset; the task adds its proximity and collision terms to the bonus reward.
   fast: *ppo_fast
+ContinuumReach3D-v0:
+  # The spatial robot: twice the actuated curvatures (6) and a third coordinate.  Of three
+  # variants (seed 0, validation on 200 held-out episodes), the reach preset itself plateaued
+  # at 90-93 % from 1 M to 2 M steps, with the `precise_bonus` reward at 91 % (median 0.8 mm)
+  # at 1.7 M; this one (twice the envs and the batch, lr 3e-4) rose steadily: 96.5 % at 2 M,
+  # 97.5 % at 3 M.
+  fast:
+    <<: *ppo_fast
+    n_envs: 64
+    batch_size: 1024
+    learning_rate: 3.0e-4
+    n_timesteps: 3000000

@@ -42,3 +42,6 @@ ContinuumTrack-v0:
 ContinuumObstacles-v0:
   # The reach preset; the task adds its proximity and collision terms to the bonus reward.
   fast: *sac_fast
+ContinuumReach3D-v0:
+  # The spatial robot: the reach preset (one definition, the anchor above).
+  fast: *sac_fast

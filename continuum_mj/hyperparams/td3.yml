@@ -53,3 +53,6 @@ ContinuumTrack-v0:
 ContinuumObstacles-v0:
   # The reach preset; the task adds its proximity and collision terms to the bonus reward.
   fast: *td3_fast
+ContinuumReach3D-v0:
+  # The spatial robot: the reach preset (one definition, the anchor above).
+  fast: *td3_fast

@@ -7,6 +7,7 @@ env id                     task       what the tip must do
 ``ContinuumPose-v0``       pose       reach a goal point with a goal tip angle
 ``ContinuumTrack-v0``      track      follow a target moving along a feasible path
 ``ContinuumObstacles-v0``  obstacles  reach a goal point without touching obstacles
+``ContinuumReach3D-v0``    reach3d    reach a goal point in 3-D (the spatial robot)
 =========================  =========  ==============================================
 
 Every env id is the one generic env (`continuum_mj.envs.ContinuumEnv`) and its
@@ -24,9 +25,10 @@ from continuum_mj.tasks.base import Task
 from continuum_mj.tasks.obstacles import ObstaclesTask
 from continuum_mj.tasks.pose import PoseTask
 from continuum_mj.tasks.reach import ReachTask
+from continuum_mj.tasks.reach3d import Reach3DTask
 from continuum_mj.tasks.track import TrackTask
 
-TASKS: dict[str, type[Task]] = {cls.name: cls for cls in (ReachTask, PoseTask, TrackTask, ObstaclesTask)}
+TASKS: dict[str, type[Task]] = {cls.name: cls for cls in (ReachTask, PoseTask, TrackTask, ObstaclesTask, Reach3DTask)}
 ENV_IDS: dict[str, str] = {cls.env_id: name for name, cls in TASKS.items()}
 
 
@@ -58,7 +60,7 @@ def make_task(task: str = "reach", spec: RobotSpec | None = None, *, task_option
     unknown = sorted(set(options) - own)
     if unknown:
         raise ValueError(f"unknown task option(s) {unknown} for {cls.env_id}; known: {sorted(own) or 'none'}")
-    return cls(spec or RobotSpec(), **fields, **options)
+    return cls(spec or cls.default_robot(), **fields, **options)
 
 
-__all__ = ["ENV_IDS", "TASKS", "ObstaclesTask", "PoseTask", "ReachTask", "Task", "TrackTask", "make_task", "own_fields", "task_name"]
+__all__ = ["ENV_IDS", "TASKS", "ObstaclesTask", "PoseTask", "Reach3DTask", "ReachTask", "Task", "TrackTask", "make_task", "own_fields", "task_name"]

@@ -62,10 +62,13 @@ def components_first(values: np.ndarray) -> np.ndarray:
 
 
 def error_columns(tip_c: np.ndarray, goal_c: np.ndarray):
-    """goal - tip (2, ...) and the distance, from component-first arrays."""
+    """goal - tip (D, ...) and the distance, from component-first arrays."""
     delta_c = goal_c - tip_c
     squares = delta_c * delta_c
-    return delta_c, np.sqrt(squares[0] + squares[1])
+    total = squares[0] + squares[1]
+    for row in squares[2:]:
+        total += row
+    return delta_c, np.sqrt(total)
 
 
 def log_scaled(error, scale: float, reach: float):
@@ -109,8 +112,18 @@ class Task:
     # True when the readout needs the backbone's points (``backbone=``, `backbone_points` per section).
     needs_backbone: ClassVar[bool] = False
     backbone_points: ClassVar[int] = 10
+    # The robot the task is for: "planar" or "spatial" (`RobotSpec.spatial`).
+    robot: ClassVar[str] = "planar"
+
+    @classmethod
+    def default_robot(cls) -> RobotSpec:
+        """The robot of the task's env id when none is given."""
+        return RobotSpec(spatial=cls.robot == "spatial")
 
     def __post_init__(self) -> None:
+        if self.spec.spatial != (self.robot == "spatial"):
+            raise ValueError(f"the {self.name} task ({self.env_id}) is for the {self.robot} robot; this robot is "
+                             f"{'spatial' if self.spec.spatial else 'planar'}")
         if self.observation not in self.observations:
             raise ValueError(f"observation must be one of {list(self.observations)}, got {self.observation!r}")
         if self.reward not in self.rewards:
@@ -123,8 +136,12 @@ class Task:
         """The reach task with this task's modes: the observation of (tip, a target point,
         curvatures) and the point rewards that tasks with a point to reach build on."""
         from continuum_mj.tasks.reach import ReachTask
+        from continuum_mj.tasks.reach3d import Reach3DTask
 
-        return ReachTask(self.spec, observation=self.observation, reward=self.reward, tolerance=self.tolerance)
+        if isinstance(self, ReachTask):
+            return self
+        cls = Reach3DTask if self.spec.spatial else ReachTask
+        return cls(self.spec, observation=self.observation, reward=self.reward, tolerance=self.tolerance)
 
     # -- the episode -----------------------------------------------------
     @property
@@ -134,17 +151,17 @@ class Task:
     @property
     def goal_uniforms(self) -> int:
         """Uniform draws per episode for the goal: by default one shape (its witness)."""
-        return self.spec.n_sections
+        return self.spec.n_curvatures
 
     @property
     def goal_options(self) -> dict[str, int]:
         """Reset options that give the goal: name -> the width of one robot's row."""
-        widths = {"sections": self.spec.n_sections, "goal": self.goal_size}
+        widths = {"sections": self.spec.n_curvatures, "goal": self.goal_size}
         return {name: widths[width] for name, width in self.goal_option_widths.items()}
 
     def sample_kappa(self, rng: np.random.Generator, batch: tuple[int, ...] = ()) -> np.ndarray:
         """Curvatures uniform within the limits, as the paper's code samples them."""
-        return self.kappa_from_unit(rng.random(batch + (self.spec.n_sections,)))
+        return self.kappa_from_unit(rng.random(batch + (self.spec.n_curvatures,)))
 
     def kappa_from_unit(self, unit: np.ndarray) -> np.ndarray:
         """Curvatures from uniform [0, 1) draws: the same numbers as ``rng.uniform(kappa_min, kappa_max)``
@@ -188,8 +205,10 @@ class Task:
         return np.array([self.spec.check_kappa(k, "reset option 'goal_kappa'") for k in values])
 
     def tip_of(self, kappa: np.ndarray, angle: bool = False) -> np.ndarray:
-        """The tip (x, y[, theta]) of shapes ``kappa`` (..., N)."""
-        return kinematics.forward(kappa, self.spec.lengths_array)[..., :3 if angle else 2]
+        """The tip (x, y[, theta]) of shapes ``kappa`` (..., N), or (x, y, z) on the spatial robot."""
+        if angle:
+            return kinematics.forward(kappa, self.spec.lengths_array)[..., :3]
+        return kinematics.model_of(self.spec).tip(kappa, self.spec.lengths_array)
 
     # -- per step --------------------------------------------------------
     @property
@@ -264,8 +283,8 @@ class Task:
         return np.zeros((0, 3))
 
     def target_point(self, goal: np.ndarray, elapsed) -> np.ndarray:
-        """The point the tip is to be at after ``elapsed`` steps: the goal's (x, y) here."""
-        return np.asarray(goal)[..., :2]
+        """The point the tip is to be at after ``elapsed`` steps: the goal's (x, y[, z]) here."""
+        return np.asarray(goal)[..., :self.spec.dims]
 
     def path_points(self, goal: np.ndarray, steps: int) -> np.ndarray | None:
         """The target's path over ``steps`` steps, (steps + 1, 2), for tasks whose target moves."""

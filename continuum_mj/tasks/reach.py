@@ -65,13 +65,15 @@ class ReachTask(Task):
 
     @property
     def goal_size(self) -> int:
-        return 2
+        return self.spec.dims
 
     # -- derived ---------------------------------------------------------
+    # D = spec.dims (2 planar, 3 spatial) numbers per point, n = spec.n_curvatures curvatures.
     @property
     def observation_size(self) -> int:
-        return {"paper": 4, "default": 6, "precise": 8}[self.observation] + (self.observation != "paper") * \
-            self.spec.n_sections
+        d = self.spec.dims
+        return {"paper": 2 * d, "default": 3 * d, "precise": 4 * d}[self.observation] + \
+            (self.observation != "paper") * self.spec.n_curvatures
 
     def observation_bounds(self, tip_noise: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Bounds of the observation; ``tip_noise`` (m, a sensor's standard deviation) widens
@@ -81,11 +83,11 @@ class ReachTask(Task):
         margin = 6.0 * tip_noise
         if self.observation == "paper":
             return np.full(size, -(reach + margin)), np.full(size, reach + margin)
-        tip = 1.0 + margin / reach
-        bound = np.concatenate([np.full(2, tip), np.full(2, 1.0), np.full(2, ERROR_GAIN * (2.0 + margin / reach)),
-                                np.full(self.spec.n_sections, 1.0)])
+        tip, d = 1.0 + margin / reach, self.spec.dims
+        bound = np.concatenate([np.full(d, tip), np.full(d, 1.0), np.full(d, ERROR_GAIN * (2.0 + margin / reach)),
+                                np.full(self.spec.n_curvatures, 1.0)])
         if self.observation == "precise":  # |log error| <= ln(1 + (2 L + margin) / s) / ln(1 + L / s)
-            bound = np.concatenate([bound, np.full(2, np.log1p((2 * reach + margin) / PRECISION_SCALE)
+            bound = np.concatenate([bound, np.full(d, np.log1p((2 * reach + margin) / PRECISION_SCALE)
                                                    / np.log1p(reach / PRECISION_SCALE))])
         return -bound, bound
 
@@ -115,7 +117,7 @@ class ReachTask(Task):
         """A batch of goals (G, 2), checked as `check_goal` checks one, all solved at once."""
         goals = self.goal_rows(goals, "goals", "x, y in m")
         spec = self.spec
-        for goal in goals[np.hypot(goals[:, 0], goals[:, 1]) > spec.total_length]:
+        for goal in goals[np.linalg.norm(goals, axis=1) > spec.total_length]:
             raise ValueError(f"goal {goal.tolist()} is outside the reachable task space "
                              f"(farther than the robot's length {spec.total_length} m from the base)")
         residual = self.closest_residual(goals)
@@ -132,7 +134,8 @@ class ReachTask(Task):
         spec = self.spec
 
         def search(rows, starts):
-            return kinematics.inverse(rows, spec.lengths_array, spec.kappa_min, spec.kappa_max, starts=starts)[1]
+            return kinematics.inverse(rows, spec.lengths_array, spec.kappa_min, spec.kappa_max, starts=starts,
+                                      model=kinematics.model_of(spec))[1]
 
         residual = search(goals, REACH_QUICK_STARTS)
         unsure = np.flatnonzero(residual > REACHABLE_WITHIN)
@@ -170,23 +173,24 @@ class ReachTask(Task):
         C-ordered batch-first array.  Filled component-first (contiguous writes), then
         transposed in one copy: 20 % cheaper than writing the strided columns directly."""
         obs = np.empty((self.observation_size,) + tip_c.shape[1:], dtype=np.float32)
+        d = self.spec.dims
         if self.observation == "paper":
-            obs[0:2] = tip_c
-            obs[2:4] = goal_c
+            obs[0:d] = tip_c
+            obs[d:2 * d] = goal_c
         else:
             scale, offset = self._observation_affine
-            # The first six rows have offset 0: raw * scale, cast to float32 on writing.
+            # The first 3 D rows have offset 0: raw * scale, cast to float32 on writing.
             # Their scales are 1/L (tip, goal) and ERROR_GAIN/L (goal - tip).
-            np.multiply(tip_c, scale[0], out=obs[0:2])
-            np.multiply(goal_c, scale[2], out=obs[2:4])
-            np.multiply(delta_c, scale[4], out=obs[4:6])
+            np.multiply(tip_c, scale[0], out=obs[0:d])
+            np.multiply(goal_c, scale[d], out=obs[d:2 * d])
+            np.multiply(delta_c, scale[2 * d], out=obs[2 * d:3 * d])
             # The curvature limits are the same for every section: one scale, one offset.
-            curvature = kappa_c * scale[6]
-            curvature += offset[6]
+            curvature = kappa_c * scale[3 * d]
+            curvature += offset[3 * d]
             n = kappa_c.shape[0]
-            obs[6:6 + n] = curvature
+            obs[3 * d:3 * d + n] = curvature
             if self.observation == "precise":
-                obs[6 + n:] = self._log_error(delta_c)
+                obs[3 * d + n:] = self._log_error(delta_c)
         return np.ascontiguousarray(obs.T if obs.ndim == 2 else np.moveaxis(obs, 0, -1))
 
     def _log_error(self, delta):
@@ -198,10 +202,10 @@ class ReachTask(Task):
         """obs = raw * scale + offset for raw = (tip, goal, goal - tip, kappa)."""
         spec = self.spec
         curvature_scale, curvature_offset = curvature_affine(spec)
-        n = spec.n_sections
-        scale = np.concatenate([np.full(4, 1.0 / spec.total_length), np.full(2, ERROR_GAIN / spec.total_length),
+        n, d = spec.n_curvatures, spec.dims
+        scale = np.concatenate([np.full(2 * d, 1.0 / spec.total_length), np.full(d, ERROR_GAIN / spec.total_length),
                                 np.full(n, curvature_scale)])
-        offset = np.concatenate([np.zeros(6), np.full(n, curvature_offset)])
+        offset = np.concatenate([np.zeros(3 * d), np.full(n, curvature_offset)])
         return scale, offset
 
     def decode(self, observation) -> dict[str, np.ndarray]:
@@ -210,13 +214,16 @@ class ReachTask(Task):
             raise ValueError("decode() reads the 'default' and 'precise' observations only")
         scale, offset = self._observation_affine
         raw = (np.asarray(observation, dtype=np.float64)[..., :len(scale)] - offset) / scale
-        return {"tip": raw[..., 0:2], "goal": raw[..., 2:4], "error": raw[..., 4:6], "kappa": raw[..., 6:]}
+        d = self.spec.dims
+        return {"tip": raw[..., 0:d], "goal": raw[..., d:2 * d], "error": raw[..., 2 * d:3 * d],
+                "kappa": raw[..., 3 * d:]}
 
     def servo(self, observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(curvatures, error, Jacobian) from a default or precise observation: what a resolved-rate
         controller drives to zero (goal - tip, m) and d(error)/d(kappa)'s negative, d(tip)/d(kappa)."""
         readouts = self.decode(observation)
-        return readouts["kappa"], readouts["error"], kinematics.jacobian(readouts["kappa"], self.spec.lengths_array)
+        return readouts["kappa"], readouts["error"], kinematics.model_of(self.spec).jacobian(
+            readouts["kappa"], self.spec.lengths_array)
 
     def readout(self, tip: np.ndarray, goal: np.ndarray, kappa: np.ndarray, kappa_cmd: np.ndarray,
                 sensed: tuple[np.ndarray, np.ndarray] | None = None, *, angle=None, elapsed=None):
@@ -234,8 +241,7 @@ class ReachTask(Task):
         seen_tip, seen_kappa = sensed if sensed is not None else (tip, kappa)
         if tip.ndim == 1:  # one robot: Python scalars, as Gymnasium envs report them (and cheaper)
             delta = goal - tip
-            dx, dy = delta.tolist()
-            distance = math.sqrt(dx * dx + dy * dy)
+            distance = math.sqrt(sum(e * e for e in delta.tolist()))
             obs = self._observe_one(seen_tip, goal, delta if sensed is None else goal - seen_tip, seen_kappa)
         else:
             tip_c, goal_c = _components_first(tip), _components_first(goal)

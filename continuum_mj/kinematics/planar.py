@@ -301,45 +301,7 @@ def backbone(kappa, lengths, points_per_section: int = 20) -> np.ndarray:
     return np.concatenate([base, points], axis=-2)
 
 
-def _damped_step(jac: np.ndarray, err: np.ndarray, damping: np.ndarray, eye: np.ndarray) -> np.ndarray:
-    """The Levenberg-Marquardt step (J^T J + lambda I)^-1 J^T e, batched."""
-    jt = np.swapaxes(jac, -1, -2)
-    return np.linalg.solve(jt @ jac + damping[..., None, None] * eye, (jt @ err[..., None]))[..., 0]
-
-
-def inverse(goal, lengths, kappa_min: float, kappa_max: float, *, starts: int = 64,
-            iterations: int = 60, seed: int = 0) -> tuple[np.ndarray, np.ndarray | float]:
-    """Curvatures within [kappa_min, kappa_max] whose tip is closest to ``goal``.
-
-    Damped least squares (Levenberg-Marquardt on the closed-form Jacobian),
-    bound-aware: a curvature at a limit that the step would push further out
-    is held there for that step while the others move (an active set), so
-    solutions on the faces and edges of the curvature box are found; from
-    ``starts`` seeded starting points at once.  Returns (kappa, residual
-    distance in m).  A residual above a few micrometres means the goal is
-    outside the reachable task space.
-
-    ``goal`` is a point (x, y) or a pose (x, y, theta); a pose's angle error counts as
-    L * theta metres (L the robot's length), so the residual is one distance.  It may be a
-    batch (..., 2 or 3): every goal is solved at once, from the same starting points, giving
-    kappa (..., N) and residuals (...).  Each start is refined independently of the others,
-    and the first k of ``starts`` points are the points ``starts=k`` uses.
-    """
-    goal = np.asarray(goal, dtype=np.float64)
-    lengths = np.asarray(lengths, dtype=np.float64)
-    n = lengths.shape[-1]
-    batch = goal.shape[:-1]
-    goals = goal.reshape(-1, 1, goal.shape[-1])                          # (G, 1, 2 or 3)
-    rng = np.random.default_rng(seed)
-    kappa = np.broadcast_to(rng.uniform(kappa_min, kappa_max, (starts, n)), (len(goals), starts, n))
-    kappa, cost = refine(goals, kappa, lengths, kappa_min, kappa_max, iterations)
-    best = np.argmin(cost, axis=1)
-    rows = np.arange(len(goals))
-    found, residual = kappa[rows, best].reshape(batch + (n,)), np.sqrt(cost[rows, best]).reshape(batch)
-    return (found, float(residual)) if not batch else (found, residual)
-
-
-def _goal_error(goals: np.ndarray, kappa: np.ndarray, lengths) -> np.ndarray:
+def goal_error(goals: np.ndarray, kappa: np.ndarray, lengths) -> np.ndarray:
     """goal - tip of ``kappa``: (x, y) or, for a pose goal, (x, y, L theta) (m); ``lengths`` (N,)."""
     dims = goals.shape[-1]
     tip = forward(kappa, lengths)[..., :dims]
@@ -349,8 +311,8 @@ def _goal_error(goals: np.ndarray, kappa: np.ndarray, lengths) -> np.ndarray:
     return goals - tip
 
 
-def _goal_jacobian(kappa: np.ndarray, lengths, dims: int) -> np.ndarray:
-    """d(tip)/d(kappa) of `_goal_error`'s components: the position rows, then L d(theta)/d(kappa) =
+def goal_jacobian(kappa: np.ndarray, lengths, dims: int) -> np.ndarray:
+    """d(tip)/d(kappa) of `goal_error`'s components: the position rows, then L d(theta)/d(kappa) =
     L (l_1, ..., l_N)."""
     jac = jacobian(kappa, lengths)
     if dims == 2:
@@ -360,29 +322,10 @@ def _goal_jacobian(kappa: np.ndarray, lengths, dims: int) -> np.ndarray:
     return np.concatenate([jac, angle_row], axis=-2)
 
 
-def refine(goals: np.ndarray, kappa: np.ndarray, lengths, kappa_min: float, kappa_max: float,
-           iterations: int = 60) -> tuple[np.ndarray, np.ndarray]:
-    """`inverse`'s solver on given starting points: goals (G, 1, 2 or 3), kappa (G, S, N) into
-    every start refined independently and its squared residual (G, S) in m^2."""
-    kappa = np.array(kappa, dtype=np.float64)
-    n, dims = kappa.shape[-1], goals.shape[-1]
-    damping = np.full(kappa.shape[:2], 1e-3)
-    err = _goal_error(goals, kappa, lengths)
-    cost = np.einsum("...i,...i->...", err, err)
-    eye = np.eye(n)
-    for _ in range(iterations):
-        jac = _goal_jacobian(kappa, lengths, dims)  # (G, S, dims, N)
-        step = _damped_step(jac, err, damping, eye)
-        # Curvatures on a limit that the step pushes outward are held; the rest solve again.
-        held = ((kappa <= kappa_min) & (step < 0)) | ((kappa >= kappa_max) & (step > 0))
-        if held.any():
-            step = np.where(held, 0.0, _damped_step(jac * ~held[..., None, :], err, damping, eye))
-        trial = np.clip(kappa + step, kappa_min, kappa_max)
-        trial_err = _goal_error(goals, trial, lengths)
-        trial_cost = np.einsum("...i,...i->...", trial_err, trial_err)
-        better = trial_cost < cost
-        kappa = np.where(better[..., None], trial, kappa)
-        err = np.where(better[..., None], trial_err, err)
-        cost = np.where(better, trial_cost, cost)
-        damping = np.clip(np.where(better, damping * 0.3, damping * 10.0), 1e-9, 1e3)
-    return kappa, cost
+COMPONENTS = 1  # curvature components per section
+DIMS = 2        # the tip's coordinates
+
+
+def tip(kappa, lengths) -> np.ndarray:
+    """The tip's coordinates (x, y) in m, shape (..., 2) (`forward` without the angle)."""
+    return forward(kappa, lengths)[..., :2]

@@ -12,7 +12,7 @@
   </visual>
 
   <asset>
-    <texture type="skybox" colorspace="auto" name="sky" builtin="gradient" rgb1="1 1 1" rgb2="0.82 0.86 0.92" width="64" height="384"/>
+    <texture type="skybox" colorspace="auto" name="sky" builtin="flat" rgb1="0.9 0.92 0.95" rgb2="0.9 0.92 0.95" width="8" height="48"/>
   </asset>
 
   <worldbody>

@@ -321,8 +321,9 @@ class ContinuumEnv(gym.Env):
         seed = noise_seed(self.np_random.random()) if sensor is not None and sensor.noisy else None
         params = None
         if self.randomization is not None:  # this episode's robot
-            draws = self.np_random.random(uniforms_per_episode(n))
-            params = draw(self.randomization, draws[None], n)
+            sizes = (self.robot.n_sections, self.robot.n_curvatures)
+            draws = self.np_random.random(uniforms_per_episode(*sizes))
+            params = draw(self.randomization, draws[None], *sizes)
             self.backend.set_next_parameters(params)
         kappa, goal = episode_from(self.task, unit, options, goal_option, 1, np.arange(1))
         self._goal = np.array(goal, dtype=np.float64)  # our own copy: the caller may reuse theirs

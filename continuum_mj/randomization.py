@@ -12,7 +12,9 @@ drawn per episode (and per section where it says so)::
                  "latency": [0, 2],                # control steps, the tip sensor's delay
                  "commanded_curvature": 0.5}       # probability that only the command is known
 
-Leave a key out to keep that effect off.  The plant, per section and control step
+Leave a key out to keep that effect off.  On the spatial robot ``rate_gain``,
+``kappa_offset`` and ``backlash`` are drawn per curvature component (u_z and u_x of every
+section), ``length_error`` per section.  The plant, per section and control step
 (`continuum_mj.backends.plant.Plant`): the command the policy integrates (``kappa_cmd``)
 drives a plant command integrating ``rate_gain`` times the rate; that plus the offset is
 followed with the lag; the shape moves only when this pushes it past the backlash band
@@ -38,15 +40,16 @@ import numpy as np
 
 from continuum_mj.validation import check_field
 
-# key: (lowest, lowest inclusive, highest, unit, per section)
+# key: (lowest, lowest inclusive, highest, unit, drawn per: None (the robot), "curvature" (each
+# curvature entry: one per section planar, two spatial) or "section")
 _RANGES = {
-    "actuator_lag": (0.0, True, 10.0, "s", False),
-    "rate_gain": (0.0, False, 10.0, "", True),
-    "kappa_offset": (-20.0, True, 20.0, "1/m", True),
-    "backlash": (0.0, True, 20.0, "1/m", True),
-    "length_error": (-0.5, False, 0.5, "", True),
-    "tip_noise": (0.0, True, 1000.0, "mm", False),
-    "latency": (0, True, 100, "control steps", False),
+    "actuator_lag": (0.0, True, 10.0, "s", None),
+    "rate_gain": (0.0, False, 10.0, "", "curvature"),
+    "kappa_offset": (-20.0, True, 20.0, "1/m", "curvature"),
+    "backlash": (0.0, True, 20.0, "1/m", "curvature"),
+    "length_error": (-0.5, False, 0.5, "", "section"),
+    "tip_noise": (0.0, True, 1000.0, "mm", None),
+    "latency": (0, True, 100, "control steps", None),
 }
 _NEUTRAL = {"actuator_lag": 0.0, "rate_gain": 1.0, "kappa_offset": 0.0, "backlash": 0.0, "length_error": 0.0,
             "tip_noise": 0.0, "latency": 0}
@@ -113,20 +116,26 @@ class Randomization:
         return self.max_tip_noise > 0 or self.max_latency > 0 or self.commanded_curvature > 0
 
 
-def uniforms_per_episode(n_sections: int) -> int:
-    """How many uniforms a reset draws for the randomisation: the same for every block."""
-    per_robot = sum(1 for *_, per_section in _RANGES.values() if not per_section)
-    per_section = sum(1 for *_, per_section in _RANGES.values() if per_section)
-    return per_robot + per_section * n_sections + 1  # + 1: commanded or measured
+def _widths(n_sections: int, n_curvatures: int | None) -> dict[str, int]:
+    per = {None: 1, "section": n_sections, "curvature": n_sections if n_curvatures is None else n_curvatures}
+    return {name: per[over] for name, (*_, over) in _RANGES.items()}
 
 
-def draw(randomization: Randomization, unit: np.ndarray, n_sections: int) -> dict[str, np.ndarray]:
-    """Per-robot parameters from uniforms ``unit`` of shape (B, uniforms_per_episode(N)):
-    each effect (B,) or (B, N); off effects at their neutral value."""
+def uniforms_per_episode(n_sections: int, n_curvatures: int | None = None) -> int:
+    """How many uniforms a reset draws for the randomisation: the same for every block
+    (``n_curvatures``: the robot's curvature entries, N planar (the default), 2N spatial)."""
+    return sum(_widths(n_sections, n_curvatures).values()) + 1  # + 1: commanded or measured
+
+
+def draw(randomization: Randomization, unit: np.ndarray, n_sections: int,
+         n_curvatures: int | None = None) -> dict[str, np.ndarray]:
+    """Per-robot parameters from uniforms ``unit`` of shape (B, uniforms_per_episode(N, n_curvatures)):
+    each effect (B,), (B, n_curvatures) or (B, N) (see `_RANGES`); off effects at their neutral value."""
     unit = np.asarray(unit, dtype=np.float64)
     batch, column, out = unit.shape[0], 0, {}
+    widths = _widths(n_sections, n_curvatures)
     for name, (*_, per_section) in _RANGES.items():
-        width = n_sections if per_section else 1
+        width = widths[name]
         u = unit[:, column:column + width]
         column += width
         span = getattr(randomization, name)

@@ -149,7 +149,8 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         # Per reset: the start shape's and the goal's uniforms (then the noise seed's, with a
         # noisy sensor, then the randomised robot's), as the single env draws them.
         self._noisy = self._sensor is not None and self._sensor.noisy
-        self._n_random = uniforms_per_episode(n) if self.randomization is not None else 0
+        self._sizes = (self.robot.n_sections, self.robot.n_curvatures)
+        self._n_random = uniforms_per_episode(*self._sizes) if self.randomization is not None else 0
         self._n_episode = n + self.task.goal_uniforms
         self._draws = _EpisodeDraws(self.num_envs, self._n_episode + self._noisy + self._n_random)
         # Goal rows stored component-first (reach: an x row and a y row): the layout the readout works in.
@@ -184,7 +185,7 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         self._ended[indices] = False
         params = sensed = None
         if self.randomization is not None:
-            params = draw(self.randomization, draws[:, first + self._noisy:], n)
+            params = draw(self.randomization, draws[:, first + self._noisy:], *self._sizes)
             sensed = sensor_parameters(self.randomization, params)
             self.backend.reset(indices, kappa, params)
         else:

@@ -217,11 +217,34 @@ def test_reach3d_env_observes_and_rewards_in_3d(backend):
     env.close()
 
 
-def test_reach3d_refuses_the_planar_robot_and_randomisation():
+def test_reach3d_refuses_the_planar_robot():
     with pytest.raises(ValueError, match="for the spatial robot"):
         gym.make("ContinuumReach3D-v0", robot={"spatial": False})
-    with pytest.raises(ValueError, match="planar robot only"):
-        gym.make("ContinuumReach3D-v0", randomize={"actuator_lag": [0.0, 0.1]})
+
+
+def test_randomised_spatial_robots_are_the_same_on_the_single_and_the_vectorised_env():
+    from continuum_mj.randomization import draw, uniforms_per_episode
+    from continuum_mj.vector_env import ContinuumVectorEnv
+
+    randomize = {"rate_gain": [0.8, 1.2], "kappa_offset": [-1, 1], "backlash": [0, 2], "length_error": [-0.03, 0.03],
+                 "actuator_lag": [0, 0.1], "tip_noise": [0, 1], "latency": [0, 1]}
+    params = draw(gym.make("ContinuumReach3D-v0", randomize=randomize).unwrapped.randomization,
+                  np.full((2, uniforms_per_episode(3, 6)), 0.5), 3, 6)
+    assert params["rate_gain"].shape == (2, 6) and params["length_error"].shape == (2, 3)
+    vec = ContinuumVectorEnv(3, task="reach3d", randomize=randomize, max_episode_steps=5)
+    singles = [gym.make("ContinuumReach3D-v0", randomize=randomize, max_episode_steps=5) for _ in range(3)]
+    obs, _ = vec.reset(seed=4)
+    rng = np.random.default_rng(0)
+    for i, env in enumerate(singles):
+        np.testing.assert_allclose(env.reset(seed=4 + i)[0], obs[i], rtol=1e-6, atol=1e-7)
+    for _ in range(4):
+        actions = rng.uniform(-1, 1, (3, 6)).astype(np.float32)
+        obs, reward, *_ , info = vec.step(actions)
+        for i, env in enumerate(singles):
+            o, r, *_, single = env.step(actions[i])
+            np.testing.assert_allclose(o, obs[i], rtol=1e-6, atol=1e-7)
+            np.testing.assert_allclose(single["tip"], info["tip"][i], rtol=0, atol=1e-12)
+            assert np.linalg.norm(single["tip"] - spatial.forward(single["kappa_cmd"], SPATIAL.lengths_array)) > 0
 
 
 def test_jacobian_baseline_reaches_in_3d():

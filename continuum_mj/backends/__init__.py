@@ -26,9 +26,6 @@ def make_backend(name: str | Backend, spec: RobotSpec | None = None, preset: Any
             return name
         raise ValueError(f"backend must be one of {BACKENDS} or a Backend, got {name!r}")
     spec = spec or RobotSpec()
-    if plant and spec.spatial:
-        raise ValueError("randomize (the randomised plant) is modelled for the planar robot only; "
-                         "the spatial robot's is not built yet")
     if name == "kinematic":
         if preset is not None or mujoco_overrides:
             raise ValueError("the kinematic backend takes no MuJoCo preset or MuJoCo options")

@@ -97,8 +97,8 @@ class RandomizedKinematic(KinematicBackend):
         spec = spec or RobotSpec()
         self.batch = KinematicBatch(spec, 1, plant=True)
         # Until the env gives a robot its parameters: the nominal robot.
-        self._next_params = draw(Randomization(), np.zeros((1, uniforms_per_episode(spec.n_sections))),
-                                 spec.n_sections)
+        sizes = (spec.n_sections, spec.n_curvatures)
+        self._next_params = draw(Randomization(), np.zeros((1, uniforms_per_episode(*sizes))), *sizes)
         super().__init__(spec)
 
     def set_next_parameters(self, params: dict[str, np.ndarray]) -> None:
@@ -124,8 +124,9 @@ class RandomizedKinematic(KinematicBackend):
         """The readouts of `KinematicBackend` from the batch's robot."""
         self._kappa = self.batch.kappa[0].copy()
         self._lengths = self.batch.robot_lengths(0).tolist()
-        x, y = self.batch.tip_position[0].tolist()
-        self._pose = (x, y, float(np.dot(self._kappa, self._lengths)))
+        tip = tuple(self.batch.tip_position[0].tolist())
+        # the planar tip angle: the sum of the bending angles, with this robot's own lengths
+        self._pose = tip if self.spec.spatial else tip + (float(np.dot(self._kappa, self._lengths)),)
 
     @property
     def kappa_cmd(self) -> np.ndarray:

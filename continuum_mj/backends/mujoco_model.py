@@ -348,8 +348,8 @@ def build_model_spec(robot: RobotSpec | None = None, config: MujocoConfig | None
     world = spec.worldbody
     if robot.spatial:
         # The 3-D scene: y up, a floor below the task space, a light sky, an oblique perspective camera.
-        spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX, builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
-                         rgb1=[1.0, 1.0, 1.0], rgb2=[0.82, 0.86, 0.92], width=64, height=64)
+        spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX, builtin=mujoco.mjtBuiltin.mjBUILTIN_FLAT,
+                         rgb1=[0.9, 0.92, 0.95], rgb2=[0.9, 0.92, 0.95], width=8, height=8)
         world.add_light(name="key", pos=[reach, 3 * reach, 2 * reach], dir=[-0.3, -1, -0.6],
                         type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=0)
         world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2 * reach, 2 * reach, 0.01],

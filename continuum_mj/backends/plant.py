@@ -1,7 +1,7 @@
 """The kinematic model made imperfect: the plant of domain randomisation.
 
 `Plant` keeps, for B robots and N sections (sections-first, (N, B), the layout of
-`KinematicBatch`), what lies between the command the policy integrates and the shape the
+`KinematicBatch`; on the spatial robot one row per curvature component, 2N), what lies between the command the policy integrates and the shape the
 robot takes (`continuum_mj.randomization` lists the effects and their ranges):
 
     plant command  p <- clip(p + rate_gain * rate * dt, limits)       (the rate limit still holds)
@@ -29,7 +29,7 @@ class Plant:
 
     def __init__(self, spec: RobotSpec, num_robots: int):
         self.spec = spec
-        n, b = spec.n_sections, int(num_robots)
+        n, b = spec.n_curvatures, int(num_robots)
         self._integrator = CommandIntegrator(spec)
         self.gain = np.ones((n, b))
         self.offset = np.zeros((n, b))
@@ -41,7 +41,8 @@ class Plant:
         self.shape = np.zeros((n, b))    # y
 
     def reset(self, indices: np.ndarray, kappa_cols: np.ndarray, params: dict[str, np.ndarray]) -> None:
-        """Robots ``indices`` get the drawn ``params`` (`randomization.draw`) and rest in ``kappa_cols`` (N, k)."""
+        """Robots ``indices`` get the drawn ``params`` (`randomization.draw`) and rest in ``kappa_cols``
+        (n_curvatures, k); the section lengths are per section, (N, B)."""
         spec, dt = self.spec, self.spec.dt
         self.gain[:, indices] = params["rate_gain"].T
         self.offset[:, indices] = params["kappa_offset"].T

@@ -174,7 +174,7 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
     def _reset_envs(self, indices: np.ndarray, options: Mapping[str, Any], goal_option: str | None = None) -> None:
         # The same draws, in the same order, as ContinuumEnv.reset (start shape, then the goal),
         # the task's episodes made for all sub-envs at once.
-        n, first = self.robot.n_curvatures, self._n_episode
+        first = self._n_episode
         draws = self._draws.take(indices)
         kappa, goal = episode_from(self.task, draws[:, :first], options, goal_option, self.num_envs, indices)
         self._goal_cols[:, indices] = np.asarray(goal).T

@@ -33,9 +33,9 @@ _FRICTION = dict(_OPEN_LOOP, tendon_friction=0.06, actuator_lag=0.1)
 LADDER: tuple[Rung, ...] = (
     Rung("ideal", "per-hinge position servos, no gravity: analytic static shape, stiff tracking",
          dict(actuation="joint")),
-    Rung("default", "elastic backbone, one tendon actuator per section tracking the measured section "
-         "curvature (K_p = 100 EI), no gravity", {}),
-    Rung("gravity", "default, in a vertical plane (gravity -9.81 m/s^2 along y)", _GRAVITY),
+    Rung("default", "elastic backbone, one tendon actuator per section (per bending axis on the spatial robot) "
+         "tracking the measured section curvature (K_p = 100 EI), no gravity", {}),
+    Rung("gravity", "default, with gravity -9.81 m/s^2 along y (the planar robot's plane is vertical)", _GRAVITY),
     Rung("payload", "gravity, plus a 10 g tip mass", dict(_GRAVITY, tip_mass=0.010)),
     Rung("open_loop", "gravity, open-loop actuation: the moment that holds the command unloaded, "
          "no shape feedback", _OPEN_LOOP),

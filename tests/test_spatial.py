@@ -277,3 +277,23 @@ def test_render_draws_the_3d_scene_in_perspective():
     far = renderer.draw(still, goal * [1, 1, -1])
     assert not np.array_equal(near, far)
     renderer.close()
+
+
+def test_site_routed_tendons_bend_a_section_as_the_two_moment_model_does():
+    """scripts/tendon_routing.py: a pull-only tendon routed through sites gives its section a
+    constant curvature r T / EI (what the chain's two moments apply), and bends the sections it
+    passes through by the same amount (the tendon-to-section coupling of a real robot)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "tendon_routing.py"
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, check=True, timeout=300).stdout
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in out.splitlines() if line.startswith("|  s")]
+    assert len(rows) == 9
+    for tendon, tension, ideal, kappa, ratio, spread, elsewhere in rows:
+        assert float(spread) < 1e-3  # constant curvature: every full hinge alike
+        if tendon.startswith("s2"):  # ends at the tip: exactly r T / EI, and the same on the sections it passes
+            assert abs(float(ratio) - 1) < 0.005 and abs(float(elsewhere) - float(kappa)) < 0.01 * float(kappa)
+        else:  # ends at a section boundary: 5 % of it lands on the next section's first half hinge
+            assert 0.93 < float(ratio) < 0.97 and float(elsewhere) < 0.06 * float(kappa)

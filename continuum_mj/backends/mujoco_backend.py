@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 
 from continuum_mj.backends.base import CommandIntegrator, check_kappa_rate, planar_only
+from continuum_mj.kinematics.planar import checked_points
 from continuum_mj.backends.mujoco_model import JointLayout, MujocoConfig, build_model, config_from
 from continuum_mj.spec import RobotSpec
 
@@ -237,9 +238,7 @@ class MujocoBackend:
 
     def backbone(self, points_per_section: int = 20) -> np.ndarray:
         """Points at equal arc-length fractions of each section, on the link chords."""
-        if isinstance(points_per_section, bool) or int(points_per_section) != points_per_section \
-                or points_per_section < 1:
-            raise ValueError(f"points_per_section must be a positive integer, got {points_per_section!r}")
+        points_per_section = checked_points(points_per_section)
         frames = self.frame_points()
         n = self.config.links_per_section
         # Arc length of each link frame along the chain, and the wanted arc lengths.

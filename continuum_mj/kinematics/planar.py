@@ -272,6 +272,14 @@ def jacobian(kappa, lengths) -> np.ndarray:
     return np.stack([np.moveaxis(own_x + rest_x, 0, -1), np.moveaxis(own_y + rest_y, 0, -1)], axis=-2)
 
 
+def checked_points(points_per_section) -> int:
+    """``points_per_section`` as an int, or a ValueError (every model's `backbone` takes it)."""
+    if isinstance(points_per_section, bool) or int(points_per_section) != points_per_section \
+            or points_per_section < 1:
+        raise ValueError(f"points_per_section must be a positive integer, got {points_per_section!r}")
+    return int(points_per_section)
+
+
 def backbone(kappa, lengths, points_per_section: int = 20) -> np.ndarray:
     """Points along the robot, equally spaced in arc length within each section.
 
@@ -280,10 +288,7 @@ def backbone(kappa, lengths, points_per_section: int = 20) -> np.ndarray:
     Each sub-arc of length s = (i / P) l_k is the same chord formula with h
     scaled by i / P, so the points lie exactly on the arcs.
     """
-    if isinstance(points_per_section, bool) or int(points_per_section) != points_per_section \
-            or points_per_section < 1:
-        raise ValueError(f"points_per_section must be a positive integer, got {points_per_section!r}")
-    points_per_section = int(points_per_section)
+    points_per_section = checked_points(points_per_section)
     kappa, lengths = _as_inputs(kappa, lengths)
     cols, lengths_col = _on_axis0(kappa, lengths)
     sec = _sections(cols, lengths_col)

@@ -36,6 +36,8 @@ import math
 
 import numpy as np
 
+from continuum_mj.kinematics.planar import checked_points
+
 COMPONENTS = 2  # curvature components per section: u_z (in the plane), u_x (out of it)
 DIMS = 3        # the tip's coordinates
 # Below this s = theta^2 the coefficient functions are evaluated by their Taylor series
@@ -45,32 +47,36 @@ _SERIES_BELOW = 0.04
 _SERIES_TERMS = 7
 
 
-def _series(s: np.ndarray, offset: int, derivative: bool = False) -> np.ndarray:
-    """sum_k (-1)^k s^k / (2k + offset)!, or its derivative in s, by Horner's rule."""
-    coeffs = [(-1) ** k / math.factorial(2 * k + offset) for k in range(_SERIES_TERMS)]
-    if derivative:
-        coeffs = [k * c for k, c in enumerate(coeffs)][1:]
-    total = np.full_like(s, coeffs[-1])
-    for c in reversed(coeffs[:-1]):
+# Taylor coefficients in s of S, A, B (sum_k (-1)^k s^k / (2k + offset)!, offset 1, 2, 3) and of
+# dA/ds, dB/ds, highest power first (Horner's order); computed once.
+_TAYLOR = [[(-1) ** k / math.factorial(2 * k + offset) for k in range(_SERIES_TERMS)] for offset in (1, 2, 3)]
+_SERIES = [c[::-1] for c in _TAYLOR] + [[k * c for k, c in enumerate(_TAYLOR[i])][1:][::-1] for i in (1, 2)]
+
+
+def _series(s, coeffs):
+    """A polynomial in s by Horner's rule, on floats or arrays alike."""
+    total = coeffs[0]
+    for c in coeffs[1:]:
         total = total * s + c
     return total
+
+
+def _closed(s, sqrt, sin):
+    """(S, A, B, dA/ds, dB/ds) in closed form for s > 0, with ``sqrt``/``sin`` of math or numpy."""
+    theta = sqrt(s)
+    sin_t, half = sin(theta), sin(0.5 * theta)
+    versine = 2.0 * half * half  # 1 - cos theta, without the cancellation
+    return (sin_t / theta, versine / s, (theta - sin_t) / (theta * s),
+            (theta * sin_t - 2.0 * versine) / (2.0 * s * s),
+            (theta * versine - 3.0 * (theta - sin_t)) / (2.0 * s * s * theta))
 
 
 def coefficients(s) -> tuple[np.ndarray, ...]:
     """(S, A, B, dA/ds, dB/ds) of s = theta^2 (see the module docstring), exact for every s >= 0."""
     s = np.asarray(s, dtype=np.float64)
     small = s < _SERIES_BELOW
-    safe = np.where(small, 1.0, s)
-    theta = np.sqrt(safe)
-    sin = np.sin(theta)
-    half = np.sin(0.5 * theta)
-    closed = (sin / theta,
-              2.0 * half * half / safe,
-              (theta - sin) / (theta * safe),
-              (theta * sin - 4.0 * half * half) / (2.0 * safe * safe),
-              (theta * 2.0 * half * half - 3.0 * (theta - sin)) / (2.0 * safe * safe * theta))
-    series = (_series(s, 1), _series(s, 2), _series(s, 3), _series(s, 2, True), _series(s, 3, True))
-    return tuple(np.where(small, a, b) for a, b in zip(series, closed))
+    closed = _closed(np.where(small, 1.0, s), np.sqrt, np.sin)
+    return tuple(np.where(small, _series(s, c), b) for c, b in zip(_SERIES, closed))
 
 
 def _as_inputs(kappa, lengths):
@@ -153,7 +159,7 @@ def forward_one(kappa: list[float], lengths: list[float]) -> tuple[float, float,
     for k, length in enumerate(lengths):
         px, pz = kappa[n + k] * length, kappa[k] * length
         s = px * px + pz * pz
-        S, A, B = (float(c) for c in coefficients(s)[:3]) if s < _SERIES_BELOW else _closed_one(s)
+        S, A, B = [_series(s, c) for c in _SERIES[:3]] if s < _SERIES_BELOW else _closed(s, math.sqrt, math.sin)[:3]
         # p_k and R_k as in `_section`
         lx, ly, lz = -A * pz * length, (1.0 - B * s) * length, A * px * length
         x += r[0] * lx + r[1] * ly + r[2] * lz
@@ -164,12 +170,6 @@ def forward_one(kappa: list[float], lengths: list[float]) -> tuple[float, float,
              A * px * pz, S * px, 1.0 + A * (pz * pz - s))
         r = [r[3 * i] * m[j] + r[3 * i + 1] * m[3 + j] + r[3 * i + 2] * m[6 + j] for i in range(3) for j in range(3)]
     return x, y, z
-
-
-def _closed_one(s: float) -> tuple[float, float, float]:
-    theta = math.sqrt(s)
-    sin, half = math.sin(theta), math.sin(0.5 * theta)
-    return sin / theta, 2.0 * half * half / s, (theta - sin) / (theta * s)
 
 
 def jacobian(kappa, lengths) -> np.ndarray:
@@ -199,11 +199,9 @@ def jacobian(kappa, lengths) -> np.ndarray:
 def backbone(kappa, lengths, points_per_section: int = 20) -> np.ndarray:
     """Points along the robot, equally spaced in arc length within each section, exactly on
     the arcs: shape (..., N * points_per_section + 1, 3), the base first."""
-    if isinstance(points_per_section, bool) or int(points_per_section) != points_per_section \
-            or points_per_section < 1:
-        raise ValueError(f"points_per_section must be a positive integer, got {points_per_section!r}")
+    points_per_section = checked_points(points_per_section)
     kappa, lengths = _as_inputs(kappa, lengths)
-    frac = np.arange(1, int(points_per_section) + 1) / int(points_per_section)        # (P,)
+    frac = np.arange(1, points_per_section + 1) / points_per_section                  # (P,)
     points = [np.zeros(kappa.shape[:-1] + (1, 3))]
     for R, o, px, pz, length, _ in _walk(kappa, lengths)[0]:
         # a sub-arc of length f l has the same curvature: bending angles f phi

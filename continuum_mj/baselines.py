@@ -31,7 +31,7 @@ from gymnasium import spaces
 
 from continuum_mj import kinematics
 from continuum_mj.spec import RobotSpec
-from continuum_mj.tasks import Task, make_task
+from continuum_mj.tasks import Task, reach_task
 
 
 class _Controller:
@@ -41,7 +41,7 @@ class _Controller:
     def __init__(self, robot: RobotSpec | None = None, task: Task | None = None):
         self.robot = robot or (task.spec if task is not None else RobotSpec())
         # decodes the env's default observation
-        self._task = task or make_task("reach3d" if self.robot.spatial else "reach", self.robot)
+        self._task = task or reach_task(self.robot)
         n = self.robot.n_curvatures
         self.observation_space = spaces.Box(-np.inf, np.inf, (self._task.observation_size,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)

@@ -20,7 +20,7 @@ from continuum_mj.backends.mujoco_model import SECTION_RGBA  # noqa: E402
 from continuum_mj.evaluation import Z95, EvaluationResult  # noqa: E402
 from continuum_mj.io import atomic_write_bytes  # noqa: E402
 from continuum_mj.spec import RobotSpec  # noqa: E402
-from continuum_mj.tasks import make_task  # noqa: E402
+from continuum_mj.tasks import reach_task  # noqa: E402
 
 BACKEND_COLOURS = {"kinematic": "black", "mujoco:ideal": "tab:green", "mujoco:default": "tab:blue",
                    "mujoco:gravity": "tab:orange", "mujoco:payload": "tab:red", "mujoco:open_loop": "tab:brown",
@@ -48,10 +48,10 @@ def task_space(out: str | Path, robot: RobotSpec | None = None, samples: int = 2
     """Paper Fig. 7: reachable tip positions of uniformly sampled curvatures, with example shapes;
     coloured by the tip angle (planar) or, for the spatial robot, seen along z and coloured by z."""
     robot = robot or RobotSpec()
-    task = make_task("reach3d" if robot.spatial else "reach", robot)
+    task = reach_task(robot)
     rng = np.random.default_rng(seed)
     kappa = task.sample_kappa(rng, (samples,))
-    tips = kinematics.forward(kappa, robot.lengths_array) if not robot.spatial else task.tip_of(kappa)
+    tips = task.tip_of(kappa, angle=not robot.spatial)  # (x, y, theta) or (x, y, z): the third colours
     fig, ax = plt.subplots(figsize=(5.5, 5))
     ax.scatter(tips[:, 0], tips[:, 1], s=1, c=tips[:, 2], cmap="viridis", alpha=0.5, rasterized=True)
     for k in kappa[:5]:

@@ -41,6 +41,12 @@ def task_name(task_or_env_id: str) -> str:
     raise ValueError(f"unknown task {task_or_env_id!r}; choose one of {sorted(TASKS)} (env ids {sorted(ENV_IDS)})")
 
 
+def reach_task(spec: RobotSpec | None = None, **fields: Any) -> Task:
+    """The reach task of robot ``spec`` (reach, or reach3d on the spatial robot): the point task
+    whose observation layout every point task leads with."""
+    return make_task("reach3d" if spec is not None and spec.spatial else "reach", spec, **fields)
+
+
 def own_fields(task: str) -> set[str]:
     """The task's own fields (its ``task_options``), beyond the shared ones."""
     import dataclasses
@@ -63,4 +69,4 @@ def make_task(task: str = "reach", spec: RobotSpec | None = None, *, task_option
     return cls(spec or cls.default_robot(), **fields, **options)
 
 
-__all__ = ["ENV_IDS", "TASKS", "ObstaclesTask", "PoseTask", "Reach3DTask", "ReachTask", "Task", "TrackTask", "make_task", "own_fields", "task_name"]
+__all__ = ["ENV_IDS", "TASKS", "ObstaclesTask", "PoseTask", "Reach3DTask", "ReachTask", "Task", "TrackTask", "make_task", "own_fields", "reach_task", "task_name"]

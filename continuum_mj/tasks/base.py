@@ -135,13 +135,12 @@ class Task:
     def point(self):
         """The reach task with this task's modes: the observation of (tip, a target point,
         curvatures) and the point rewards that tasks with a point to reach build on."""
+        from continuum_mj.tasks import reach_task
         from continuum_mj.tasks.reach import ReachTask
-        from continuum_mj.tasks.reach3d import Reach3DTask
 
         if isinstance(self, ReachTask):
             return self
-        cls = Reach3DTask if self.spec.spatial else ReachTask
-        return cls(self.spec, observation=self.observation, reward=self.reward, tolerance=self.tolerance)
+        return reach_task(self.spec, observation=self.observation, reward=self.reward, tolerance=self.tolerance)
 
     # -- the episode -----------------------------------------------------
     @property

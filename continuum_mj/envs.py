@@ -86,7 +86,12 @@ def episode_from(task: Task, unit: np.ndarray, options: Mapping[str, Any], goal_
     """(start shapes, goal rows) of the robots ``indices`` from their draws ``unit`` (rows of
     N + goal_uniforms uniforms, start first) and the reset options, which replace either."""
     n = task.spec.n_curvatures
-    kappa, goal = task.episode(unit[..., :n], unit[..., n:n + task.goal_uniforms])
+    if options.get("kappa") is not None and goal_option is not None:
+        # Both given (the evaluation protocol's episodes): the draws, already taken, stay unused
+        # rather than made into episodes that are thrown away (an obstacle layout costs ~30 ms).
+        kappa, goal = np.empty(unit.shape[:-1] + (n,)), np.empty(unit.shape[:-1] + (task.goal_size,))
+    else:
+        kappa, goal = task.episode(unit[..., :n], unit[..., n:n + task.goal_uniforms])
     if options.get("kappa") is not None:
         given = option_rows("kappa", options["kappa"], n, num, indices)
         kappa = np.array([task.spec.check_kappa(k, "reset option 'kappa'") for k in given]).reshape(kappa.shape)

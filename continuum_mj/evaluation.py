@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import functools
 import io
 import json
 from pathlib import Path
@@ -76,12 +77,24 @@ class EvalProtocol:
 
     def draw(self, task: Task) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
         """(starts, goal rows, reset options that set those goals): the task's episodes drawn as the
-        env draws them (the start shapes' uniforms, then the goals'), from the protocol's own seed."""
-        rng = np.random.default_rng(self.seed)
-        start_unit = rng.random((self.episodes, task.spec.n_curvatures))
-        goal_unit = rng.random((self.episodes, task.goal_uniforms))
-        starts, goals = task.episode(start_unit, goal_unit)
-        return starts, goals, task.protocol_options(goal_unit, goals)
+        env draws them (the start shapes' uniforms, then the goals'), from the protocol's own seed.
+        Drawn once per protocol and task and then remembered (read-only arrays): an obstacle
+        layout costs tens of milliseconds, and training's validation, the gap ladder's rungs and
+        the methods table draw the same episodes again and again."""
+        starts, goals, options = _drawn(self, task)
+        return starts, goals, dict(options)
+
+
+@functools.lru_cache(maxsize=16)
+def _drawn(protocol: EvalProtocol, task: Task) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    rng = np.random.default_rng(protocol.seed)
+    start_unit = rng.random((protocol.episodes, task.spec.n_curvatures))
+    goal_unit = rng.random((protocol.episodes, task.goal_uniforms))
+    starts, goals = task.episode(start_unit, goal_unit)
+    options = task.protocol_options(goal_unit, goals)
+    for array in (starts, goals, *options.values()):
+        array.flags.writeable = False
+    return starts, goals, options
 
 
 def wilson_interval(successes: int, n: int) -> tuple[float, float]:

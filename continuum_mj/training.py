@@ -48,7 +48,7 @@ PRESETS = ("paper", "fast", "precise", "fast_dr")
 # Keys of a config that are ours; everything else goes to the SB3 algorithm.
 _OWN_KEYS = {"env_kwargs", "n_envs", "n_timesteps", "policy", "noise_type", "noise_std", "noise_theta",
              "net_arch", "activation_fn", "actor_learning_rate", "critic_learning_rate", "randomize",
-             "critic_warmup"}
+             "critic_warmup", "learning_rate_schedule"}
 
 
 # Rules (`continuum_mj.validation`) for our keys and the ones every algorithm here shares;
@@ -70,6 +70,7 @@ _HYPER_RULES: dict[str, tuple] = {
     "noise_type": (("normal", "ornstein-uhlenbeck"),),
     "activation_fn": (("relu", "tanh"),),
     "policy": (("MlpPolicy",),),
+    "learning_rate_schedule": (("constant", "linear"),),
 }
 _ENV_KEYS = ("observation", "reward", "tolerance", "terminate_on_success", "sensing", "history", "task_options")
 # Constructor parameters that training sets itself: not hyperparameters.
@@ -361,6 +362,11 @@ def make_model(config: TrainConfig, env, run_dir: Path | None):
         algo_kwargs["action_noise"] = _action_noise(hyper, env.action_space.shape[0], env.num_envs)
         if "critic_learning_rate" in hyper:
             algo_kwargs["learning_rate"] = float(hyper["critic_learning_rate"])
+    if hyper.get("learning_rate_schedule", "constant") == "linear":
+        # rl-zoo3's "lin_" rates: from the rate at the start to 0 at the run's last step.
+        from stable_baselines3.common.utils import LinearSchedule
+
+        algo_kwargs["learning_rate"] = LinearSchedule(float(algo_kwargs.get("learning_rate", 3e-4)), 0.0, 1.0)
     tb = None
     if run_dir is not None:
         try:

@@ -65,12 +65,25 @@ class _EpisodeDraws:
         self._rngs = [np.random.default_rng() for _ in range(num_envs)]
         self._buffer = np.empty((num_envs, ahead, per_episode))
         self._next = np.full(num_envs, ahead)  # == ahead: nothing left, draw on next take
+        # Which episode a sub-env's next draws are for: (its stream, changed by seeding; how
+        # many episodes it has taken on that stream).
+        self.stream = np.zeros(num_envs, dtype=np.int64)
+        self.taken = np.zeros(num_envs, dtype=np.int64)
 
     def seed(self, index: int, seed: int) -> None:
         from gymnasium.utils import seeding
 
         self._rngs[index], _ = seeding.np_random(int(seed))
         self._next[index] = self.ahead
+        self.stream[index] += 1
+
+    def peek(self, index: int) -> np.ndarray:
+        """Sub-env ``index``'s next episode's draws, not taken (drawing its next block early if
+        needed: the same numbers as when drawn at the take)."""
+        if self._next[index] >= self.ahead:
+            self._buffer[index] = self._rngs[index].random(self._buffer.shape[1:])
+            self._next[index] = 0
+        return self._buffer[index, self._next[index]].copy()
 
     def take(self, indices: np.ndarray) -> np.ndarray:
         """The next episode's draws of each sub-env in ``indices``: shape (len(indices), per_episode)."""
@@ -81,6 +94,7 @@ class _EpisodeDraws:
             self._next[i] = 0
         draws = self._buffer[indices, self._next[indices]]
         self._next[indices] += 1
+        self.taken[indices] += 1
         return draws
 
     def get_state(self) -> dict[str, Any]:
@@ -91,6 +105,79 @@ class _EpisodeDraws:
         self._rngs = [generator_from_state(r) for r in state["rngs"]]
         self._buffer[...] = state["buffer"]
         self._next[...] = state["next"]
+        self.stream += 1  # new streams: what was made ahead from the old draws is not theirs
+
+
+def _episode_of(task, unit: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """One episode (start shape, goal row) from its draws (run in `_EpisodesAhead`'s worker)."""
+    kappa, goal = task.episode(unit[None, :n], unit[None, n:n + task.goal_uniforms])
+    return kappa[0], goal[0]
+
+
+class _EpisodesAhead:
+    """The coming episodes of a task whose episodes are costly to make (`Task.costly_episodes`:
+    the obstacle layouts, ~30 ms each), made in a worker process while the policy steps.
+
+    After each reset, every sub-env's next episode is submitted from its draws, already known
+    (`_EpisodeDraws.peek`).  An episode is a pure function of its draws, so the worker's are
+    exactly the episodes made in place; one not ready when needed is made in place (and the
+    worker's copy dropped), so the worker only ever saves time.
+    """
+
+    def __init__(self, task, draws: _EpisodeDraws, n: int):
+        self._task, self._draws, self._n = task, draws, n
+        self._pool = None
+        self._pending: dict[tuple[int, int, int], Any] = {}
+        self.made_ahead = 0  # episodes the worker supplied
+
+    def _key(self, index: int, back: int = 0) -> tuple[int, int, int]:
+        """Sub-env ``index``'s next episode (``back`` = 1: the one just taken)."""
+        return index, int(self._draws.stream[index]), int(self._draws.taken[index]) - back
+
+    def episodes(self, indices: np.ndarray, unit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(start shapes, goal rows) of the sub-envs ``indices``, whose draws ``unit`` were just taken."""
+        kappa = np.empty((len(indices), self._n))
+        goal = np.empty((len(indices), self._task.goal_size))
+        in_place = []
+        for row, index in enumerate(indices.tolist()):
+            future = self._pending.pop(self._key(index, back=1), None)
+            try:
+                ready = future is not None and (future.done() or not future.cancel())
+                if ready:
+                    kappa[row], goal[row] = future.result()
+                    self.made_ahead += 1
+            except Exception:  # a worker that failed: make it here
+                ready = False
+            if not ready:
+                in_place.append(row)
+        if in_place:
+            kappa[in_place], goal[in_place] = self._task.episode(unit[in_place, :self._n],
+                                                                 unit[in_place, self._n:self._n + self._task.goal_uniforms])
+        self._submit(indices)
+        return kappa, goal
+
+    def _submit(self, indices: np.ndarray) -> None:
+        if self._pool is None:
+            import concurrent.futures
+            import weakref
+
+            self._pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="continuum-episodes")
+            weakref.finalize(self, self._pool.shutdown, wait=False, cancel_futures=True)
+        for index in indices.tolist():
+            self._pending[self._key(index)] = self._pool.submit(_episode_of, self._task, self._draws.peek(index),
+                                                                self._n)
+
+    def discard(self, indices: np.ndarray) -> None:
+        """Forget the coming episodes of ``indices`` (reset with given episodes, or reseeded)."""
+        chosen = set(np.asarray(indices).tolist())
+        for key in [k for k in self._pending if k[0] in chosen]:
+            self._pending.pop(key).cancel()
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            self._pool = None
+        self._pending.clear()
 
 
 class ContinuumVectorEnv(gym.vector.VectorEnv):
@@ -153,6 +240,8 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         self._n_random = uniforms_per_episode(*self._sizes) if self.randomization is not None else 0
         self._n_episode = n + self.task.goal_uniforms
         self._draws = _EpisodeDraws(self.num_envs, self._n_episode + self._noisy + self._n_random)
+        costly = self.task.costly_episodes and self.autoreset_mode != AutoresetMode.DISABLED
+        self._ahead = _EpisodesAhead(self.task, self._draws, n) if costly else None
         # Goal rows stored component-first (reach: an x row and a y row): the layout the readout works in.
         self._goal_cols = np.zeros((self.task.goal_size, self.num_envs))
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
@@ -170,13 +259,20 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         for i, s in enumerate(seeds):
             if s is not None:
                 self._draws.seed(i, s)
+        if self._ahead is not None:
+            self._ahead.discard(np.flatnonzero([s is not None for s in seeds]))
 
     def _reset_envs(self, indices: np.ndarray, options: Mapping[str, Any], goal_option: str | None = None) -> None:
         # The same draws, in the same order, as ContinuumEnv.reset (start shape, then the goal),
         # the task's episodes made for all sub-envs at once.
         first = self._n_episode
         draws = self._draws.take(indices)
-        kappa, goal = episode_from(self.task, draws[:, :first], options, goal_option, self.num_envs, indices)
+        if self._ahead is not None and options.get("kappa") is None and goal_option is None:
+            kappa, goal = self._ahead.episodes(indices, draws[:, :first])
+        else:
+            if self._ahead is not None:
+                self._ahead.discard(indices)
+            kappa, goal = episode_from(self.task, draws[:, :first], options, goal_option, self.num_envs, indices)
         self._goal_cols[:, indices] = np.asarray(goal).T
         centres = self.task.obstacle_centres(np.asarray(goal))
         if centres is not None:
@@ -299,6 +395,8 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
 
     def close_extras(self, **kwargs) -> None:
         self.backend.close()
+        if self._ahead is not None:
+            self._ahead.close()
 
 
 ContinuumReachVectorEnv = ContinuumVectorEnv  # the name of the first round, when reach was the only task

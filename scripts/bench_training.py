@@ -3,11 +3,16 @@
     python scripts/bench_training.py [--algo ddpg] [--preset fast|precise] [--seed 0] [--steps N]
                                      [--check-every 10000] [--torch-threads 1]
     python scripts/bench_training.py --throughput 20000 [--preset fast]
+    python scripts/bench_training.py --episodes-ahead 150000
 
 ``--throughput N``: N training steps of the preset on the kinematic model and on MuJoCo
 (``realistic``, the batched vector env: one ``mujoco.rollout`` call per control step) side by
 side, in one run: steps per second, the time in environment and gradient steps, and the
 MuJoCo / kinematic ratio (issue 11: MuJoCo in the loop).
+
+``--episodes-ahead N``: N steps of PPO's `fast` preset on the obstacle task, its coming
+episodes (the layouts) made ahead in the vectorised env's worker thread, and made in place,
+side by side: the wall times and their ratio.
 
 Every --check-every steps the current policy runs the held-out protocol (1,000 episodes,
 T = 200, 1 cm; its time is excluded from the training time). The time is split into the
@@ -121,6 +126,24 @@ def compare_backends(args) -> None:
     print(f"\nMuJoCo realistic / kinematic training wall time: {walls['mujoco:realistic'] / walls['kinematic']:.2f}x")
 
 
+def compare_episodes_ahead(steps: int) -> None:
+    config = TrainConfig.resolve("ppo", "fast", env_id="ContinuumObstacles-v0", seed=0, total_timesteps=steps)
+    walls = {}
+    for ahead in (True, False):
+        env = make_vec_env(config, None)
+        if not ahead:
+            env.venv.venv._ahead = None  # VecMonitor -> Sb3VecEnv -> ContinuumVectorEnv
+        model = make_model(config, env, None)
+        started = time.perf_counter()
+        model.learn(steps)
+        walls[ahead] = time.perf_counter() - started
+        env.close()
+    print_table(["obstacle episodes", "steps", "wall time (s)", "steps/s"],
+                [[name, f"{steps:,}", f"{walls[ahead]:.1f}", f"{steps / walls[ahead]:,.0f}"]
+                 for name, ahead in (("made ahead (worker thread)", True), ("made in place", False))])
+    print(f"\nin place / ahead training wall time: {walls[False] / walls[True]:.2f}x")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--algo", default="ddpg")
@@ -131,11 +154,16 @@ def main() -> None:
     parser.add_argument("--torch-threads", type=int, default=1)
     parser.add_argument("--throughput", type=int, default=None, metavar="N",
                         help="compare N training steps on the kinematic model and on MuJoCo realistic")
+    parser.add_argument("--episodes-ahead", type=int, default=None, metavar="N",
+                        help="compare N PPO steps on the obstacle task with its episodes made ahead and in place")
     args = parser.parse_args()
     print(f"machine: {machine_line()}, torch threads {args.torch_threads}")
     torch.set_num_threads(args.torch_threads)
     if args.throughput:
         compare_backends(args)
+        return
+    if args.episodes_ahead:
+        compare_episodes_ahead(args.episodes_ahead)
         return
     config = TrainConfig.resolve(args.algo, args.preset, seed=args.seed, total_timesteps=args.steps)
     steps = config.total_timesteps

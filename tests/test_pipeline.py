@@ -228,6 +228,7 @@ def test_the_shipped_ppo_policy_loads_without_pickle_and_reaches_its_goals():
     ("net_arch=[0]", "hyperparameter.net_arch width must be an integer >= 1"),
     ("gamma=2", "hyperparameter.gamma must be a number > 0 and <= 1"),
     ("env_kwargs={reward: magic}", "reward must be one of"),
+    ("learning_rate_schedule=cosine", "hyperparameter.learning_rate_schedule must be one of"),
 ])
 def test_train_overrides_are_checked_before_a_run_directory_exists(tmp_path, override, message):
     result = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "train", "--set", override,
@@ -236,6 +237,18 @@ def test_train_overrides_are_checked_before_a_run_directory_exists(tmp_path, ove
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], result.stderr
     assert not (tmp_path / "runs").exists()
+
+
+def test_a_linear_learning_rate_falls_from_its_start_to_zero_over_the_run(tmp_path):
+    config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "n_steps": 32, "batch_size": 32, "n_epochs": 1,
+                                                 "net_arch": [8], "learning_rate_schedule": "linear"},
+                                 seed=0, total_timesteps=256, eval_freq=10_000, eval_episodes=2)
+    model = load_policy(train(config, tmp_path, progress=False)).model
+    rate = model.lr_schedule
+    assert rate(1.0) == pytest.approx(1e-3) and rate(0.5) == pytest.approx(5e-4) and rate(0.0) == 0.0
+    # The optimiser's rate is set before each update, from the steps taken so far: after the last
+    # rollout (4 of 64 steps) it is the schedule's end, where a constant rate would still be 1e-3.
+    assert model.policy.optimizer.param_groups[0]["lr"] == 0.0
 
 
 def test_a_run_that_cannot_start_leaves_no_directory(tmp_path):

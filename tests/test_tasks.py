@@ -13,7 +13,7 @@ from continuum_mj import kinematics
 from continuum_mj.baselines import JacobianController
 from continuum_mj.evaluation import EvalProtocol, EvaluationResult, evaluate_policy
 from continuum_mj.tasks import ENV_IDS, ObstaclesTask, PoseTask, TrackTask, make_task
-from continuum_mj.tasks.obstacles import COLLISION_PENALTY, segment_distance
+from continuum_mj.tasks.obstacles import COLLISION_PENALTY, WITNESS_SHARE, segment_distance
 from continuum_mj.tasks.track import RATE_MARGIN, SPEED, START_SPREAD, WARMUP_STEPS
 
 LENGTHS = np.full(3, 0.1)
@@ -258,6 +258,32 @@ def test_layouts_have_a_free_witness_path_and_block_the_straight_line():
     np.testing.assert_array_equal(again, row)
 
 
+def test_every_witness_path_can_be_driven_to_success_within_the_episode():
+    """The witness path replayed through the env as actions (each leg straight in curvature
+    space at the rate limit, then holding still): no collision, and the goal reached at the
+    final step of the protocol's horizon, with time to spare."""
+    env = gym.make("ContinuumObstacles-v0").unwrapped
+    task, spec = env.task, env.task.spec
+    per_step = spec.kappa_rate_max * spec.dt
+    rng = np.random.default_rng(11)
+    for episode in range(8):
+        start = task.kappa_from_unit(rng.random(3))
+        row, corners = task.layout(start, np.random.default_rng(episode))
+        env.reset(options={"kappa": start, "goal": row})
+        steps = 0
+        for a, b in zip(corners[:-1], corners[1:]):
+            count = int(np.ceil(np.abs(b - a).max() / per_step - 1e-9))
+            for _ in range(count):
+                *_, terminated, _, info = env.step((b - a) / (count * per_step))
+                steps += 1
+                assert not terminated and not info["collision"]
+        assert steps <= math.ceil(WITNESS_SHARE * task.horizon) + 2  # one step of rounding per leg
+        for _ in range(task.horizon - steps):
+            *_, terminated, _, info = env.step(np.zeros(3))
+            assert not terminated
+        assert info["is_success"] and info["distance"] < 1e-9
+
+
 def test_a_collision_ends_the_episode_with_its_penalty():
     env = gym.make("ContinuumObstacles-v0")
     task = env.unwrapped.task
@@ -309,6 +335,10 @@ def test_evaluation_keeps_the_task_and_its_records(tmp_path):
     # The same protocol draws the same episodes every time, per task.
     a, b = protocol.draw(TrackTask()), protocol.draw(TrackTask())
     np.testing.assert_array_equal(a[1], b[1])
+    # ... drawn once and remembered, read-only so that no caller can change them for the next.
+    assert a[1] is b[1] and not a[1].flags.writeable and not a[0].flags.writeable
+    with pytest.raises(ValueError):
+        a[1][0, 0] = 1.0
 
 
 # -- every command per task id ----------------------------------------------------------------------
@@ -378,7 +408,7 @@ def test_each_task_ships_a_policy_that_loads_without_pickle_and_does_its_task(na
     summary = result.summary()
     if env_id == "ContinuumTrack-v0":
         assert summary["tracking_error_mm"]["mean"] <= 5.0
-    elif env_id == "ContinuumObstacles-v0":  # short of the issue's 90 % (the README says so): what it does do
-        assert summary["success_final"]["value"] >= 0.15 and summary["collisions"]["value"] <= 0.25
+    elif env_id == "ContinuumObstacles-v0":
+        assert summary["success_final"]["value"] >= 0.8 and summary["collisions"]["value"] <= 0.1
     else:
         assert summary["success_final"]["value"] >= 0.85  # (the README's 1,000-episode figures are higher)

@@ -74,6 +74,29 @@ def test_matches_single_envs_step_by_step_with_autoreset(env_id, backend, horizo
                 assert_same(info[key][i], expected_info[key])
 
 
+def test_costly_episodes_made_ahead_are_the_episodes_made_in_place():
+    """The obstacle layouts are made ahead in a worker (`_EpisodesAhead`): the same episodes as
+    made in place, and (once the worker has had time) used."""
+    import concurrent.futures
+
+    def run(ahead):
+        env = ContinuumReachVectorEnv(3, task="obstacles", max_episode_steps=3)
+        if not ahead:
+            env._ahead = None
+        observations = [env.reset(seed=4)[0]]
+        for step in range(9):  # three episodes each
+            if ahead:
+                concurrent.futures.wait(list(env._ahead._pending.values()))
+            observations.append(env.step(np.full((3, 3), 0.5, np.float32))[0])
+        made = env._ahead.made_ahead if ahead else 0
+        env.close()
+        return np.array(observations), made
+
+    (with_worker, made), (in_place, _) = run(True), run(False)
+    np.testing.assert_array_equal(with_worker, in_place)
+    assert made == 3 * 2  # every episode after the first of each sub-env
+
+
 def test_same_step_autoreset_and_final_obs():
     vec = ContinuumReachVectorEnv(2, max_episode_steps=3, autoreset_mode="same_step")
     vec.reset(seed=0)

@@ -33,8 +33,18 @@ ContinuumTrack-v0:
     <<: *ppo_fast
     env_kwargs: {observation: default, reward: precise}
 ContinuumObstacles-v0:
-  # The reach preset; the task adds its proximity and collision terms to the bonus reward.
-  fast: *ppo_fast
+  # The reach preset with a shorter horizon and a falling rate; the task adds its proximity and
+  # collision terms to the bonus reward.  Seed 0, validation on 200 held-out episodes, with the
+  # task's first proximity term (-0.2 within 1 cm): the reach preset itself plateaued at 62-74 %
+  # from 0.9 M to 1.3 M steps; gamma 0.98 learned faster (78 % at 0.83 M) but swung between 66
+  # and 85 % to 1.7 M; gamma 0.95 was slower (30 % at 0.65 M against 47 %); gamma 0.98 with the
+  # rate falling linearly to 0 over the run: 71 % at 0.9 M.  The same with the task's proximity
+  # term as it now is (-0.5 within 2 cm): 82 % at 0.9 M, 88.5 % at 2 M.
+  fast:
+    <<: *ppo_fast
+    gamma: 0.98
+    learning_rate_schedule: linear
+    n_timesteps: 2000000
 ContinuumReach3D-v0:
   # The spatial robot: twice the actuated curvatures (6) and a third coordinate.  Of three
   # variants (seed 0, validation on 200 held-out episodes), the reach preset itself plateaued

@@ -9,21 +9,26 @@ geoms (contacts on), so the physics pushes back.  A collision ends the episode
 with a penalty (``reward_collision``, ``info["collision"]``); success is the goal
 reached at the final step without a collision.
 
-Episodes are drawn so that the obstacles matter and the task stays solvable, around
-a witness *path* (as the tracking task's paths have witness curvatures):
+Episodes are drawn so that the obstacles matter and the task stays solvable *within the
+episode*, around a witness *path* (as the tracking task's paths have witness curvatures):
 
 * the start is a uniform random shape, the goal the tip of another (its witness), and a
   third uniform shape is a via: the witness path runs straight in curvature space from
-  the start to the via and on to the witness;
+  the start to the via and on to the witness; a via is kept only if the robot can drive the
+  whole path at its rate limit in `WITNESS_SHARE` of the horizon (its two legs' max-norm
+  lengths over kappa_rate_max dt), so every episode leaves time to spare;
 * obstacle candidates are placed on the way the oracle would go: near a random point
   of the distal half of the backbone of a shape on the straight line from the start to
   the witness, moved by a random offset (standard deviation `OFFSET`);
 * the first K candidates that clear the whole witness path are the obstacles: every
-  shape along it, checked every `PLAN_STEP` in the max norm, keeps `PLAN_CLEARANCE`
+  shape along it, checked at most `PLAN_STEP` apart in the max norm, keeps `PLAN_CLEARANCE`
   beyond the bound on how far the backbone moves between two checks (and between two of
   its checked points), so the witness
   path is collision-free by construction (`segment_free` checks it independently);
-  with fewer than K, the witness and the via are drawn again.
+  with fewer than K, the next via is tried, and when none is left the witness and the vias
+  are drawn again.  (A quick check on every `COARSE`-th shape and every other backbone point
+  rejects most vias first: those points are among the full check's, so it only ever rejects
+  what the full check would.)
 
 Each episode's layout comes from one uniform draw (its generator's seed), so the
 env's draws per episode stay fixed and a layout is the same in any batch.
@@ -43,13 +48,16 @@ from continuum_mj.tasks.base import ERROR_GAIN, Task
 OFFSET = 0.01            # m: the standard deviation of an obstacle's offset from the path's backbone
 PLAN_STEP = 0.1          # 1/m: the planner's check spacing along a segment (max norm)
 PLAN_CLEARANCE = 0.003   # m: the clearance a planned shape keeps beyond the bound of the motion between checks
-CANDIDATES = 256         # candidate obstacle centres per drawn witness path
+CANDIDATES = 1024        # candidate obstacle centres per drawn witness
+VIAS = 32                # via draws per witness (those within the time budget are tried in turn)
+WITNESS_SHARE = 0.75     # the witness path takes at most this share of the horizon at the rate limit
+COARSE = 4               # the quick via check: every COARSE-th checked shape, every other backbone point
 POINTS_PER_SECTION = 10  # backbone points per section for the collision check (1 cm apart on the default robot)
 COLLISION_PENALTY = 20.0  # subtracted on the step that collides (then the episode ends), beyond
 # what the rest of the episode would have cost frozen there: (horizon - elapsed) x the step's
 # distance term, so that ending the episode by a collision never pays as an escape.
-PROXIMITY_RANGE = 0.01   # m: clearances below this cost reward_proximity, growing toward contact
-PROXIMITY_WEIGHT = 0.2   # reward_proximity at contact, per obstacle
+PROXIMITY_RANGE = 0.02   # m: clearances below this cost reward_proximity, growing toward contact
+PROXIMITY_WEIGHT = 0.5   # reward_proximity at contact, per obstacle
 
 
 def default_robot_radius() -> float:
@@ -92,12 +100,13 @@ class ObstaclesTask(Task):
         times 10 / L, where that point is along the robot (0 base ... 1 tip) and the clearance
         times 10 / L (each clipped to its bound: an obstacle beyond 2 L looks the same):
         6 + N + 6K numbers.
-    reward: the reach task's point modes, plus ``reward_proximity`` (-0.2 per obstacle at
-        contact, rising linearly to 0 at 1 cm of clearance) and ``reward_collision`` on the step
+    reward: the reach task's point modes, plus ``reward_proximity`` (-0.5 per obstacle at
+        contact, rising linearly to 0 at 2 cm of clearance) and ``reward_collision`` on the step
         that collides: -20 and what the rest of the episode would cost frozen there (the
         remaining steps of ``horizon`` times the step's distance term), so that a collision,
         which ends the episode, never pays as an escape from the distance terms.
-    horizon: the episode length the collision penalty counts the remaining steps of.
+    horizon: the episode length: the collision penalty counts its remaining steps, and every
+        layout's witness path can be driven in `WITNESS_SHARE` of it at the rate limit.
     obstacles: K, the number of discs; obstacle_radius (m); robot_radius (m, default the
         MuJoCo model's backbone radius, 5 mm).
     """
@@ -112,6 +121,7 @@ class ObstaclesTask(Task):
     goal_option_widths: ClassVar[dict[str, str]] = {"goal": "goal"}
     record: ClassVar[tuple[str, ...]] = ("collision", "clearance")
     needs_backbone: ClassVar[bool] = True
+    costly_episodes: ClassVar[bool] = True  # a layout costs ~30 ms
     success_rule: ClassVar[str] = "final distance < {cm:g} cm and no collision on any step"
 
     def __post_init__(self) -> None:
@@ -188,6 +198,12 @@ class ObstaclesTask(Task):
             pieces.append(start + np.linspace(0.0, 1.0, count + 1)[:, None] * (end - start))
         return np.concatenate(pieces)
 
+    @property
+    def witness_travel(self) -> float:
+        """The longest witness path (1/m, the sum of its legs' max-norm lengths): what the rate
+        limit covers in `WITNESS_SHARE` of the horizon."""
+        return WITNESS_SHARE * self.horizon * self.spec.kappa_rate_max * self.spec.dt
+
     def layout(self, start: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """(goal row, witness path (3, N): start, via, witness) for the start shape ``start`` (N,)
         from ``rng`` (the module docstring)."""
@@ -200,18 +216,37 @@ class ObstaclesTask(Task):
         # compared rather than the segments between them, half the longest segment.
         keep = (self.contact_distance + self._motion_bound * 0.5 * PLAN_STEP + PLAN_CLEARANCE
                 + 0.5 * float(lengths.max()) / POINTS_PER_SECTION)
+        budget = self.witness_travel
+        checks = int(np.ceil(budget / PLAN_STEP))       # per leg: at most PLAN_STEP apart on any leg
+        fractions = np.linspace(0.0, 1.0, checks + 1)[:, None]
+
+        def clear(points, centres):
+            """Which centres keep `keep` from every one of the points (M, 2)."""
+            return cKDTree(points).query(centres, distance_upper_bound=keep)[0] >= keep
+
         while True:
-            witness, via = self.kappa_from_unit(rng.random((2, spec.n_sections)))
-            corners = np.stack([start, via, witness])
-            path = kinematics.backbone(self.path_shapes(corners), lengths, POINTS_PER_SECTION).reshape(-1, 2)
+            witness = self.kappa_from_unit(rng.random(spec.n_sections))
+            vias = self.kappa_from_unit(rng.random((VIAS, spec.n_sections)))
+            travel = np.abs(vias - start).max(axis=-1) + np.abs(witness - vias).max(axis=-1)
+            vias = vias[travel <= budget]
+            if not len(vias):
+                continue
             on_line = start + rng.uniform(0.25, 0.75, (CANDIDATES, 1)) * (witness - start)
             points = kinematics.backbone(on_line, lengths, POINTS_PER_SECTION)                     # (C, M, 2)
             pick = rng.integers(points.shape[1] // 2, points.shape[1], CANDIDATES)
             candidates = points[np.arange(CANDIDATES), pick] + rng.normal(0.0, OFFSET, (CANDIDATES, 2))
-            usable = np.flatnonzero(cKDTree(path).query(candidates)[0] >= keep)
-            if len(usable) >= k:
-                centres = candidates[usable[:k]]
-                return np.concatenate([self.tip_of(witness), centres.ravel()]), corners
+            paths = np.concatenate([start + fractions * (vias[:, None] - start),                  # (V, S, N)
+                                    vias[:, None] + fractions[1:] * (witness - vias[:, None])], axis=1)
+            quick = kinematics.backbone(paths[:, ::COARSE], lengths, POINTS_PER_SECTION // 2)
+            for via, path, coarse in zip(vias, paths, quick):
+                usable = np.flatnonzero(clear(coarse.reshape(-1, 2), candidates))
+                if len(usable) < k:
+                    continue
+                fine = kinematics.backbone(path, lengths, POINTS_PER_SECTION).reshape(-1, 2)
+                usable = usable[clear(fine, candidates[usable])]
+                if len(usable) >= k:
+                    centres = candidates[usable[:k]]
+                    return np.concatenate([self.tip_of(witness), centres.ravel()]), np.stack([start, via, witness])
 
     # -- the episode -----------------------------------------------------
     def episode(self, start_unit, goal_unit):
@@ -271,10 +306,10 @@ class ObstaclesTask(Task):
         return (np.concatenate([low, np.tile(feature_low, self.obstacles)]),
                 np.concatenate([high, np.tile(feature_high, self.obstacles)]))
 
-    def _features(self, backbone: np.ndarray, centres: np.ndarray) -> np.ndarray:
-        """The observation's obstacle numbers (..., 6K) of a backbone among ``centres``."""
+    def _features(self, near: tuple[np.ndarray, np.ndarray, np.ndarray], centres: np.ndarray) -> np.ndarray:
+        """The observation's obstacle numbers (..., 6K) from a backbone's `nearest_on_polyline` to ``centres``."""
         reach = self.spec.total_length
-        distance, nearest, along = nearest_on_polyline(backbone, centres)
+        distance, nearest, along = near
         columns = np.concatenate([centres / reach, ERROR_GAIN / reach * (centres - nearest), along[..., None],
                                   ERROR_GAIN / reach * (distance - self.contact_distance)[..., None]], axis=-1)
         low, high = self._feature_bounds
@@ -286,9 +321,10 @@ class ObstaclesTask(Task):
         goal = np.asarray(goal)
         centres = self.centres(goal)
         obs, _, info = self.point.readout(tip, np.ascontiguousarray(goal[..., :2]), kappa, kappa_cmd, sensed)
-        clearance = self.clearance(backbone, centres)                                    # (..., K)
-        seen = backbone if sensed is None else kinematics.backbone(sensed[1], self.spec.lengths_array,
-                                                                     POINTS_PER_SECTION)
+        true = nearest_on_polyline(backbone, centres)
+        clearance = true[0] - self.contact_distance                                     # (..., K)
+        seen = true if sensed is None else nearest_on_polyline(
+            kinematics.backbone(sensed[1], self.spec.lengths_array, POINTS_PER_SECTION), centres)
         obs = np.concatenate([obs, self._features(seen, centres).astype(np.float32)], axis=-1)
         closest = clearance.min(axis=-1)
         collision = closest < 0.0

@@ -4,7 +4,7 @@ seed: 0
 env_id: ContinuumObstacles-v0
 backend: kinematic
 mujoco_preset: null
-total_timesteps: 1000000
+total_timesteps: 2000000
 eval_freq: 25000
 eval_episodes: 200
 checkpoint_freq: 25000
@@ -14,13 +14,13 @@ hyperparams:
     observation: default
     reward: bonus
   n_envs: 32
-  n_timesteps: 1000000
+  n_timesteps: 2000000
   policy: MlpPolicy
   learning_rate: 0.001
   n_steps: 128
   batch_size: 512
   n_epochs: 10
-  gamma: 0.99
+  gamma: 0.98
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
@@ -28,6 +28,7 @@ hyperparams:
   - 256
   - 256
   activation_fn: tanh
+  learning_rate_schedule: linear
 init: null
 init_model: null
 init_buffer: false

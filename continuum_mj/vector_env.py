@@ -116,7 +116,10 @@ def _episode_of(task, unit: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]
 
 class _EpisodesAhead:
     """The coming episodes of a task whose episodes are costly to make (`Task.costly_episodes`:
-    the obstacle layouts, ~30 ms each), made in a worker process while the policy steps.
+    the obstacle layouts, ~30 ms each), made in a worker thread while the policy steps.  The
+    thread gains where the main thread releases the interpreter: during the gradient steps of
+    training (1.22x PPO's training on the obstacle task, ``scripts/bench_training.py
+    --episodes-ahead``); a process would need the main-module guard in every user's script.
 
     After each reset, every sub-env's next episode is submitted from its draws, already known
     (`_EpisodeDraws.peek`).  An episode is a pure function of its draws, so the worker's are

@@ -113,7 +113,7 @@ class Task:
     needs_backbone: ClassVar[bool] = False
     backbone_points: ClassVar[int] = 10
     # True when making an episode from its draws is costly (the obstacle layouts): the vectorised
-    # env then makes each sub-env's next episode ahead, in a worker process.
+    # env then makes each sub-env's next episode ahead, in a worker thread.
     costly_episodes: ClassVar[bool] = False
     # The robot the task is for: "planar" or "spatial" (`RobotSpec.spatial`).
     robot: ClassVar[str] = "planar"

@@ -81,6 +81,12 @@ def option_rows(name: str, value: Any, width: int, num: int, indices: np.ndarray
     raise ValueError(f"reset option {name!r} must have shape {shapes}, got {arr.shape}")
 
 
+def drawn_episode(task: Task, unit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(start shapes, goal rows) the task makes from episodes' draws ``unit`` (..., N + goal_uniforms)."""
+    n = task.spec.n_curvatures
+    return task.episode(unit[..., :n], unit[..., n:n + task.goal_uniforms])
+
+
 def episode_from(task: Task, unit: np.ndarray, options: Mapping[str, Any], goal_option: str | None, num: int,
                  indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(start shapes, goal rows) of the robots ``indices`` from their draws ``unit`` (rows of
@@ -91,7 +97,7 @@ def episode_from(task: Task, unit: np.ndarray, options: Mapping[str, Any], goal_
         # rather than made into episodes that are thrown away (an obstacle layout costs ~30 ms).
         kappa, goal = np.empty(unit.shape[:-1] + (n,)), np.empty(unit.shape[:-1] + (task.goal_size,))
     else:
-        kappa, goal = task.episode(unit[..., :n], unit[..., n:n + task.goal_uniforms])
+        kappa, goal = drawn_episode(task, unit)
     if options.get("kappa") is not None:
         given = option_rows("kappa", options["kappa"], n, num, indices)
         kappa = np.array([task.spec.check_kappa(k, "reset option 'kappa'") for k in given]).reshape(kappa.shape)

@@ -366,7 +366,9 @@ def make_model(config: TrainConfig, env, run_dir: Path | None):
         # rl-zoo3's "lin_" rates: from the rate at the start to 0 at the run's last step.
         from stable_baselines3.common.utils import LinearSchedule
 
-        algo_kwargs["learning_rate"] = LinearSchedule(float(algo_kwargs.get("learning_rate", 3e-4)), 0.0, 1.0)
+        start = algo_kwargs.get("learning_rate",
+                                inspect.signature(ALGO_CLASSES[config.algo]).parameters["learning_rate"].default)
+        algo_kwargs["learning_rate"] = LinearSchedule(float(start), 0.0, 1.0)
     tb = None
     if run_dir is not None:
         try:

@@ -28,9 +28,9 @@ from gymnasium.vector.utils import batch_space
 
 from continuum_mj.backends import make_backend
 from continuum_mj.io import generator_from_state, generator_state
-from continuum_mj.envs import (DEFAULT_MAX_EPISODE_STEPS, action_to_rate, check_reset_options, episode_from,
-                               make_randomization, make_sensor, model_options, observation_layout, robot_from,
-                               sensor_parameters, task_readouts)
+from continuum_mj.envs import (DEFAULT_MAX_EPISODE_STEPS, action_to_rate, check_reset_options, drawn_episode,
+                               episode_from, make_randomization, make_sensor, model_options, observation_layout,
+                               robot_from, sensor_parameters, task_readouts)
 from continuum_mj.randomization import draw, uniforms_per_episode
 from continuum_mj.sensing import noise_seed
 from continuum_mj.tasks import make_task
@@ -108,12 +108,6 @@ class _EpisodeDraws:
         self.stream += 1  # new streams: what was made ahead from the old draws is not theirs
 
 
-def _episode_of(task, unit: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """One episode (start shape, goal row) from its draws (run in `_EpisodesAhead`'s worker)."""
-    kappa, goal = task.episode(unit[None, :n], unit[None, n:n + task.goal_uniforms])
-    return kappa[0], goal[0]
-
-
 class _EpisodesAhead:
     """The coming episodes of a task whose episodes are costly to make (`Task.costly_episodes`:
     the obstacle layouts, ~30 ms each), made in a worker thread while the policy steps.  The
@@ -127,8 +121,8 @@ class _EpisodesAhead:
     worker's copy dropped), so the worker only ever saves time.
     """
 
-    def __init__(self, task, draws: _EpisodeDraws, n: int):
-        self._task, self._draws, self._n = task, draws, n
+    def __init__(self, task, draws: _EpisodeDraws):
+        self._task, self._draws = task, draws
         self._pool = None
         self._pending: dict[tuple[int, int, int], Any] = {}
         self.made_ahead = 0  # episodes the worker supplied
@@ -139,7 +133,7 @@ class _EpisodesAhead:
 
     def episodes(self, indices: np.ndarray, unit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(start shapes, goal rows) of the sub-envs ``indices``, whose draws ``unit`` were just taken."""
-        kappa = np.empty((len(indices), self._n))
+        kappa = np.empty((len(indices), self._task.spec.n_curvatures))
         goal = np.empty((len(indices), self._task.goal_size))
         in_place = []
         for row, index in enumerate(indices.tolist()):
@@ -147,15 +141,14 @@ class _EpisodesAhead:
             try:
                 ready = future is not None and (future.done() or not future.cancel())
                 if ready:
-                    kappa[row], goal[row] = future.result()
+                    (kappa[row],), (goal[row],) = future.result()
                     self.made_ahead += 1
             except Exception:  # a worker that failed: make it here
                 ready = False
             if not ready:
                 in_place.append(row)
         if in_place:
-            kappa[in_place], goal[in_place] = self._task.episode(unit[in_place, :self._n],
-                                                                 unit[in_place, self._n:self._n + self._task.goal_uniforms])
+            kappa[in_place], goal[in_place] = drawn_episode(self._task, unit[in_place])
         self._submit(indices)
         return kappa, goal
 
@@ -167,8 +160,8 @@ class _EpisodesAhead:
             self._pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="continuum-episodes")
             weakref.finalize(self, self._pool.shutdown, wait=False, cancel_futures=True)
         for index in indices.tolist():
-            self._pending[self._key(index)] = self._pool.submit(_episode_of, self._task, self._draws.peek(index),
-                                                                self._n)
+            self._pending[self._key(index)] = self._pool.submit(drawn_episode, self._task,
+                                                                self._draws.peek(index)[None])
 
     def discard(self, indices: np.ndarray) -> None:
         """Forget the coming episodes of ``indices`` (reset with given episodes, or reseeded)."""
@@ -244,7 +237,7 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         self._n_episode = n + self.task.goal_uniforms
         self._draws = _EpisodeDraws(self.num_envs, self._n_episode + self._noisy + self._n_random)
         costly = self.task.costly_episodes and self.autoreset_mode != AutoresetMode.DISABLED
-        self._ahead = _EpisodesAhead(self.task, self._draws, n) if costly else None
+        self._ahead = _EpisodesAhead(self.task, self._draws) if costly else None
         # Goal rows stored component-first (reach: an x row and a y row): the layout the readout works in.
         self._goal_cols = np.zeros((self.task.goal_size, self.num_envs))
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)

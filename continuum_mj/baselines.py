@@ -106,7 +106,8 @@ class NullspaceController(_Controller):
 
 
 def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, within: float = 0.0,
-                     starts: int = 32, seed: int = 0) -> np.ndarray:
+                     starts: int = 32, seed: int = 0, bounds: tuple[np.ndarray, np.ndarray] | None = None
+                     ) -> np.ndarray:
     """For each (start curvatures (N,), goal (2,) or (3,) on the spatial robot) pair of a batch (B, ...): the curvatures within
     the limits whose tip is the goal (``within`` = 0) or within ``within`` metres of it, nearest
     to the start in the max norm.
@@ -115,15 +116,15 @@ def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, wit
     box (the exact solutions of a 3-section planar robot form curves); the nearest converged
     one is then polished by SLSQP on (κ, t): minimise t subject to |κ_i - κ0_i| ≤ t and
     FK(κ) = goal (or |FK(κ) - goal| ≤ within).  Goals outside the task space get their
-    least-squares curvatures."""
+    least-squares curvatures.  ``bounds`` (lo, hi), each (N,), narrows the box per curvature
+    (the starts must lie inside it)."""
     from scipy.optimize import minimize
 
     kappa0 = np.atleast_2d(np.asarray(kappa0, dtype=np.float64))
     goal = np.atleast_2d(np.asarray(goal, dtype=np.float64))
-    lo, hi, lengths = robot.kappa_min, robot.kappa_max, robot.lengths_array
-    model = kinematics.model_of(robot)
+    lengths, model, n = robot.lengths_array, kinematics.model_of(robot), robot.n_curvatures
+    lo, hi = (robot.kappa_min, robot.kappa_max) if bounds is None else (np.asarray(b, np.float64) for b in bounds)
     rng = np.random.default_rng(seed)
-    n = robot.n_curvatures
     box = rng.uniform(lo, hi, (starts, n))
     points = np.concatenate([kappa0[:, None, :], np.broadcast_to(box, (len(kappa0),) + box.shape)], axis=1)
     found, cost = kinematics.refine(goal[:, None, :], points, lengths, lo, hi, model=model)
@@ -150,7 +151,8 @@ def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, wit
              "jac": lambda x: np.vstack([np.hstack([-np.eye(n), np.ones((n, 1))]),
                                          np.hstack([np.eye(n), np.ones((n, 1))])])}]
         result = minimize(lambda x: x[n], x0, jac=lambda x: np.eye(n + 1)[n], method="SLSQP",
-                          bounds=[(lo, hi)] * n + [(0.0, None)], constraints=constraints,
+                          bounds=[*zip(np.broadcast_to(lo, n), np.broadcast_to(hi, n)), (0.0, None)],
+                          constraints=constraints,
                           options={"maxiter": 100, "ftol": 1e-12})
         kappa = np.clip(result.x[:n], lo, hi)
         residual = np.linalg.norm(model.tip(kappa, lengths) - target)

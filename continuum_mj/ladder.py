@@ -49,6 +49,13 @@ LADDER: tuple[Rung, ...] = (
 )
 
 RUNGS: dict[str, Rung] = {rung.name: rung for rung in LADDER}
+
+# The `realistic` rung's effects as ranges of the kinematic plant (`continuum_mj.randomization`),
+# each pinned to the rung's value: its 0.1 s lag, its 6 1/m friction band (half-width 3, measured
+# 6.5-6.7 1/m on MuJoCo: assets/README.md), its sensing.  `scripts/plant_surrogate.py` checks
+# how well this stands in for MuJoCo.
+REALISTIC_PLANT = {"actuator_lag": [0.1, 0.1], "backlash": [3.0, 3.0], "tip_noise": [1.0, 1.0], "latency": [1, 1],
+                   "commanded_curvature": 1.0}
 NAMES: tuple[str, ...] = tuple(RUNGS)
 
 

@@ -38,7 +38,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from continuum_mj.validation import check_field
+from continuum_mj.validation import check_block, check_field
 
 # key: (lowest, lowest inclusive, highest, unit, drawn per: None (the robot), "curvature" (each
 # curvature entry: one per section planar, two spatial) or "section")
@@ -90,11 +90,7 @@ class Randomization:
         """From a ``randomize:`` block; None for no block (or an empty one)."""
         if fields is None or isinstance(fields, Randomization):
             return fields
-        if not isinstance(fields, Mapping):
-            raise ValueError(f"randomize must be a mapping of effect: [low, high], got {fields!r}")
-        unknown = sorted(set(fields) - set(KEYS))
-        if unknown:
-            raise ValueError(f"unknown randomize key(s) {unknown}; known: {list(KEYS)}")
+        check_block("randomize", fields, KEYS, "of effect: [low, high]")
         return cls(**fields) if fields else None
 
     def to_dict(self) -> dict[str, Any]:

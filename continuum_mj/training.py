@@ -48,7 +48,7 @@ PRESETS = ("paper", "fast", "precise", "fast_dr")
 # Keys of a config that are ours; everything else goes to the SB3 algorithm.
 _OWN_KEYS = {"env_kwargs", "n_envs", "n_timesteps", "policy", "noise_type", "noise_std", "noise_theta",
              "net_arch", "activation_fn", "actor_learning_rate", "critic_learning_rate", "randomize",
-             "critic_warmup", "learning_rate_schedule"}
+             "critic_warmup", "learning_rate_schedule", "distill"}
 
 
 # Rules (`continuum_mj.validation`) for our keys and the ones every algorithm here shares;
@@ -99,6 +99,12 @@ def check_hyperparams(algo: str, hyper: dict[str, Any], env_id: str = ENV_ID) ->
             from continuum_mj.randomization import Randomization
 
             Randomization.from_fields(value)
+        elif key == "distill":
+            from continuum_mj.distill import DistillConfig
+
+            if algo != "ppo":
+                raise ValueError(f"hyperparameter.distill pretrains a PPO policy, not {algo}")
+            DistillConfig.from_fields(value)
         elif key == "noise_type" and value is None:
             continue
         elif key in _HYPER_RULES:
@@ -259,6 +265,7 @@ class TrainConfig:
         if fields.get("env_id", source.env_id) != source.env_id:
             raise ValueError(f"--init {init}: that policy was trained on {source.env_id}, not {fields['env_id']}")
         fields["env_id"] = source.env_id
+        hyper.pop("distill", None)  # it starts from the weights, distilled or not
         if fields.get("backend", "kinematic") != "kinematic":
             hyper.pop("randomize", None)  # the kinematic model's randomisation: MuJoCo has its own physics
         return cls._build(source.algo, source.preset, hyper, overrides,
@@ -277,6 +284,10 @@ class TrainConfig:
         if hyper.get("randomize") and config.backend != "kinematic":
             raise ValueError("hyperparameter.randomize applies to the kinematic backend; on MuJoCo the ladder's "
                              "presets set the physics (drop it with --set randomize=null)")
+        if hyper.get("distill") is not None:
+            from continuum_mj.distill import check_distill_run
+
+            check_distill_run(config)
         if config.total_timesteps is None:
             config.total_timesteps = int(hyper["n_timesteps"])
         if config.total_timesteps < 1:
@@ -525,6 +536,23 @@ def _start_from(model, config: TrainConfig) -> None:
         checkpoints.load_transitions(model.replay_buffer, source.parent / f"buffer_{checkpoints.steps_of(source)}.npz")
 
 
+def _distill_first(model, config: TrainConfig, evaluation: PeriodicEvaluation) -> None:
+    """The preset's ``distill:`` rounds (`continuum_mj.distill`) before PPO's first rollout:
+    their env steps count as the run's, each round's policy is validated like PPO's."""
+    from continuum_mj.distill import DistillConfig, distill
+
+    settings = DistillConfig.from_fields(config.hyperparams["distill"])
+    evaluation.init_callback(model)
+    evaluation.started = time.time()
+
+    def validated(steps: int) -> None:
+        model.num_timesteps = evaluation.num_timesteps = evaluation.last = steps
+        evaluation.evaluate_now()
+
+    distill(model, config, settings, validated)
+    evaluation.elapsed_before = time.time() - evaluation.started  # PPO's clock goes on from here
+
+
 def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: str | Path | None = None,
           progress: bool = True, command: list[str] | None = None,
           callbacks: list[BaseCallback] | None = None) -> Path:
@@ -568,8 +596,10 @@ def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: 
         if resume is None:  # a new run that could not start leaves no directory behind
             shutil.rmtree(run_dir, ignore_errors=True)
         raise ValueError(f"training could not start: {type(error).__name__}: {error}") from None
-    remaining = config.total_timesteps - model.num_timesteps
     evaluation = PeriodicEvaluation(config, run_dir)
+    if state is None and config.hyperparams.get("distill") is not None:
+        _distill_first(model, config, evaluation)
+    remaining = config.total_timesteps - model.num_timesteps
     checkpoint_callback = Checkpoint(config.checkpoint_freq, run_dir, evaluation)
     first = []
     if state is not None:

@@ -12,7 +12,7 @@ each keep one table of rules and check every field through `check_field`.
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
@@ -36,6 +36,16 @@ def parse_pairs(pairs: list[str] | None, option: str, parse: Callable[[str], Any
             raise ValueError(f"{option} takes key=value, got {pair!r}")
         out[key.strip()] = parse(value.strip())
     return out
+
+
+def check_block(owner: str, fields: Any, known, like: str) -> None:
+    """An option given as a mapping (``owner``'s block) whose keys are all ``known``; otherwise a
+    one-line ValueError (``like`` shows the form, e.g. "like {rounds: 4}")."""
+    if not isinstance(fields, Mapping):
+        raise ValueError(f"{owner} must be a mapping {like}, got {fields!r}")
+    unknown = sorted(set(fields) - set(known))
+    if unknown:
+        raise ValueError(f"unknown {owner} key(s) {unknown}; known: {list(known)}")
 
 
 def check_field(owner: str, name: str, value: Any, rule: tuple) -> Any:

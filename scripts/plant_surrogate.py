@@ -4,7 +4,7 @@
 
 Each policy runs the held-out protocol on MuJoCo ``realistic`` and on the kinematic model
 made into that rung's robot by the domain-randomisation plant with every range pinned to the
-rung's value (`RUNG_PLANT`: a 0.1 s lag, a 6 1/m friction band, the tip sensed with 1 mm
+rung's value (`ladder.REALISTIC_PLANT`: a 0.1 s lag, a 6 1/m friction band, the tip sensed with 1 mm
 noise one step late, curvatures known only as commanded), then on the plant with the friction
 band alone.  If the plant captures what makes the rung hard, the success rates agree; the
 kinematic plant costs a fraction of MuJoCo's time (printed).
@@ -17,13 +17,11 @@ import time
 
 from continuum_mj.benchmarking import machine_line, print_table
 from continuum_mj.evaluation import EvalProtocol, evaluate_policy
+from continuum_mj.ladder import REALISTIC_PLANT
 from continuum_mj.policies import load_policy
 
-# The realistic rung's effects as pinned plant ranges (continuum_mj.ladder, assets/README.md).
-RUNG_PLANT = {"actuator_lag": [0.1, 0.1], "backlash": [3.0, 3.0], "tip_noise": [1.0, 1.0], "latency": [1, 1],
-              "commanded_curvature": 1.0}
 MODELS = (("mujoco:realistic", {"backend": "mujoco", "preset": "realistic"}),
-          ("kinematic plant = realistic", {"backend": "kinematic", "randomize": RUNG_PLANT}),
+          ("kinematic plant = realistic", {"backend": "kinematic", "randomize": REALISTIC_PLANT}),
           ("kinematic plant, friction band only", {"backend": "kinematic", "randomize": {"backlash": [3.0, 3.0]}}))
 
 

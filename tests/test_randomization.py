@@ -155,7 +155,7 @@ def test_history_is_the_same_on_the_single_and_the_vectorised_env(mode):
 
 
 def test_history_with_randomisation_single_equals_vectorised_step_by_step():
-    kwargs = {"history": {"observations": 1, "actions": 2}, "randomize": FULL}
+    kwargs = {"history": {"observations": 1, "actions": 2, "travel": 8}, "randomize": FULL}
     vector = ContinuumReachVectorEnv(2, autoreset_mode="disabled", **kwargs)
     singles = [ContinuumReachEnv(**kwargs) for _ in range(2)]
     obs, _ = vector.reset(seed=8)
@@ -166,3 +166,27 @@ def test_history_with_randomisation_single_equals_vectorised_step_by_step():
         obs, *_ = vector.step(actions)
         np.testing.assert_array_equal(obs, [env.step(a)[0] for env, a in zip(singles, actions)])
     assert np.abs(obs[:, -6:]).max() <= 1.0
+
+
+def test_travel_counts_each_leg_and_tells_when_the_shape_leaves_the_friction_band():
+    """history.travel: the signed full-rate steps since the last reversal (divided by c,
+    clipped).  On a pinned 3 1/m play band at 0.1 1/m per full-rate step, a section at rest
+    in the band's centre moves after 30 steps of travel, and after a reversal from the band's
+    edge after 60: the travel tells where in the band it is."""
+    env = ContinuumReachEnv(history={"travel": 64}, randomize={"backlash": [3.0, 3.0]})
+    env.reset(seed=0, options={"kappa": [5.0, 5.0, 5.0]})
+    shapes, travel = [], []
+    for t in range(160):
+        action = np.array([1.0 if t < 40 else -1.0, 0.5, 0.0], np.float32)
+        obs, *_ = env.step(action)
+        shapes.append(_plant_of(env).shape[:, 0].copy())
+        travel.append(obs[-3:] * 64)
+    shapes, travel = np.array(shapes), np.array(travel)
+    np.testing.assert_allclose(travel[39], [40.0, 20.0, 0.0], atol=1e-5)
+    np.testing.assert_allclose(travel[40:104, 0], -np.minimum(np.arange(1, 65), 64), atol=1e-5)  # clipped at c
+    np.testing.assert_allclose(travel[:, 1], np.minimum(0.5 * np.arange(1, 161), 64), atol=1e-5)
+    first = np.flatnonzero(np.abs(np.diff(shapes[:, 0], prepend=5.0)) > 1e-9)
+    assert first[0] == 30  # the 31st step: 30 full-rate steps of travel used up the half band
+    back = first[first > 40][0]  # after the reversal the shape moves once the travel crosses the band
+    assert back - 39 == 61 and abs(travel[back, 0] + 61) < 1e-5
+    assert np.flatnonzero(np.abs(np.diff(shapes[:, 1], prepend=5.0)) > 1e-9)[0] == 60  # half rate: 60 steps

@@ -23,6 +23,30 @@ ContinuumReach-v0:
     ent_coef: 0.0
     net_arch: [256, 256]
     activation_fn: tanh
+  # Domain randomisation (issue 11): the `fast` preset on DDPG's `fast_dr` robots, with the
+  # friction band's memory in the observation (history.travel: the command travel since each
+  # section's last reversal), the previous observation (the tip is sensed late) and a linear
+  # rate, for 3 M steps.  Measured (seed 0, 500 held-out episodes, scripts in the README's
+  # methods section): on the kinematic plant pinned to the `realistic` rung's effects PPO
+  # plateaued at 73 % validation after 3 M steps without the travel (56 % at 1.4 M) and reached
+  # 69.5 % at 1.4 M with it; gamma 0.98 and 0.995 did no better than 0.99; gSDE exploration was
+  # far slower (9.5 % at 0.7 M); the episode's first observation in the history slowed it
+  # (66 % at 2.4 M against 77 %); DAgger from the privileged teacher (`distill:`) got 75 %
+  # validation in 0.6 M steps and PPO after it stayed there.
+  fast_dr:
+    <<: *ppo_fast
+    env_kwargs: {observation: default, reward: bonus, history: {observations: 1, travel: 64}}
+    randomize:
+      actuator_lag: [0.0, 0.15]
+      rate_gain: [0.8, 1.2]
+      kappa_offset: [-1.0, 1.0]
+      backlash: [0.0, 4.0]
+      length_error: [-0.02, 0.02]
+      tip_noise: [0.0, 1.5]
+      latency: [0, 2]
+      commanded_curvature: 0.5
+    learning_rate_schedule: linear
+    n_timesteps: 3000000
 # The other tasks of the suite start from the reach task's `fast` preset (one definition, YAML
 # anchors); each keeps its own block, so a task's tuning is one edit here.
 ContinuumPose-v0:

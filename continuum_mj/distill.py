@@ -1,0 +1,191 @@
+"""Distillation from a privileged teacher: a policy that learns what the friction hides.
+
+On a robot with tendon friction (the `realistic` rung, or the kinematic plant of domain
+randomisation) reinforcement learning from scratch stalls at about three quarters of the
+episodes: a section that reverses must first cross its friction band (60 steps of dead
+time for a 6 1/m band at the paper's rate), and a section driven up against a band of
+half-width b can bend at most to kappa_max - b, so a goal is reached in time only if the
+first direction of every section is right and the path stays inside what the band leaves
+reachable — decided at step 0, paid for 100 steps later.  A teacher that sees the robot's
+hidden state can plan it; the policy (the student) learns to act like it from its own
+observation, then reinforcement learning goes on from there.
+
+The teacher (`BandTeacher`) sees what the policy does not: the true shape and each
+section's band, lag-free command, offset, rate gain and length (the plant's state,
+`continuum_mj.backends.plant`).  At the start of an episode it plans the curvatures nearest
+the start in the max norm (`baselines.nearest_solution`, the time-optimal straight line)
+whose tip is the goal, inside the box the band leaves reachable, [kappa_min + b,
+kappa_max - b] for the episode's largest b (a start outside it is moved in first); then each
+step it drives every section at up to the full rate toward the command that holds the
+shape there, the plan plus the band on the side the shape comes from.
+
+Distillation is DAgger (Ross, Gordon and Bagnell 2011): round 0 rolls out the teacher,
+every later round the student (its mean action plus Gaussian noise, for coverage); every
+visited state is labelled with the teacher's action there, and the student's mean action is
+fit by least squares to all the labels so far, its value function to the discounted returns
+of the rollouts.  In training it is the ``distill:`` block of a PPO preset (``robust`` in
+``ppo.yml``): the rounds run before PPO's first rollout, in the training env's own robots
+(its randomisation), their env steps counted in the run's steps and their validation in
+``evaluations.csv`` like PPO's own::
+
+    distill: {rounds: 4, episodes: 512, epochs: 5, batch_size: 1024, learning_rate: 1.0e-3,
+              noise: 0.1, log_std: -1.0}
+
+``episodes`` per round (run in one batch), ``epochs`` over the aggregate after each round,
+``log_std`` the policy's exploration (log standard deviation) for PPO afterwards.  Only
+the kinematic backend has the plant a teacher can read.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Mapping
+
+import numpy as np
+import torch
+
+from continuum_mj.baselines import nearest_solution
+from continuum_mj.spec import RobotSpec
+from continuum_mj.validation import check_block, check_field
+
+@dataclasses.dataclass(frozen=True)
+class DistillConfig:
+    """The ``distill:`` block (see the module docstring); every key optional."""
+
+    rounds: int = 4
+    episodes: int = 512
+    epochs: int = 5
+    batch_size: int = 1024
+    learning_rate: float = 1e-3
+    noise: float = 0.1
+    log_std: float = -1.0
+
+    @classmethod
+    def from_fields(cls, fields: Mapping[str, Any] | None) -> "DistillConfig | None":
+        """From a ``distill:`` block, checked; None for no block."""
+        if fields is None:
+            return None
+        check_block("distill", fields, sorted(_RULES), "like {rounds: 4, episodes: 512}")
+        return cls(**{key: check_field("distill", key, fields[key], _RULES[key]) for key in fields})
+
+
+# The keys' rules (continuum_mj.validation.check_field).
+_RULES: dict[str, tuple] = {
+    "rounds": ("int", 1, True, 100, "rounds"),
+    "episodes": ("int", 1, True, 65536, "episodes"),
+    "epochs": ("int", 1, True, 1000, "passes"),
+    "batch_size": ("int", 1, True, None, "samples"),
+    "learning_rate": ("float", 0.0, False, 1.0, ""),
+    "noise": ("float", 0.0, True, 1.0, "action units"),
+    "log_std": ("float", -10.0, True, 2.0, ""),
+}
+
+
+class BandTeacher:
+    """The privileged teacher of the module docstring, for the B robots of one kinematic plant."""
+
+    def __init__(self, spec: RobotSpec, plant):
+        if spec.spatial:
+            raise ValueError("distillation's teacher plans for the planar robot only")
+        self.spec, self.plant = spec, plant
+        self.plans = np.zeros((plant.command.shape[1], spec.n_curvatures))
+
+    def plan(self, rows: np.ndarray, goals: np.ndarray) -> None:
+        """New episodes in ``rows``: plan from their true shapes to ``goals`` (len(rows), 2)."""
+        plant, spec = self.plant, self.spec
+        for row, goal in zip(np.asarray(rows), np.asarray(goals)):
+            shape, band = plant.shape[:, row], plant.band[:, row]
+            # Driven up, a section bends to at most kappa_max - b (its command cannot lead by more);
+            # down, to kappa_min + b; so from y it can reach [min(y, kappa_min + b), max(y, kappa_max - b)].
+            bounds = (np.minimum(shape, spec.kappa_min + band), np.maximum(shape, spec.kappa_max - band))
+            robot = dataclasses.replace(spec, lengths=tuple(plant.lengths[:, row]))
+            self.plans[row] = nearest_solution(shape[None], goal[None], robot, bounds=bounds)[0]
+
+    def act(self) -> np.ndarray:
+        """Every robot's action (B, N) in [-1, 1] now."""
+        plant, spec = self.plant, self.spec
+        plans = self.plans.T                                                           # (N, B)
+        side = np.sign(np.where(np.abs(plans - plant.shape) > 1e-4, plans - plant.shape, 0.0))
+        hold = np.clip(plans + side * plant.band - plant.offset, spec.kappa_min, spec.kappa_max)
+        step = plant.gain * spec.kappa_rate_max * spec.dt
+        return np.clip((hold - plant.command) / step, -1.0, 1.0).T
+
+
+def _returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
+    """Discounted returns of (T, B) rewards, each episode cut at its last step."""
+    out = np.zeros_like(rewards)
+    running = np.zeros(rewards.shape[1])
+    for t in range(len(rewards) - 1, -1, -1):
+        running = rewards[t] + gamma * running
+        out[t] = running
+    return out
+
+
+def _rollout(env, teacher: BandTeacher, policy, student: bool, noise: float, rng: np.random.Generator, seed: int):
+    """One batch of episodes: (observations, teacher labels, returns-to-go rewards) per step."""
+    obs, info = env.reset(seed=seed)
+    teacher.plan(np.arange(env.num_envs), info["goal"])
+    observations, labels, rewards = [], [], []
+    for _ in range(env.max_episode_steps):
+        label = teacher.act()
+        if student:
+            action, _ = policy.predict(obs, deterministic=True)
+            action = np.clip(action + noise * rng.standard_normal(action.shape), -1.0, 1.0)
+        else:
+            action = label
+        observations.append(obs)
+        labels.append(label)
+        obs, reward, *_ = env.step(action.astype(np.float32))
+        rewards.append(reward)
+    return np.stack(observations), np.stack(labels), np.stack(rewards)
+
+
+def check_distill_run(config) -> None:
+    """What a run with a ``distill:`` block needs (a `training.TrainConfig`); one ValueError line."""
+    if config.backend != "kinematic":
+        raise ValueError("distill needs the kinematic backend: the teacher reads the kinematic plant's state")
+    if not config.hyperparams.get("randomize"):
+        raise ValueError("distill needs a randomize block: the teacher's advantage is the plant it can see")
+
+
+def distill(model, config, settings: DistillConfig, on_round=None) -> int:
+    """DAgger rounds on ``model`` (an SB3 PPO) in ``config``'s training robots (a
+    `training.TrainConfig`); ``on_round(steps)`` after each round.  Returns the env steps used."""
+    from continuum_mj.vector_env import ContinuumVectorEnv
+
+    check_distill_run(config)
+    kwargs = config.env_kwargs()
+    kwargs.pop("backend")
+    env = ContinuumVectorEnv(settings.episodes, "kinematic", autoreset_mode="disabled", **kwargs)
+    teacher = BandTeacher(env.task.spec, env.backend.plant)
+    policy, gamma = model.policy, float(model.gamma)
+    optimizer = torch.optim.Adam(policy.parameters(), lr=settings.learning_rate)
+    rng = np.random.default_rng(config.seed)
+    data_obs, data_act, data_ret, steps = [], [], [], 0
+    for round_ in range(settings.rounds):
+        obs, labels, rewards = _rollout(env, teacher, model, round_ > 0, settings.noise, rng,
+                                        seed=config.seed * 1000 + round_)
+        steps += rewards.size
+        data_obs.append(obs.reshape(-1, obs.shape[-1]))
+        data_act.append(labels.reshape(-1, labels.shape[-1]))
+        data_ret.append(_returns(rewards, gamma).reshape(-1))
+        x = torch.as_tensor(np.concatenate(data_obs), dtype=torch.float32)
+        y = torch.as_tensor(np.concatenate(data_act), dtype=torch.float32)
+        v = torch.as_tensor(np.concatenate(data_ret), dtype=torch.float32)
+        generator = torch.Generator().manual_seed(config.seed + round_)
+        policy.set_training_mode(True)
+        for _ in range(settings.epochs):
+            for batch in torch.randperm(len(x), generator=generator).split(settings.batch_size):
+                mean = policy.get_distribution(x[batch]).distribution.mean
+                value = policy.predict_values(x[batch]).squeeze(-1)
+                loss = torch.mean((mean - y[batch]) ** 2) + 0.5 * torch.mean((value - v[batch]) ** 2)
+                optimizer.zero_grad()
+                loss.backward()
+                optimizer.step()
+        policy.set_training_mode(False)
+        if on_round is not None:
+            on_round(steps)
+    with torch.no_grad():
+        policy.log_std.fill_(settings.log_std)
+    env.close()
+    return steps

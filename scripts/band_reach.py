@@ -1,0 +1,91 @@
+"""What a friction band leaves reachable: the curvatures near the limits, and the goals.
+
+    python scripts/band_reach.py [--episodes 500]
+
+A section driven up against a friction band of half-width b bends only while its command
+leads the shape by b, so with the command capped at kappa_max it stops at kappa_max - b (and
+at kappa_min + b going down); from a start y it can reach [min(y, kappa_min + b),
+max(y, kappa_max - b)] and nothing else, whatever the path.  Printed:
+
+1. MuJoCo: every section commanded at the full rate to each limit for 20 s, on `open_loop`
+   (no friction) and on the rungs with the 6 1/m band: the shapes it ends in.
+2. The kinematic plant (the `realistic` rung's 3 1/m half-band): the share of the held-out
+   protocol's goals that some curvatures in that box reach exactly, and within the success
+   tolerance — a ceiling on the rung's success for any controller on the plant (the
+   episode's time limit aside) — and the success of the privileged teacher of
+   `continuum_mj.distill` there (it sees the shape and the band).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from continuum_mj import kinematics
+from continuum_mj.baselines import nearest_solution
+from continuum_mj.benchmarking import machine_line, print_table
+from continuum_mj.distill import BandTeacher
+from continuum_mj.envs import robot_from
+from continuum_mj.evaluation import EvalProtocol, protocol_task
+from continuum_mj.ladder import REALISTIC_PLANT
+from continuum_mj.vector_env import ContinuumVectorEnv
+
+HALF_BAND = REALISTIC_PLANT["backlash"][1]  # 1/m: the friction and realistic rungs' band of 6 1/m
+
+
+def mujoco_limits(presets=("open_loop", "friction", "realistic"), start=5.0, steps=200) -> list[list[str]]:
+    rows = []
+    for preset in presets:
+        env = ContinuumVectorEnv(2, "mujoco", preset=preset, autoreset_mode="disabled", max_episode_steps=steps)
+        n = env.task.spec.n_curvatures
+        env.reset(seed=0, options={"kappa": np.full((2, n), start)})
+        up_down = np.array([np.ones(n), -np.ones(n)], np.float32)
+        for _ in range(steps):
+            _, _, _, _, info = env.step(up_down)
+        env.close()
+        rows.append([preset, *(" ".join(f"{k:.2f}" for k in info[key][i]) for i in (0, 1)
+                               for key in ("kappa_cmd", "kappa"))])
+    return rows
+
+
+def plant_reach(episodes: int) -> tuple[float, float, float, float]:
+    """(share reached exactly, share within the tolerance, the teacher's success, the tolerance):
+    the held-out protocol's goals against the box the band leaves from each start."""
+    protocol = EvalProtocol(episodes=episodes)
+    robot = robot_from(None, "reach")
+    task, kwargs = protocol_task(protocol, {}, robot)
+    starts, goals, options = protocol.draw(task)
+    residual = np.empty(episodes)
+    for i, (start, goal) in enumerate(zip(starts, goals)):
+        bounds = (np.minimum(start, robot.kappa_min + HALF_BAND), np.maximum(start, robot.kappa_max - HALF_BAND))
+        plan = nearest_solution(start[None], goal[None], robot, bounds=bounds)[0]
+        residual[i] = np.linalg.norm(kinematics.model_of(robot).tip(plan, robot.lengths_array) - goal)
+    env = ContinuumVectorEnv(episodes, "kinematic", robot=robot, autoreset_mode="disabled", randomize=REALISTIC_PLANT,
+                             max_episode_steps=protocol.horizon, **kwargs)
+    _, info = env.reset(seed=protocol.seed, options={"kappa": starts, **options})
+    teacher = BandTeacher(robot, env.backend.plant)
+    teacher.plan(np.arange(episodes), info["goal"])
+    for _ in range(protocol.horizon):
+        _, _, _, _, info = env.step(teacher.act().astype(np.float32))
+    return (float(np.mean(residual < 1e-6)), float(np.mean(residual < protocol.tolerance)),
+            float(np.mean(info["distance"] < protocol.tolerance)), protocol.tolerance)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episodes", type=int, default=500, help="held-out episodes for the plant's share")
+    args = parser.parse_args()
+    if args.episodes < 1:
+        parser.error(f"--episodes must be positive, got {args.episodes}")
+    print(f"machine: {machine_line()}")
+    print("MuJoCo, every section at the full rate to each limit for 20 s from 5 1/m (curvatures in 1/m):")
+    print_table(["preset", "command (up)", "shape (up)", "command (down)", "shape (down)"], mujoco_limits())
+    exact, within, teacher, tolerance = plant_reach(args.episodes)
+    print(f"kinematic plant, half-band {HALF_BAND} 1/m: of {args.episodes} held-out goals, {exact * 100:.1f} % "
+          f"reachable exactly, {within * 100:.1f} % within {tolerance * 100:g} cm; the privileged teacher "
+          f"on the plant pinned to the realistic rung: {teacher * 100:.1f} % success")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,123 @@
+"""Distillation from the privileged teacher (issue 11): the teacher against the band's closed form,
+DAgger moving the student toward it, the ``distill:`` block in training, and its bad inputs."""
+
+import numpy as np
+import pytest
+import torch
+
+from continuum_mj import kinematics
+from continuum_mj.distill import BandTeacher, DistillConfig, distill
+from continuum_mj.evaluation import EvalProtocol, protocol_task
+from continuum_mj.envs import robot_from
+from continuum_mj.ladder import REALISTIC_PLANT
+from continuum_mj.training import TrainConfig, make_model, make_vec_env, train
+from continuum_mj.vector_env import ContinuumVectorEnv
+
+RUNG = REALISTIC_PLANT  # the realistic rung's effects on the kinematic plant
+
+
+def _teacher_episodes(randomize, episodes=60):
+    """The teacher on the held-out protocol's first episodes: (final distances, final shapes, plans)."""
+    protocol = EvalProtocol(episodes=episodes)
+    robot = robot_from(None, "reach")
+    task, kwargs = protocol_task(protocol, {}, robot)
+    starts, _, options = protocol.draw(task)
+    env = ContinuumVectorEnv(episodes, "kinematic", robot=robot, autoreset_mode="disabled", randomize=randomize,
+                             max_episode_steps=protocol.horizon, **kwargs)
+    _, info = env.reset(seed=protocol.seed, options={"kappa": starts, **options})
+    teacher = BandTeacher(robot, env.backend.plant)
+    teacher.plan(np.arange(episodes), info["goal"])
+    for _ in range(protocol.horizon):
+        _, _, _, _, info = env.step(teacher.act().astype(np.float32))
+    residual = np.linalg.norm(kinematics.model_of(robot).tip(teacher.plans, robot.lengths_array) - info["goal"],
+                              axis=-1)
+    return info["distance"], info["kappa"], teacher.plans.copy(), residual
+
+
+def test_the_teacher_plans_inside_what_the_band_leaves_reachable_and_gets_there():
+    """A section driven up against a 3 1/m band bends to at most 16 - 3 = 13 1/m, down to -4 + 3:
+    every plan keeps to that (or to where the section already is), and the shape ends on it — the
+    command leading by the band, under the lag — so the tip is on the goal whenever the plan fits
+    in the episode."""
+    distance, shape, plans, residual = _teacher_episodes(RUNG)
+    assert np.all((plans <= 13.0 + 1e-9) | np.isclose(plans, shape, atol=1e-3))
+    assert np.all((plans >= -1.0 - 1e-9) | np.isclose(plans, shape, atol=1e-3))
+    on_plan = np.abs(shape - plans).max(axis=1) < 1e-3
+    assert on_plan.mean() > 0.8
+    # On its plan the tip is where the plan's is: on the goal, or (a goal the band puts out of
+    # reach) the nearest the box allows.
+    assert np.all(np.abs(distance - residual)[on_plan] < 1e-4)
+    assert np.mean(residual < 1e-6) > 0.7  # the band puts about a fifth of the goals out of exact reach
+    assert np.mean(distance < 0.01) > 0.8     # measured: 88.8 % of 500 held-out episodes
+    # Without friction the teacher is the time-optimal straight line: every goal, exactly.
+    distance, *_ = _teacher_episodes({"backlash": [0.0, 0.0]}, episodes=20)
+    assert np.all(distance < 1e-4)
+
+
+def _labels_error(model, config, seed=123):
+    """Mean squared gap between the student's and the teacher's actions on teacher rollouts."""
+    env = ContinuumVectorEnv(16, "kinematic", autoreset_mode="disabled", **{
+        k: v for k, v in config.env_kwargs().items() if k != "backend"})
+    teacher = BandTeacher(env.task.spec, env.backend.plant)
+    obs, info = env.reset(seed=seed)
+    teacher.plan(np.arange(16), info["goal"])
+    errors = []
+    for _ in range(60):
+        label = teacher.act()
+        with torch.no_grad():
+            mean = model.policy.get_distribution(torch.as_tensor(obs)).distribution.mean.numpy()
+        errors.append(np.mean((np.clip(mean, -1, 1) - label) ** 2))
+        obs, *_ = env.step(label.astype(np.float32))
+    return float(np.mean(errors))
+
+
+def test_dagger_moves_the_student_toward_the_teacher():
+    config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "net_arch": [64, 64], "randomize": RUNG,
+                                                 "env_kwargs": {"history": {"travel": 64}}}, seed=0)
+    torch.manual_seed(0)
+    model = make_model(config, make_vec_env(config, None), None)
+    before = _labels_error(model, config)
+    rounds = []
+    steps = distill(model, config, DistillConfig(rounds=2, episodes=32, epochs=4, log_std=-1.5), rounds.append)
+    assert steps == 2 * 32 * 200 and rounds == [32 * 200, 2 * 32 * 200]
+    after = _labels_error(model, config)
+    assert after < 0.5 * before, (before, after)
+    assert np.allclose(model.policy.log_std.detach().numpy(), -1.5)
+
+
+def test_a_distill_block_runs_before_ppo_and_counts_in_the_run(tmp_path):
+    config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "n_steps": 32, "batch_size": 32, "n_epochs": 1,
+                                                 "net_arch": [8], "randomize": RUNG,
+                                                 "distill": {"rounds": 2, "episodes": 4, "epochs": 1}},
+                                 seed=0, total_timesteps=1664, eval_freq=10_000, eval_episodes=2)
+    run = train(config, tmp_path, progress=False)
+    rows = (run / "evaluations.csv").read_text().splitlines()[1:]
+    steps = [int(row.split(",")[0]) for row in rows]
+    # A validation after each round (800, 1600 steps), then the final one after PPO's 64 steps.
+    assert steps == [800, 1600, 1664]
+    walls = [float(row.split(",")[1]) for row in rows]
+    assert walls == sorted(walls)  # PPO's clock goes on from the rounds'
+    # Fine-tuning it starts from its weights: no second distillation, on any backend.
+    tuned = TrainConfig.resolve_from(run, backend="mujoco", mujoco_preset="realistic")
+    assert "distill" not in tuned.hyperparams and "randomize" not in tuned.hyperparams
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"distill": {"rounds": 0}}, "distill.rounds"),
+    ({"distill": {"teacher": "band"}}, "unknown distill key"),
+    ({"distill": [4]}, "distill must be a mapping"),
+])
+def test_bad_distill_blocks_are_refused_by_name(change, message):
+    with pytest.raises(ValueError, match=message):
+        TrainConfig.resolve("ppo", "fast", {"randomize": RUNG, **change})
+
+
+def test_distill_needs_ppo_and_a_plant_to_read():
+    with pytest.raises(ValueError, match="distill pretrains a PPO policy, not ddpg"):
+        TrainConfig.resolve("ddpg", "fast", {"distill": {}})
+    with pytest.raises(ValueError, match="distill needs a randomize block"):
+        TrainConfig.resolve("ppo", "fast", {"distill": {}})
+    with pytest.raises(ValueError, match="applies to the kinematic backend"):
+        TrainConfig.resolve("ppo", "fast", {"distill": {}, "randomize": RUNG}, backend="mujoco")
+    with pytest.raises(ValueError, match="distill needs the kinematic backend"):
+        TrainConfig.resolve("ppo", "fast", {"distill": {}}, backend="mujoco")

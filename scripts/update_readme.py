@@ -24,6 +24,7 @@ BLOCKS = {
     "sweep_tip_mass": ("sweep_tip_mass/sweep.md", (0,)),
     "sweep_latency": ("sweep_latency/sweep.md", (0,)),
     "methods": ("methods/methods.md", (0,)),
+    "methods_ppo": ("methods_ppo/methods.md", (0,)),
     "plant_surrogate": ("plant_surrogate/surrogate.md", (0,)),
     "leaderboard": ("leaderboard/leaderboard.md", (0, 1)),
     "ladder_pose": ("tasks/pose/gap.md", (0,)),

@@ -221,6 +221,19 @@ def test_the_shipped_ppo_policy_loads_without_pickle_and_reaches_its_goals():
     assert summary["success_final"]["value"] >= 0.95  # 99.0 % on the 1,000 held-out episodes
 
 
+def test_the_shipped_robust_policy_brings_its_history_and_meets_the_realistic_rung():
+    """ppo_robust (the `fast_dr` PPO preset): its config's history (the travel, the previous
+    observation) applied on load, on the kinematic model and on MuJoCo `realistic`."""
+    robust = load_policy("shipped:ppo_robust")
+    assert robust.env_kwargs["history"] == {"observations": 1, "travel": 64}
+    assert "randomize" not in robust.env_kwargs  # evaluation runs the nominal models
+    kinematic = evaluate_policy(robust.model, EvalProtocol(episodes=50), **robust.env_kwargs).summary()
+    assert kinematic["success_final"]["value"] >= 0.85
+    realistic = evaluate_policy(robust.model, EvalProtocol(episodes=40), backend="mujoco", preset="realistic",
+                                **robust.env_kwargs).summary()
+    assert realistic["success_final"]["value"] >= 0.6  # where the kinematic-only DDPG scores about 64 %
+
+
 @pytest.mark.parametrize("override, message", [
     ("learning_rate=abc", "hyperparameter.learning_rate must be a number > 0"),
     ("foo=1", "unknown hyperparameter 'foo' for ddpg"),

@@ -26,13 +26,14 @@ ContinuumReach-v0:
   # Domain randomisation (issue 11): the `fast` preset on DDPG's `fast_dr` robots, with the
   # friction band's memory in the observation (history.travel: the command travel since each
   # section's last reversal), the previous observation (the tip is sensed late) and a linear
-  # rate, for 3 M steps.  Measured (seed 0, 500 held-out episodes, scripts in the README's
-  # methods section): on the kinematic plant pinned to the `realistic` rung's effects PPO
-  # plateaued at 73 % validation after 3 M steps without the travel (56 % at 1.4 M) and reached
-  # 69.5 % at 1.4 M with it; gamma 0.98 and 0.995 did no better than 0.99; gSDE exploration was
-  # far slower (9.5 % at 0.7 M); the episode's first observation in the history slowed it
-  # (66 % at 2.4 M against 77 %); DAgger from the privileged teacher (`distill:`) got 75 %
-  # validation in 0.6 M steps and PPO after it stayed there.
+  # rate, for 3 M steps: 92.3 % kinematic, 69.3 % on MuJoCo `realistic` over three seeds (500
+  # held-out episodes: the README's second methods table).  Variants, seed 0, validation on 200
+  # episodes of the kinematic plant pinned to the `realistic` rung's effects: without the travel
+  # PPO reached 56 % at 1.4 M steps and 73 % at 3 M (gamma 0.98), with it 69.5 % at 1.4 M and
+  # 73.5 % at 3 M; gamma 0.99 (80 % at 3 M) beat 0.98 and 0.995 (74.5 %); gSDE exploration was far
+  # slower (9.5 % at 0.7 M); the episode's first observation in the history slowed it (66 % at
+  # 2.4 M against 77 %); DAgger from the privileged teacher (`distill:`) got 75 % in 0.6 M steps
+  # and PPO after it stayed at 70-74 % for the next 0.85 M.
   fast_dr:
     <<: *ppo_fast
     env_kwargs: {observation: default, reward: bonus, history: {observations: 1, travel: 64}}

@@ -72,7 +72,7 @@ def _labels_error(model, config, seed=123):
 
 
 def test_dagger_moves_the_student_toward_the_teacher():
-    config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "net_arch": [64, 64], "randomize": RUNG,
+    config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "batch_size": 256, "net_arch": [64, 64], "randomize": RUNG,
                                                  "env_kwargs": {"history": {"travel": 64}}}, seed=0)
     torch.manual_seed(0)
     model = make_model(config, make_vec_env(config, None), None)

@@ -122,7 +122,7 @@ def _returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
 
 
 def _rollout(env, teacher: BandTeacher, policy, student: bool, noise: float, rng: np.random.Generator, seed: int):
-    """One batch of episodes: (observations, teacher labels, returns-to-go rewards) per step."""
+    """One batch of episodes in lockstep: the observations, the teacher's labels and the rewards, (T, B, ...)."""
     obs, info = env.reset(seed=seed)
     teacher.plan(np.arange(env.num_envs), info["goal"])
     observations, labels, rewards = [], [], []

@@ -14,17 +14,18 @@ The teacher (`BandTeacher`) sees what the policy does not: the true shape and ea
 section's band, lag-free command, offset, rate gain and length (the plant's state,
 `continuum_mj.backends.plant`).  At the start of an episode it plans the curvatures nearest
 the start in the max norm (`baselines.nearest_solution`, the time-optimal straight line)
-whose tip is the goal, inside the box the band leaves reachable, [kappa_min + b,
-kappa_max - b] for the episode's largest b (a start outside it is moved in first); then each
+whose tip is the goal (or nearest it), inside what the band leaves reachable: from a shape y
+a section with half-band b reaches [min(y, kappa_min + b), max(y, kappa_max - b)]; then each
 step it drives every section at up to the full rate toward the command that holds the
 shape there, the plan plus the band on the side the shape comes from.
+`teacher_on_protocol` runs it on the held-out protocol (`scripts/band_reach.py`).
 
 Distillation is DAgger (Ross, Gordon and Bagnell 2011): round 0 rolls out the teacher,
 every later round the student (its mean action plus Gaussian noise, for coverage); every
 visited state is labelled with the teacher's action there, and the student's mean action is
 fit by least squares to all the labels so far, its value function to the discounted returns
-of the rollouts.  In training it is the ``distill:`` block of a PPO preset (``robust`` in
-``ppo.yml``): the rounds run before PPO's first rollout, in the training env's own robots
+of the rollouts.  In training it is the ``distill:`` block of a PPO preset (or ``--set
+distill={…}``): the rounds run before PPO's first rollout, in the training env's own robots
 (its randomisation), their env steps counted in the run's steps and their validation in
 ``evaluations.csv`` like PPO's own::
 
@@ -47,6 +48,7 @@ import torch
 from continuum_mj.baselines import nearest_solution
 from continuum_mj.spec import RobotSpec
 from continuum_mj.validation import check_block, check_field
+
 
 @dataclasses.dataclass(frozen=True)
 class DistillConfig:
@@ -109,6 +111,31 @@ class BandTeacher:
         hold = np.clip(plans + side * plant.band - plant.offset, spec.kappa_min, spec.kappa_max)
         step = plant.gain * spec.kappa_rate_max * spec.dt
         return np.clip((hold - plant.command) / step, -1.0, 1.0).T
+
+
+def teacher_on_protocol(protocol, randomize: Mapping[str, Any], robot: RobotSpec | None = None) -> dict:
+    """The teacher on the protocol's reach episodes on the plant ``randomize``: per episode the
+    final ``distance`` and ``kappa`` (true shape), its ``plans`` and their tips' distance from the
+    goal, ``plan_residual`` (0 where the band leaves the goal reachable)."""
+    from continuum_mj import kinematics
+    from continuum_mj.envs import robot_from
+    from continuum_mj.evaluation import protocol_task
+    from continuum_mj.vector_env import ContinuumVectorEnv
+
+    robot = robot or robot_from(None, "reach")
+    task, kwargs = protocol_task(protocol, {}, robot)
+    starts, _, options = protocol.draw(task)
+    env = ContinuumVectorEnv(protocol.episodes, "kinematic", robot=robot, autoreset_mode="disabled",
+                             randomize=randomize, max_episode_steps=protocol.horizon, **kwargs)
+    _, info = env.reset(seed=protocol.seed, options={"kappa": starts, **options})
+    teacher = BandTeacher(robot, env.backend.plant)
+    teacher.plan(np.arange(protocol.episodes), info["goal"])
+    for _ in range(protocol.horizon):
+        _, _, _, _, info = env.step(teacher.act().astype(np.float32))
+    env.close()
+    tips = kinematics.model_of(robot).tip(teacher.plans, robot.lengths_array)
+    return {"distance": info["distance"], "kappa": info["kappa"], "plans": teacher.plans.copy(),
+            "plan_residual": np.linalg.norm(tips - info["goal"], axis=-1)}
 
 
 def _returns(rewards: np.ndarray, gamma: float) -> np.ndarray:

@@ -20,10 +20,10 @@ control steps at the full rate (the sum of |a|), signed by the direction, divide
 the actions alone (a command held at a curvature limit still counts), so it is the same
 on every backend and needs no sensor.
 
-At the start of an episode the past observations are copies of the first, the past
-actions zeros and the travel zero.  It is built into the envs rather than wrapped around them, so that the
-vectorised env's autoreset starts each sub-env's history exactly at its reset, and every
-command that loads a policy gets the history from the policy's ``env_kwargs``.
+At the start of an episode the past observations are copies of the first, the past actions
+zeros and the travel zero. It is built into the envs rather than wrapped around them, so
+that the vectorised env's autoreset starts each sub-env's history exactly at its reset,
+and every command that loads a policy gets the history from the policy's ``env_kwargs``.
 `History` is the one implementation (arrays of B robots) both envs use.
 """
 

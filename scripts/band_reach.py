@@ -22,12 +22,9 @@ import argparse
 
 import numpy as np
 
-from continuum_mj import kinematics
-from continuum_mj.baselines import nearest_solution
 from continuum_mj.benchmarking import machine_line, print_table
-from continuum_mj.distill import BandTeacher
-from continuum_mj.envs import robot_from
-from continuum_mj.evaluation import EvalProtocol, protocol_task
+from continuum_mj.distill import teacher_on_protocol
+from continuum_mj.evaluation import EvalProtocol
 from continuum_mj.ladder import REALISTIC_PLANT
 from continuum_mj.vector_env import ContinuumVectorEnv
 
@@ -51,25 +48,13 @@ def mujoco_limits(presets=("open_loop", "friction", "realistic"), start=5.0, ste
 
 def plant_reach(episodes: int) -> tuple[float, float, float, float]:
     """(share reached exactly, share within the tolerance, the teacher's success, the tolerance):
-    the held-out protocol's goals against the box the band leaves from each start."""
+    the held-out protocol's goals against the box the band leaves from each start (the teacher's
+    plans), and the teacher driving them on the plant pinned to the rung."""
     protocol = EvalProtocol(episodes=episodes)
-    robot = robot_from(None, "reach")
-    task, kwargs = protocol_task(protocol, {}, robot)
-    starts, goals, options = protocol.draw(task)
-    residual = np.empty(episodes)
-    for i, (start, goal) in enumerate(zip(starts, goals)):
-        bounds = (np.minimum(start, robot.kappa_min + HALF_BAND), np.maximum(start, robot.kappa_max - HALF_BAND))
-        plan = nearest_solution(start[None], goal[None], robot, bounds=bounds)[0]
-        residual[i] = np.linalg.norm(kinematics.model_of(robot).tip(plan, robot.lengths_array) - goal)
-    env = ContinuumVectorEnv(episodes, "kinematic", robot=robot, autoreset_mode="disabled", randomize=REALISTIC_PLANT,
-                             max_episode_steps=protocol.horizon, **kwargs)
-    _, info = env.reset(seed=protocol.seed, options={"kappa": starts, **options})
-    teacher = BandTeacher(robot, env.backend.plant)
-    teacher.plan(np.arange(episodes), info["goal"])
-    for _ in range(protocol.horizon):
-        _, _, _, _, info = env.step(teacher.act().astype(np.float32))
+    run = teacher_on_protocol(protocol, REALISTIC_PLANT)
+    residual = run["plan_residual"]
     return (float(np.mean(residual < 1e-6)), float(np.mean(residual < protocol.tolerance)),
-            float(np.mean(info["distance"] < protocol.tolerance)), protocol.tolerance)
+            float(np.mean(run["distance"] < protocol.tolerance)), protocol.tolerance)
 
 
 def main() -> None:

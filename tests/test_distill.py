@@ -5,10 +5,8 @@ import numpy as np
 import pytest
 import torch
 
-from continuum_mj import kinematics
-from continuum_mj.distill import BandTeacher, DistillConfig, distill
-from continuum_mj.evaluation import EvalProtocol, protocol_task
-from continuum_mj.envs import robot_from
+from continuum_mj.distill import BandTeacher, DistillConfig, distill, teacher_on_protocol
+from continuum_mj.evaluation import EvalProtocol
 from continuum_mj.ladder import REALISTIC_PLANT
 from continuum_mj.training import TrainConfig, make_model, make_vec_env, train
 from continuum_mj.vector_env import ContinuumVectorEnv
@@ -17,21 +15,10 @@ RUNG = REALISTIC_PLANT  # the realistic rung's effects on the kinematic plant
 
 
 def _teacher_episodes(randomize, episodes=60):
-    """The teacher on the held-out protocol's first episodes: (final distances, final shapes, plans)."""
-    protocol = EvalProtocol(episodes=episodes)
-    robot = robot_from(None, "reach")
-    task, kwargs = protocol_task(protocol, {}, robot)
-    starts, _, options = protocol.draw(task)
-    env = ContinuumVectorEnv(episodes, "kinematic", robot=robot, autoreset_mode="disabled", randomize=randomize,
-                             max_episode_steps=protocol.horizon, **kwargs)
-    _, info = env.reset(seed=protocol.seed, options={"kappa": starts, **options})
-    teacher = BandTeacher(robot, env.backend.plant)
-    teacher.plan(np.arange(episodes), info["goal"])
-    for _ in range(protocol.horizon):
-        _, _, _, _, info = env.step(teacher.act().astype(np.float32))
-    residual = np.linalg.norm(kinematics.model_of(robot).tip(teacher.plans, robot.lengths_array) - info["goal"],
-                              axis=-1)
-    return info["distance"], info["kappa"], teacher.plans.copy(), residual
+    """The teacher on the held-out protocol's first episodes: (final distances, final shapes, plans,
+    the plans' tip distances from the goals)."""
+    run = teacher_on_protocol(EvalProtocol(episodes=episodes), randomize)
+    return run["distance"], run["kappa"], run["plans"], run["plan_residual"]
 
 
 def test_the_teacher_plans_inside_what_the_band_leaves_reachable_and_gets_there():

@@ -26,12 +26,18 @@ trained policy; `BASELINES` names them.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from gymnasium import spaces
 
 from continuum_mj import kinematics
+from continuum_mj.friction_band import PlayObserver, hold_action, reachable_box
+from continuum_mj.ladder import REALISTIC_PLANT
+from continuum_mj.randomization import Randomization
 from continuum_mj.spec import RobotSpec
 from continuum_mj.tasks import Task, reach_task
+from continuum_mj.validation import check_field
 
 
 class _Controller:
@@ -45,6 +51,17 @@ class _Controller:
         n = self.robot.n_curvatures
         self.observation_space = spaces.Box(-np.inf, np.inf, (self._task.observation_size,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
+        self._goals: np.ndarray | None = None
+
+    def _new_episodes(self, goal: np.ndarray) -> np.ndarray:
+        """(B,) bool: the sub-envs whose goal (B, d) differs from the one at the previous call (a
+        new episode in that slot of the batch); all of them at the first call or a new batch size."""
+        if self._goals is None or self._goals.shape != goal.shape:
+            new = np.ones(len(goal), dtype=bool)
+        else:
+            new = np.any(self._goals != goal, axis=-1)
+        self._goals = goal.copy()
+        return new
 
     def _action(self, delta_kappa: np.ndarray) -> np.ndarray:
         """The action that changes the curvatures by ``delta_kappa`` this step, or in that
@@ -178,26 +195,123 @@ class OracleController(_Controller):
         if not (isinstance(within, (int, float)) and 0 <= within < length):
             raise ValueError(f"OracleController.within must be a distance in [0, {length:g}) m, got {within!r}")
         self.within, self.starts, self.seed = float(within), starts, seed
-        self._goals: np.ndarray | None = None
         self._plans: np.ndarray | None = None
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         readouts = self._task.point.decode(observation)  # (the reach layout leads every point task's)
         goal, kappa = np.atleast_2d(readouts["goal"]), np.atleast_2d(readouts["kappa"])
-        if self._goals is None or self._goals.shape != goal.shape:
-            new = np.ones(len(goal), dtype=bool)
+        new = self._new_episodes(goal)
+        if self._plans is None or self._plans.shape != kappa.shape:
             self._plans = np.zeros_like(kappa)
-        else:
-            new = np.any(self._goals != goal, axis=-1)
         if new.any():
             self._plans[new] = nearest_solution(kappa[new], goal[new], self.robot, self.within, self.starts,
                                                 self.seed)
-        self._goals = goal.copy()
         action = self._action(self._plans - kappa)
+        return (action if np.ndim(readouts["goal"]) > 1 else action[0]), state
+
+
+class HysteresisController(_Controller):
+    """Hysteresis compensation: the oracle's plan for a robot with tendon friction, closed on the tip.
+
+    Designed for the robot a ``plant`` describes: a ``randomize:`` block
+    (`continuum_mj.randomization`), each effect at the middle of its range; by default the
+    `realistic` rung's (`ladder.REALISTIC_PLANT`: a 3 1/m half-band, a 0.1 s lag, the tip one
+    step late, curvatures known only as commanded).  It knows that robot's model, as an
+    engineer who identified it would, and nothing of the episode's.  Per step:
+
+    1. the shape: the measured curvatures, or on a robot that knows only its commands
+       (``commanded_curvature`` ≥ 0.5) the play operator run on them
+       (`friction_band.PlayObserver`);
+    2. a curvature bias δ, what the model leaves out (gravity's and a payload's bending, a
+       band that is not quite the model's), from the tip: the sensed tip against the tip of
+       the shape estimate of ``latency`` steps before plus δ, a damped least-squares step of
+       ``bias_gain`` times the difference every step (δ = 0 at an episode's start);
+    3. the plan: at an episode's start the curvatures nearest the estimate in the max norm
+       (`nearest_solution`, the oracle's time-optimal line) whose tip is the goal, inside what
+       the band leaves reachable (`friction_band.reachable_box`, moved by δ); then every
+       ``replan_every`` steps while the sensed tip is farther than ``replan_at`` (m; default
+       0.3 of the task's tolerance) from the goal, again from the estimate, first in the box
+       where every section keeps its direction (a reversal costs the band's width of dead
+       time), else in the whole box;
+    4. the drive: `friction_band.hold_action` toward the plan less δ.
+
+    On the kinematic plant pinned to its ``plant`` (no noise) the estimate is the true shape
+    and δ stays 0, so it reaches every goal the band leaves reachable in time (tested); on
+    the frictionless models the bias absorbs the band it expects and does not find.
+    """
+
+    def __init__(self, robot: RobotSpec | None = None, plant=None, bias_gain: float = 0.3,
+                 replan_every: int = 10, replan_at: float | None = None, starts: int = 32, task: Task | None = None):
+        super().__init__(robot, task)
+        if self.robot.spatial:
+            raise ValueError("HysteresisController plans for the planar robot only")
+        plant = Randomization.from_fields(REALISTIC_PLANT if plant is None else plant) or Randomization()
+        mid = {name: 0.5 * (r[0] + r[1]) for name in ("actuator_lag", "rate_gain", "kappa_offset", "backlash",
+                                                       "length_error", "latency")
+               for r in [getattr(plant, name)] if r is not None}
+        self.band, self.offset = mid.get("backlash", 0.0), mid.get("kappa_offset", 0.0)
+        self.gain, self.latency = mid.get("rate_gain", 1.0), int(round(mid.get("latency", 0)))
+        self.commanded = plant.commanded_curvature >= 0.5
+        self.robot = dataclasses.replace(self.robot, lengths=tuple(self.robot.lengths_array
+                                                                   * (1.0 + mid.get("length_error", 0.0))))
+        self.bias_gain = check_field("HysteresisController", "bias_gain", bias_gain, ("float", 0.0, True, 1.0, ""))
+        self.replan_every = check_field("HysteresisController", "replan_every", replan_every,
+                                        ("int", 1, True, None, "control steps"))
+        tolerance = getattr(self._task, "tolerance", 0.01)
+        self.replan_at = check_field("HysteresisController", "replan_at",
+                                     0.3 * tolerance if replan_at is None else replan_at, ("float", 0.0, True, None, "m"))
+        self.starts = starts
+        self._observer = PlayObserver(self.robot, self.band, mid.get("actuator_lag", 0.0), self.offset)
+        self._model = kinematics.model_of(self.robot)
+        self._state: dict[str, np.ndarray] = {}
+
+    def _plan(self, rows: np.ndarray, goals: np.ndarray, keep_direction: bool) -> None:
+        st, robot = self._state, self.robot
+        start = st["shape"][rows] + st["bias"][rows]
+        lo, hi = reachable_box(st["shape"][rows], self.band, robot)
+        lo, hi = lo + st["bias"][rows], hi + st["bias"][rows]
+        for j, (row, goal) in enumerate(zip(rows, goals)):
+            boxes = [(lo[j], hi[j])]
+            if keep_direction:
+                side = st["side"][row]
+                boxes.insert(0, (np.where(side > 0, start[j], lo[j]), np.where(side < 0, start[j], hi[j])))
+            for k, bounds in enumerate(boxes):
+                plan = nearest_solution(start[j][None], goal[None], robot, starts=self.starts, bounds=bounds)[0]
+                if k == len(boxes) - 1 or np.linalg.norm(self._model.tip(plan, robot.lengths_array) - goal) < 1e-6:
+                    break
+            st["plan"][row] = plan
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        readouts = self._task.point.decode(observation)  # (the reach layout leads every point task's)
+        goal, kappa, tip = (np.atleast_2d(readouts[key]) for key in ("goal", "kappa", "tip"))
+        new, st, robot = self._new_episodes(goal), self._state, self.robot
+        if st.get("plan") is None or st["plan"].shape != kappa.shape:
+            st.update(plan=kappa.copy(), side=np.zeros_like(kappa), bias=np.zeros_like(kappa),
+                      age=np.zeros(len(kappa), int), past=[kappa.copy()] * (self.latency + 1))
+        shape = self._observer.update(kappa, new) if self.commanded else kappa
+        st["shape"] = shape
+        st["past"] = [np.where(new[:, None], shape, past) for past in st["past"][1:]] + [shape.copy()]
+        seen = st["past"][0] + st["bias"]            # what the sensed tip shows: the shape `latency` steps ago
+        jac = self._model.jacobian(seen, robot.lengths_array)
+        residual = tip - self._model.tip(seen, robot.lengths_array)
+        step = np.swapaxes(jac, -1, -2) @ np.linalg.solve(jac @ np.swapaxes(jac, -1, -2) + 1e-4 * np.eye(jac.shape[-2]),
+                                                          residual[..., None])
+        st["bias"] = np.where(new[:, None], 0.0, st["bias"] + self.bias_gain * step[..., 0])
+        st["side"][new], st["age"] = 0.0, np.where(new, 0, st["age"] + 1)
+        if new.any():
+            self._plan(np.flatnonzero(new), goal[new], keep_direction=False)
+        again = (st["age"] > 0) & (st["age"] % self.replan_every == 0) & (
+            np.linalg.norm(goal - tip, axis=-1) > self.replan_at)
+        if again.any():
+            self._plan(np.flatnonzero(again), goal[again], keep_direction=True)
+        action, st["side"] = hold_action(st["plan"] - st["bias"], shape, st["side"], self.band, kappa, robot,
+                                         self.offset, self.gain)
+        action = action.astype(np.float32)
         return (action if np.ndim(readouts["goal"]) > 1 else action[0]), state
 
 
 ORACLE_MARGIN = 0.99  # the tolerance oracle aims 1 % inside the success radius, so it ends a success
 
 
-BASELINES = {"jacobian": JacobianController, "dls_nullspace": NullspaceController, "oracle": OracleController}
+BASELINES = {"jacobian": JacobianController, "dls_nullspace": NullspaceController, "oracle": OracleController,
+             "hysteresis": HysteresisController}

@@ -458,7 +458,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("benchmark", help="the leaderboard: algorithms x seeds x rungs, with baselines, on Ray")
     p.add_argument("--algos", nargs="+", default=list(DEFAULT_ALGOS), choices=ALGOS,
                    help="algorithms trained (default: %(default)s)")
-    p.add_argument("--seeds", type=int, default=5, help="seeds per algorithm, 0 ... N-1 (default %(default)s)")
+    p.add_argument("--seeds", type=int, default=5, help="seeds per algorithm, 0 ... N-1 (default %(default)s; 0: the baselines only)")
     p.add_argument("--train-preset", default="fast", choices=PRESETS, help="hyperparameter preset (default fast)")
     p.add_argument("--steps", type=int, default=None, help="training steps per trial (default: the preset's)")
     p.add_argument("--presets", nargs="+", default=list(DEFAULT_PRESETS), choices=list(MJ_PRESETS),

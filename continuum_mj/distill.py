@@ -1,4 +1,4 @@
-"""Distillation from a privileged teacher: a policy that learns what the friction hides.
+"""Distillation from a teacher that knows the friction: a policy that learns what the friction hides.
 
 On a robot with tendon friction (the `realistic` rung, or the kinematic plant of domain
 randomisation) reinforcement learning from scratch stalls at about three quarters of the
@@ -14,10 +14,11 @@ The teacher (`BandTeacher`) sees what the policy does not: the true shape and ea
 section's band, lag-free command, offset, rate gain and length (the plant's state,
 `continuum_mj.backends.plant`).  At the start of an episode it plans the curvatures nearest
 the start in the max norm (`baselines.nearest_solution`, the time-optimal straight line)
-whose tip is the goal (or nearest it), inside what the band leaves reachable: from a shape y
-a section with half-band b reaches [min(y, kappa_min + b), max(y, kappa_max - b)]; then each
-step it drives every section at up to the full rate toward the command that holds the
-shape there, the plan plus the band on the side the shape comes from.
+whose tip is the goal (or nearest it), inside what the band leaves reachable
+(`friction_band.reachable_box`); then each step it drives every section at up to the full
+rate toward the command that holds the shape there (`friction_band.hold_action`).  The
+`hysteresis` baseline (`baselines.HysteresisController`) is the same plan and drive without
+the privilege: the shape estimated from the commands, the tip's error fed back.
 `teacher_on_protocol` runs it on the held-out protocol (`scripts/band_reach.py`).
 
 Distillation is DAgger (Ross, Gordon and Bagnell 2011): round 0 rolls out the teacher,
@@ -33,8 +34,13 @@ distill={…}``): the rounds run before PPO's first rollout, in the training env
               noise: 0.1, log_std: -1.0}
 
 ``episodes`` per round (run in one batch), ``epochs`` over the aggregate after each round,
-``log_std`` the policy's exploration (log standard deviation) for PPO afterwards.  Only
-the kinematic backend has the plant a teacher can read.
+``log_std`` the policy's exploration (log standard deviation) for PPO afterwards.
+``teacher`` (`TEACHERS`): ``privileged`` (the default), `BandTeacher`; or ``hysteresis``,
+the `hysteresis` baseline designed for the training robots' plant (the ``randomize`` block
+at the middle of its ranges), which labels every state from the observations the student
+sees too (its shape estimate, its tip-fed bias and its plans are its own memory), so what
+it teaches is what a policy can know.  The rounds run on the kinematic backend: it has the
+plant the privileged teacher reads, and both teachers' robots are the ``randomize`` block's.
 """
 
 from __future__ import annotations
@@ -46,6 +52,7 @@ import numpy as np
 import torch
 
 from continuum_mj.baselines import nearest_solution
+from continuum_mj.friction_band import hold_action, reachable_box
 from continuum_mj.spec import RobotSpec
 from continuum_mj.validation import check_block, check_field
 
@@ -61,6 +68,7 @@ class DistillConfig:
     learning_rate: float = 1e-3
     noise: float = 0.1
     log_std: float = -1.0
+    teacher: str = "privileged"
 
     @classmethod
     def from_fields(cls, fields: Mapping[str, Any] | None) -> "DistillConfig | None":
@@ -69,6 +77,13 @@ class DistillConfig:
             return None
         check_block("distill", fields, sorted(_RULES), "like {rounds: 4, episodes: 512}")
         return cls(**{key: check_field("distill", key, fields[key], _RULES[key]) for key in fields})
+
+
+# The teachers DAgger can learn from: what each labels a state with.
+TEACHERS = {
+    "privileged": "BandTeacher: the plant's true shape and band (it reads the state)",
+    "hysteresis": "the hysteresis baseline for the training robots' plant: from the observations alone",
+}
 
 
 # The keys' rules (continuum_mj.validation.check_field).
@@ -80,6 +95,7 @@ _RULES: dict[str, tuple] = {
     "learning_rate": ("float", 0.0, False, 1.0, ""),
     "noise": ("float", 0.0, True, 1.0, "action units"),
     "log_std": ("float", -10.0, True, 2.0, ""),
+    "teacher": (tuple(TEACHERS),),
 }
 
 
@@ -91,26 +107,24 @@ class BandTeacher:
             raise ValueError("distillation's teacher plans for the planar robot only")
         self.spec, self.plant = spec, plant
         self.plans = np.zeros((plant.command.shape[1], spec.n_curvatures))
+        self.side = np.zeros_like(plant.command)  # (N, B): `friction_band.hold_action`'s
 
     def plan(self, rows: np.ndarray, goals: np.ndarray) -> None:
         """New episodes in ``rows``: plan from their true shapes to ``goals`` (len(rows), 2)."""
         plant, spec = self.plant, self.spec
         for row, goal in zip(np.asarray(rows), np.asarray(goals)):
-            shape, band = plant.shape[:, row], plant.band[:, row]
-            # Driven up, a section bends to at most kappa_max - b (its command cannot lead by more);
-            # down, to kappa_min + b; so from y it can reach [min(y, kappa_min + b), max(y, kappa_max - b)].
-            bounds = (np.minimum(shape, spec.kappa_min + band), np.maximum(shape, spec.kappa_max - band))
+            shape = plant.shape[:, row]
             robot = dataclasses.replace(spec, lengths=tuple(plant.lengths[:, row]))
+            bounds = reachable_box(shape, plant.band[:, row], spec)
             self.plans[row] = nearest_solution(shape[None], goal[None], robot, bounds=bounds)[0]
+            self.side[:, row] = 0.0
 
     def act(self) -> np.ndarray:
         """Every robot's action (B, N) in [-1, 1] now."""
-        plant, spec = self.plant, self.spec
-        plans = self.plans.T                                                           # (N, B)
-        side = np.sign(np.where(np.abs(plans - plant.shape) > 1e-4, plans - plant.shape, 0.0))
-        hold = np.clip(plans + side * plant.band - plant.offset, spec.kappa_min, spec.kappa_max)
-        step = plant.gain * spec.kappa_rate_max * spec.dt
-        return np.clip((hold - plant.command) / step, -1.0, 1.0).T
+        plant = self.plant
+        action, self.side = hold_action(self.plans.T, plant.shape, self.side, plant.band, plant.command,
+                                        self.spec, plant.offset, plant.gain)
+        return action.T
 
 
 def teacher_on_protocol(protocol, randomize: Mapping[str, Any], robot: RobotSpec | None = None) -> dict:
@@ -148,21 +162,42 @@ def _returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
     return out
 
 
-def _rollout(env, teacher: BandTeacher, policy, student: bool, noise: float, rng: np.random.Generator, seed: int):
+def _labeller(name: str, env, randomize: Mapping[str, Any]):
+    """``label(obs, start)`` -> the teacher's actions (B, N) for every robot of ``env`` now;
+    ``start`` at an episode batch's first step (its goals in the env's info then)."""
+    if name == "privileged":
+        teacher = BandTeacher(env.task.spec, env.backend.plant)
+
+        def label(obs, info, start):
+            if start:
+                teacher.plan(np.arange(env.num_envs), info["goal"])
+            return teacher.act()
+        return label
+    from continuum_mj.baselines import HysteresisController
+
+    controllers = {}
+
+    def label(obs, info, start):
+        if start:  # a fresh controller per batch: it sees each episode from its first observation
+            controllers["now"] = HysteresisController(plant=randomize, task=env.task)
+        return controllers["now"].predict(obs)[0]
+    return label
+
+
+def _rollout(env, label, policy, student: bool, noise: float, rng: np.random.Generator, seed: int):
     """One batch of episodes in lockstep: the observations, the teacher's labels and the rewards, (T, B, ...)."""
     obs, info = env.reset(seed=seed)
-    teacher.plan(np.arange(env.num_envs), info["goal"])
     observations, labels, rewards = [], [], []
-    for _ in range(env.max_episode_steps):
-        label = teacher.act()
+    for t in range(env.max_episode_steps):
+        target = label(obs, info, t == 0)
         if student:
             action, _ = policy.predict(obs, deterministic=True)
             action = np.clip(action + noise * rng.standard_normal(action.shape), -1.0, 1.0)
         else:
-            action = label
+            action = target
         observations.append(obs)
-        labels.append(label)
-        obs, reward, *_ = env.step(action.astype(np.float32))
+        labels.append(target)
+        obs, reward, _, _, info = env.step(np.asarray(action, dtype=np.float32))
         rewards.append(reward)
     return np.stack(observations), np.stack(labels), np.stack(rewards)
 
@@ -184,13 +219,13 @@ def distill(model, config, settings: DistillConfig, on_round=None) -> int:
     kwargs = config.env_kwargs()
     kwargs.pop("backend")
     env = ContinuumVectorEnv(settings.episodes, "kinematic", autoreset_mode="disabled", **kwargs)
-    teacher = BandTeacher(env.task.spec, env.backend.plant)
+    label = _labeller(settings.teacher, env, config.hyperparams["randomize"])
     policy, gamma = model.policy, float(model.gamma)
     optimizer = torch.optim.Adam(policy.parameters(), lr=settings.learning_rate)
     rng = np.random.default_rng(config.seed)
     data_obs, data_act, data_ret, steps = [], [], [], 0
     for round_ in range(settings.rounds):
-        obs, labels, rewards = _rollout(env, teacher, model, round_ > 0, settings.noise, rng,
+        obs, labels, rewards = _rollout(env, label, model, round_ > 0, settings.noise, rng,
                                         seed=config.seed * 1000 + round_)
         steps += rewards.size
         data_obs.append(obs.reshape(-1, obs.shape[-1]))

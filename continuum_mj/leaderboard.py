@@ -49,13 +49,14 @@ from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
 
 DEFAULT_ALGOS = ("ddpg", "td3", "sac", "ppo")
 DEFAULT_PRESETS = ("default", "realistic")
-BASELINE_ROWS = ("jacobian", "dls_nullspace", "oracle_exact", "oracle")
+BASELINE_ROWS = ("jacobian", "dls_nullspace", "oracle_exact", "oracle", "hysteresis")
 # The baselines that apply to each task: the oracles plan to a goal point's nearest solution
-# (reach only); the null-space term needs redundancy, which the pose task has none of.
+# (reach only); the null-space term needs redundancy, which the pose task has none of; the
+# hysteresis compensator is the exact oracle's plan made for the friction band (planar reach).
 # On the obstacle task the Jacobian row and the exact oracle go straight at the goal (in task space,
 # in curvature space), blind to the obstacles: how often that collides shows that they matter.
 BASELINES_FOR = {"reach": BASELINE_ROWS, "pose": ("jacobian",), "track": ("jacobian", "dls_nullspace"),
-                 "obstacles": ("jacobian", "oracle_exact"), "reach3d": BASELINE_ROWS}
+                 "obstacles": ("jacobian", "oracle_exact"), "reach3d": BASELINE_ROWS[:4]}
 ENV_ID = "ContinuumReach-v0"
 REFERENCE = "oracle"  # the row whose kinematic steps to reach are the time-optimal reference
 RETRIES = 3           # Ray re-runs a trial whose worker died this many times
@@ -100,8 +101,10 @@ def plan_trials(algos: Sequence[str], seeds: int, train_preset: str = "fast", st
     applicable = BASELINES_FOR[task]
     baselines = applicable if baselines is None else baselines
 
-    if not isinstance(seeds, int) or isinstance(seeds, bool) or seeds < 1:
-        raise ValueError(f"--seeds must be a positive number of seeds, got {seeds!r}")
+    if not isinstance(seeds, int) or isinstance(seeds, bool) or seeds < 0:
+        raise ValueError(f"--seeds must be a number of seeds (0: the baselines only), got {seeds!r}")
+    if seeds == 0 and not baselines:
+        raise ValueError("nothing to run: --seeds 0 trains no algorithm and no baseline is asked for")
     if steps is not None and (not isinstance(steps, int) or steps < 1):
         raise ValueError(f"--steps must be a positive number of env steps, got {steps!r}")
     if len(set(algos)) != len(algos):
@@ -116,7 +119,7 @@ def plan_trials(algos: Sequence[str], seeds: int, train_preset: str = "fast", st
             raise ValueError(f"baseline {name!r} does not apply to {env_id}; it has {list(applicable)}")
     trials = [Trial("train", algo, seed, train_preset, steps, dict(overrides or {}), env_id)
               for algo in algos for seed in range(seeds)]
-    for trial in trials[::seeds]:
+    for trial in trials[::max(seeds, 1)]:
         _train_config(trial)  # the preset exists for the algorithm, every override is one of its keys
     return trials + [Trial("baseline", name, env_id=env_id) for name in baselines]
 
@@ -439,12 +442,13 @@ def markdown(table: dict[str, Any]) -> str:
             extra = f" {m['task_metric'].get('format', '{:.2f}').format(m['task_metric']['value'])} |" if metric else ""
             lines.append(f"| {name} | {label} | {m['final_distance_median_mm']:.2f} | {m['final_distance_p95_mm']:.2f} | "
                          f"{m['success_5mm'] * 100:.1f}% | {m['success_2mm'] * 100:.1f}% | {ratio} |{extra}")
+    trained = {name: row for name, row in rows.items() if row["kind"] == "train"}
+    if not trained:  # a board of baselines only
+        return "\n".join(lines) + "\n"
     lines += ["", "### Per seed (success at the final step)", "",
               "| method | seed | " + " | ".join(labels) + " | training wall time |",
               "|---|---|" + "---|" * len(labels) + "---|"]
-    for name, row in rows.items():
-        if row["kind"] != "train":
-            continue
+    for name, row in trained.items():
         for j, seed in enumerate(row["seeds"]):
             cells = [f"{row['models'][label]['per_seed'][j] * 100:.1f}%" for label in labels]
             lines.append(f"| {name} | {seed} | " + " | ".join(cells) + f" | {row['wall_s_per_seed'][j] / 60:.1f} min |")

@@ -25,6 +25,7 @@ BLOCKS = {
     "sweep_latency": ("sweep_latency/sweep.md", (0,)),
     "methods": ("methods/methods.md", (0,)),
     "methods_ppo": ("methods_ppo/methods.md", (0,)),
+    "hysteresis": ("hysteresis/leaderboard.md", (0, 1)),
     "plant_surrogate": ("plant_surrogate/surrogate.md", (0,)),
     "leaderboard": ("leaderboard/leaderboard.md", (0, 1)),
     "ladder_pose": ("tasks/pose/gap.md", (0,)),

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import torch
 
-from continuum_mj.distill import BandTeacher, DistillConfig, distill, teacher_on_protocol
+from continuum_mj.distill import DistillConfig, _labeller, distill, teacher_on_protocol
 from continuum_mj.evaluation import EvalProtocol
 from continuum_mj.ladder import REALISTIC_PLANT
 from continuum_mj.training import TrainConfig, make_model, make_vec_env, train
@@ -41,33 +41,36 @@ def test_the_teacher_plans_inside_what_the_band_leaves_reachable_and_gets_there(
     assert np.all(distance < 1e-4)
 
 
-def _labels_error(model, config, seed=123):
+def _labels_error(model, config, teacher, seed=123):
     """Mean squared gap between the student's and the teacher's actions on teacher rollouts."""
     env = ContinuumVectorEnv(16, "kinematic", autoreset_mode="disabled", **{
         k: v for k, v in config.env_kwargs().items() if k != "backend"})
-    teacher = BandTeacher(env.task.spec, env.backend.plant)
+    label = _labeller(teacher, env, config.hyperparams["randomize"])
     obs, info = env.reset(seed=seed)
-    teacher.plan(np.arange(16), info["goal"])
     errors = []
-    for _ in range(60):
-        label = teacher.act()
+    for t in range(60):
+        target = label(obs, info, t == 0)
         with torch.no_grad():
             mean = model.policy.get_distribution(torch.as_tensor(obs)).distribution.mean.numpy()
-        errors.append(np.mean((np.clip(mean, -1, 1) - label) ** 2))
-        obs, *_ = env.step(label.astype(np.float32))
+        errors.append(np.mean((np.clip(mean, -1, 1) - target) ** 2))
+        obs, _, _, _, info = env.step(target.astype(np.float32))
     return float(np.mean(errors))
 
 
-def test_dagger_moves_the_student_toward_the_teacher():
+@pytest.mark.parametrize("teacher", ["privileged", "hysteresis"])
+def test_dagger_moves_the_student_toward_the_teacher(teacher):
+    """Either teacher: the one that reads the plant, or the hysteresis baseline that reads only
+    the observations."""
     config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "batch_size": 256, "net_arch": [64, 64], "randomize": RUNG,
                                                  "env_kwargs": {"history": {"travel": 64}}}, seed=0)
     torch.manual_seed(0)
     model = make_model(config, make_vec_env(config, None), None)
-    before = _labels_error(model, config)
+    before = _labels_error(model, config, teacher)
     rounds = []
-    steps = distill(model, config, DistillConfig(rounds=2, episodes=32, epochs=4, log_std=-1.5), rounds.append)
+    steps = distill(model, config, DistillConfig(rounds=2, episodes=32, epochs=4, log_std=-1.5, teacher=teacher),
+                    rounds.append)
     assert steps == 2 * 32 * 200 and rounds == [32 * 200, 2 * 32 * 200]
-    after = _labels_error(model, config)
+    after = _labels_error(model, config, teacher)
     assert after < 0.5 * before, (before, after)
     assert np.allclose(model.policy.log_std.detach().numpy(), -1.5)
 
@@ -91,7 +94,8 @@ def test_a_distill_block_runs_before_ppo_and_counts_in_the_run(tmp_path):
 
 @pytest.mark.parametrize("change, message", [
     ({"distill": {"rounds": 0}}, "distill.rounds"),
-    ({"distill": {"teacher": "band"}}, "unknown distill key"),
+    ({"distill": {"teacher": "band"}}, r"distill.teacher must be one of \['privileged', 'hysteresis'\]"),
+    ({"distill": {"student": "band"}}, "unknown distill key"),
     ({"distill": [4]}, "distill must be a mapping"),
 ])
 def test_bad_distill_blocks_are_refused_by_name(change, message):

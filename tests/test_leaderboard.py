@@ -90,7 +90,8 @@ def test_a_trial_killed_mid_run_is_retried_from_its_checkpoint_and_the_sweep_com
 
 @pytest.mark.parametrize("bad,message", [
     (dict(algos=["dqn"], seeds=1), "unknown algorithm 'dqn'"),
-    (dict(algos=["ddpg"], seeds=0), "--seeds must be a positive"),
+    (dict(algos=["ddpg"], seeds=-1), "--seeds must be a number of seeds"),
+    (dict(algos=["ddpg"], seeds=0, baselines=()), "nothing to run: --seeds 0"),
     (dict(algos=["ppo"], seeds=1, train_preset="paper"), "unknown training preset 'paper' for ppo"),
     (dict(algos=["ppo"], seeds=1, overrides={"learning_starts": 10}), "unknown hyperparameter 'learning_starts'"),
     (dict(algos=["ddpg"], seeds=1, baselines=["pid"]), "unknown baseline 'pid'"),

@@ -1,10 +1,10 @@
 algo: ppo
 preset: fast_dr
-seed: 0
+seed: 1
 env_id: ContinuumReach-v0
 backend: kinematic
 mujoco_preset: null
-total_timesteps: 3000000
+total_timesteps: 819200
 eval_freq: 25000
 eval_episodes: 200
 checkpoint_freq: 25000
@@ -19,7 +19,7 @@ hyperparams:
   n_envs: 32
   n_timesteps: 3000000
   policy: MlpPolicy
-  learning_rate: 0.001
+  learning_rate: 0.0003
   n_steps: 128
   batch_size: 512
   n_epochs: 10
@@ -33,28 +33,24 @@ hyperparams:
   activation_fn: tanh
   randomize:
     actuator_lag:
-    - 0.0
-    - 0.15
-    rate_gain:
-    - 0.8
-    - 1.2
-    kappa_offset:
-    - -1.0
-    - 1.0
+    - 0.1
+    - 0.1
     backlash:
-    - 0.0
-    - 4.0
-    length_error:
-    - -0.02
-    - 0.02
+    - 3.0
+    - 3.0
     tip_noise:
-    - 0.0
-    - 1.5
+    - 1.0
+    - 1.0
     latency:
-    - 0
-    - 2
-    commanded_curvature: 0.5
+    - 1
+    - 1
+    commanded_curvature: 1.0
   learning_rate_schedule: linear
+  distill:
+    rounds: 8
+    episodes: 512
+    epochs: 8
+    teacher: hysteresis
 init: null
 init_model: null
 init_buffer: false

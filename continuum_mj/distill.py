@@ -51,7 +51,7 @@ from typing import Any, Mapping
 import numpy as np
 import torch
 
-from continuum_mj.baselines import nearest_solution
+from continuum_mj.baselines import HysteresisController, nearest_solution
 from continuum_mj.friction_band import hold_action, reachable_box
 from continuum_mj.spec import RobotSpec
 from continuum_mj.validation import check_block, check_field
@@ -163,8 +163,8 @@ def _returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
 
 
 def _labeller(name: str, env, randomize: Mapping[str, Any]):
-    """``label(obs, start)`` -> the teacher's actions (B, N) for every robot of ``env`` now;
-    ``start`` at an episode batch's first step (its goals in the env's info then)."""
+    """``label(obs, info, start)`` -> the teacher ``name``'s actions (B, N) for every robot of
+    ``env`` now; ``start`` at an episode batch's first step (its goals in ``info`` then)."""
     if name == "privileged":
         teacher = BandTeacher(env.task.spec, env.backend.plant)
 
@@ -173,8 +173,6 @@ def _labeller(name: str, env, randomize: Mapping[str, Any]):
                 teacher.plan(np.arange(env.num_envs), info["goal"])
             return teacher.act()
         return label
-    from continuum_mj.baselines import HysteresisController
-
     controllers = {}
 
     def label(obs, info, start):

@@ -8,7 +8,8 @@ its drive inside which the shape stays put; the quasi-static model is the play o
     lagged  a <- a + (1 - exp(-dt / lag)) (command + offset - a)
     shape   y <- clip(y, a - b, a + b)
 
-Three consequences every band-aware controller uses, written once here (the privileged
+The model itself is `play_step` (with `lag_factor`), the kinematic plant's update too; three
+consequences every band-aware controller uses are written once here as well (the privileged
 teacher of `continuum_mj.distill` and the `hysteresis` baseline of
 `continuum_mj.baselines`):
 
@@ -32,6 +33,21 @@ import numpy as np
 from continuum_mj.spec import RobotSpec
 
 MOVING = 1e-4  # 1/m: a section farther than this from where it is driven to is still moving there
+
+
+def lag_factor(lag, dt: float):
+    """The first-order lag's step factor 1 - exp(-dt / lag) for lags ``lag`` (s), 1 for no lag."""
+    lag = np.asarray(lag, dtype=np.float64)
+    return np.where(lag > 0, -np.expm1(-dt / np.where(lag > 0, lag, 1.0)), 1.0)
+
+
+def play_step(target: np.ndarray, lagged: np.ndarray, shape: np.ndarray, alpha, band,
+              spec: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
+    """(lagged, shape) one control period on: the drive ``lagged`` follows ``target`` (the
+    command plus offset, within the limits) with step factor ``alpha``, and the shape moves
+    only where the drive has left it more than ``band`` behind (the module docstring's model)."""
+    lagged = lagged + alpha * (target - lagged)
+    return lagged, np.clip(np.clip(shape, lagged - band, lagged + band), spec.kappa_min, spec.kappa_max)
 
 
 def reachable_box(shape: np.ndarray, band, spec: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
@@ -59,7 +75,7 @@ class PlayObserver:
 
     def __init__(self, spec: RobotSpec, band, lag: float, offset=0.0):
         self.spec, self.band, self.offset = spec, band, offset
-        self.alpha = -np.expm1(-spec.dt / lag) if lag > 0 else 1.0
+        self.alpha = float(lag_factor(lag, spec.dt))
         self.lagged: np.ndarray | None = None
         self.shape: np.ndarray | None = None
 
@@ -71,8 +87,6 @@ class PlayObserver:
         if self.shape is None or self.shape.shape != command.shape:
             self.lagged, self.shape, new = target.copy(), target.copy(), np.ones(len(command), bool)
         rest = new[:, None]
-        self.lagged = np.where(rest, target, self.lagged + self.alpha * (target - self.lagged))
-        moved = np.clip(np.clip(self.shape, self.lagged - self.band, self.lagged + self.band),
-                        spec.kappa_min, spec.kappa_max)
-        self.shape = np.where(rest, target, moved)
+        lagged, moved = play_step(target, self.lagged, self.shape, self.alpha, self.band, spec)
+        self.lagged, self.shape = np.where(rest, target, lagged), np.where(rest, target, moved)
         return self.shape

@@ -39,7 +39,8 @@ def test_the_observer_is_the_play_operator_closed_form():
 
 def test_the_observer_follows_the_kinematic_plant_from_its_commands_alone():
     """The plant with a lag, a band and an offset, driven by random actions: the observer, shown
-    only the plant's commands, knows its shape at every step (the same model, written apart)."""
+    only the plant's commands, knows its shape at every step (one `play_step` drives both: this
+    checks the observer's own part, its rest at reset, its lag factor and its offset)."""
     rng = np.random.default_rng(3)
     b = 5
     plant = Plant(SPEC, b)

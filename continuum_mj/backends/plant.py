@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from continuum_mj.backends.base import CommandIntegrator
+from continuum_mj.friction_band import lag_factor, play_step
 from continuum_mj.spec import RobotSpec
 
 
@@ -46,9 +47,7 @@ class Plant:
         spec, dt = self.spec, self.spec.dt
         self.gain[:, indices] = params["rate_gain"].T
         self.offset[:, indices] = params["kappa_offset"].T
-        tau = np.asarray(params["actuator_lag"], dtype=np.float64)
-        alpha = np.where(tau > 0, -np.expm1(-dt / np.where(tau > 0, tau, 1.0)), 1.0)
-        self.alpha[:, indices] = alpha[None, :]
+        self.alpha[:, indices] = lag_factor(params["actuator_lag"], dt)[None, :]
         self.band[:, indices] = params["backlash"].T
         self.lengths[:, indices] = spec.lengths_array[:, None] * (1.0 + params["length_error"].T)
         self.command[:, indices] = kappa_cols
@@ -61,9 +60,7 @@ class Plant:
         spec = self.spec
         self.command = self._integrator.advance(self.command, self.gain * rate_cols)
         target = np.clip(self.command + self.offset, spec.kappa_min, spec.kappa_max)
-        self.lagged = self.lagged + self.alpha * (target - self.lagged)
-        self.shape = np.clip(np.clip(self.shape, self.lagged - self.band, self.lagged + self.band),
-                             spec.kappa_min, spec.kappa_max)
+        self.lagged, self.shape = play_step(target, self.lagged, self.shape, self.alpha, self.band, spec)
         return self.shape.copy()
 
     def get_state(self) -> dict[str, np.ndarray]:

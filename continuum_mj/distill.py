@@ -39,8 +39,16 @@ distill={…}``): the rounds run before PPO's first rollout, in the training env
 the `hysteresis` baseline designed for the training robots' plant (the ``randomize`` block
 at the middle of its ranges), which labels every state from the observations the student
 sees too (its shape estimate, its tip-fed bias and its plans are its own memory), so what
-it teaches is what a policy can know.  The rounds run on the kinematic backend: it has the
-plant the privileged teacher reads, and both teachers' robots are the ``randomize`` block's.
+it teaches is what a policy can know.  The rounds run on the run's backend and robots: with
+the privileged teacher the kinematic backend (it has the plant that teacher reads) and its
+``randomize`` block; with ``hysteresis`` also MuJoCo, where the teacher is the baseline as the
+leaderboard runs it (designed for `realistic`, `ladder.REALISTIC_PLANT`).  A run that starts
+from a trained policy (``--init``) rolls out the student from round 0, so DAgger on a MuJoCo
+rung fine-tunes a kinematic student with the teacher's labels on the states the student
+reaches there::
+
+    continuum-mj train --init RUN --backend mujoco --mujoco-preset realistic --steps 204800 \
+        --set "distill={rounds: 4, episodes: 256, teacher: hysteresis, learning_rate: 3.0e-4}"
 """
 
 from __future__ import annotations
@@ -162,7 +170,7 @@ def _returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
     return out
 
 
-def _labeller(name: str, env, randomize: Mapping[str, Any]):
+def _labeller(name: str, env, randomize: Mapping[str, Any] | None):
     """``label(obs, info, start)`` -> the teacher ``name``'s actions (B, N) for every robot of
     ``env`` now; ``start`` at an episode batch's first step (its goals in ``info`` then)."""
     if name == "privileged":
@@ -200,10 +208,15 @@ def _rollout(env, label, policy, student: bool, noise: float, rng: np.random.Gen
     return np.stack(observations), np.stack(labels), np.stack(rewards)
 
 
-def check_distill_run(config) -> None:
-    """What a run with a ``distill:`` block needs (a `training.TrainConfig`); one ValueError line."""
+def check_distill_run(config, teacher: str | None = None) -> None:
+    """What DAgger from ``teacher`` (default: the run's ``distill:`` block's) needs of a run (a
+    `training.TrainConfig`); one ValueError line."""
+    teacher = teacher or DistillConfig.from_fields(config.hyperparams.get("distill") or {}).teacher
     if config.backend != "kinematic":
-        raise ValueError("distill needs the kinematic backend: the teacher reads the kinematic plant's state")
+        if teacher != "hysteresis":
+            raise ValueError(f"distill with the {teacher} teacher needs the kinematic backend: it reads the "
+                             "kinematic plant's state (the hysteresis teacher runs on MuJoCo too)")
+        return
     if not config.hyperparams.get("randomize"):
         raise ValueError("distill needs a randomize block: the teacher's advantage is the plant it can see")
 
@@ -213,17 +226,17 @@ def distill(model, config, settings: DistillConfig, on_round=None) -> int:
     `training.TrainConfig`); ``on_round(steps)`` after each round.  Returns the env steps used."""
     from continuum_mj.vector_env import ContinuumVectorEnv
 
-    check_distill_run(config)
+    check_distill_run(config, settings.teacher)
     kwargs = config.env_kwargs()
-    kwargs.pop("backend")
-    env = ContinuumVectorEnv(settings.episodes, "kinematic", autoreset_mode="disabled", **kwargs)
-    label = _labeller(settings.teacher, env, config.hyperparams["randomize"])
+    env = ContinuumVectorEnv(settings.episodes, kwargs.pop("backend"), autoreset_mode="disabled", **kwargs)
+    label = _labeller(settings.teacher, env, config.hyperparams.get("randomize"))
     policy, gamma = model.policy, float(model.gamma)
     optimizer = torch.optim.Adam(policy.parameters(), lr=settings.learning_rate)
     rng = np.random.default_rng(config.seed)
     data_obs, data_act, data_ret, steps = [], [], [], 0
+    fine_tune = bool(getattr(config, "init_model", None))  # a trained student rolls out from round 0
     for round_ in range(settings.rounds):
-        obs, labels, rewards = _rollout(env, label, model, round_ > 0, settings.noise, rng,
+        obs, labels, rewards = _rollout(env, label, model, round_ > 0 or fine_tune, settings.noise, rng,
                                         seed=config.seed * 1000 + round_)
         steps += rewards.size
         data_obs.append(obs.reshape(-1, obs.shape[-1]))

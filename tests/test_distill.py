@@ -92,6 +92,24 @@ def test_a_distill_block_runs_before_ppo_and_counts_in_the_run(tmp_path):
     assert "distill" not in tuned.hyperparams and "randomize" not in tuned.hyperparams
 
 
+def test_the_hysteresis_teacher_distills_on_mujoco_too(tmp_path):
+    """It labels from the observations alone, so DAgger runs on the MuJoCo rung itself (here a
+    fine-tune: rounds of MuJoCo episodes before PPO's steps, counted as MuJoCo steps)."""
+    source = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "n_steps": 32, "batch_size": 32, "n_epochs": 1,
+                                                 "net_arch": [8], "env_kwargs": {"history": {"travel": 64}}},
+                                 seed=0, total_timesteps=64, eval_freq=10_000, eval_episodes=2)
+    run = train(source, tmp_path / "kinematic", progress=False)
+    tuned = TrainConfig.resolve_from(run, {"distill": {"rounds": 1, "episodes": 2, "epochs": 1, "teacher": "hysteresis"}},
+                                     backend="mujoco", mujoco_preset="realistic", total_timesteps=400,
+                                     eval_freq=10_000, eval_episodes=2)
+    tuned_run = train(tuned, tmp_path / "mujoco", progress=False)
+    rows = (tuned_run / "evaluations.csv").read_text().splitlines()[1:]
+    assert [int(row.split(",")[0]) for row in rows] == [400]  # 2 MuJoCo episodes of 200 steps, no PPO steps left
+    with pytest.raises(ValueError, match="the privileged teacher needs the kinematic backend"):
+        TrainConfig.resolve_from(run, {"distill": {"teacher": "privileged"}}, backend="mujoco",
+                                 mujoco_preset="realistic")
+
+
 @pytest.mark.parametrize("change, message", [
     ({"distill": {"rounds": 0}}, "distill.rounds"),
     ({"distill": {"teacher": "band"}}, r"distill.teacher must be one of \['privileged', 'hysteresis'\]"),
@@ -110,5 +128,5 @@ def test_distill_needs_ppo_and_a_plant_to_read():
         TrainConfig.resolve("ppo", "fast", {"distill": {}})
     with pytest.raises(ValueError, match="applies to the kinematic backend"):
         TrainConfig.resolve("ppo", "fast", {"distill": {}, "randomize": RUNG}, backend="mujoco")
-    with pytest.raises(ValueError, match="distill needs the kinematic backend"):
+    with pytest.raises(ValueError, match="distill with the privileged teacher needs the kinematic backend"):
         TrainConfig.resolve("ppo", "fast", {"distill": {}}, backend="mujoco")

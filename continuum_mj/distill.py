@@ -42,10 +42,9 @@ sees too (its shape estimate, its tip-fed bias and its plans are its own memory)
 it teaches is what a policy can know.  The rounds run on the run's backend and robots: with
 the privileged teacher the kinematic backend (it has the plant that teacher reads) and its
 ``randomize`` block; with ``hysteresis`` also MuJoCo, where the teacher is the baseline as the
-leaderboard runs it (designed for `realistic`, `ladder.REALISTIC_PLANT`).  A run that starts
-from a trained policy (``--init``) rolls out the student from round 0, so DAgger on a MuJoCo
-rung fine-tunes a kinematic student with the teacher's labels on the states the student
-reaches there::
+leaderboard runs it (designed for `realistic`, `ladder.REALISTIC_PLANT`), so a kinematic
+student can go on learning from the teacher on the MuJoCo rung itself (``--init``; round 0
+is the teacher's again, its MuJoCo states, then the student's)::
 
     continuum-mj train --init RUN --backend mujoco --mujoco-preset realistic --steps 204800 \
         --set "distill={rounds: 4, episodes: 256, teacher: hysteresis, learning_rate: 3.0e-4}"
@@ -234,9 +233,8 @@ def distill(model, config, settings: DistillConfig, on_round=None) -> int:
     optimizer = torch.optim.Adam(policy.parameters(), lr=settings.learning_rate)
     rng = np.random.default_rng(config.seed)
     data_obs, data_act, data_ret, steps = [], [], [], 0
-    fine_tune = bool(getattr(config, "init_model", None))  # a trained student rolls out from round 0
     for round_ in range(settings.rounds):
-        obs, labels, rewards = _rollout(env, label, model, round_ > 0 or fine_tune, settings.noise, rng,
+        obs, labels, rewards = _rollout(env, label, model, round_ > 0, settings.noise, rng,
                                         seed=config.seed * 1000 + round_)
         steps += rewards.size
         data_obs.append(obs.reshape(-1, obs.shape[-1]))

@@ -222,18 +222,20 @@ def test_the_shipped_ppo_policy_loads_without_pickle_and_reaches_its_goals():
 
 
 def test_the_shipped_robust_policy_brings_its_history_and_meets_the_realistic_rung():
-    """ppo_robust (PPO's `fast_dr` observation, distilled by DAgger from the hysteresis baseline
-    on the kinematic plant pinned to the realistic rung): its config's history (the travel, the
-    previous observation) applied on load, on the kinematic model and on MuJoCo `realistic`
-    (measured on 500 held-out episodes: 93.8 % and 78.4 %)."""
+    """ppo_robust (PPO's `fast_dr` history with the precise observation, distilled by DAgger from
+    the hysteresis baseline on the kinematic plant pinned to the realistic rung, then PPO there):
+    its config's observation and history (the travel, the previous observation) applied on load,
+    on the kinematic model and on MuJoCo `realistic` (measured on 500 held-out episodes: 94.4 %
+    and 83.6 %; on these 50 and 40: 96 % and 85 %)."""
     robust = load_policy("shipped:ppo_robust")
     assert robust.env_kwargs["history"] == {"observations": 1, "travel": 64}
+    assert robust.env_kwargs["observation"] == "precise"
     assert "randomize" not in robust.env_kwargs  # evaluation runs the nominal models
     kinematic = evaluate_policy(robust.model, EvalProtocol(episodes=50), **robust.env_kwargs).summary()
     assert kinematic["success_final"]["value"] >= 0.85
     realistic = evaluate_policy(robust.model, EvalProtocol(episodes=40), backend="mujoco", preset="realistic",
                                 **robust.env_kwargs).summary()
-    assert realistic["success_final"]["value"] >= 0.7  # where the kinematic-only DDPG scores about 64 %
+    assert realistic["success_final"]["value"] >= 0.75  # where the kinematic-only DDPG scores about 64 %
 
 
 @pytest.mark.parametrize("override, message", [

@@ -1,25 +1,25 @@
 algo: ppo
 preset: fast_dr
-seed: 1
+seed: 2
 env_id: ContinuumReach-v0
 backend: kinematic
 mujoco_preset: null
-total_timesteps: 819200
-eval_freq: 25000
+total_timesteps: 1500000
+eval_freq: 100000
 eval_episodes: 200
 checkpoint_freq: 25000
 torch_threads: 1
 hyperparams:
   env_kwargs:
-    observation: default
+    observation: precise
     reward: bonus
     history:
       observations: 1
       travel: 64
   n_envs: 32
-  n_timesteps: 3000000
+  n_timesteps: 1500000
   policy: MlpPolicy
-  learning_rate: 0.0003
+  learning_rate: 0.0001
   n_steps: 128
   batch_size: 512
   n_epochs: 10
@@ -46,11 +46,6 @@ hyperparams:
     - 1
     commanded_curvature: 1.0
   learning_rate_schedule: linear
-  distill:
-    rounds: 8
-    episodes: 512
-    epochs: 8
-    teacher: hysteresis
-init: null
-init_model: null
+init: runs/mjdag/kin6p/ContinuumReach-v0__ppo__2__20261218-085818
+init_model: runs/mjdag/kin6p/ContinuumReach-v0__ppo__2__20261218-085818/best_model.zip
 init_buffer: false

@@ -8,6 +8,7 @@ import torch
 from continuum_mj.distill import DistillConfig, _labeller, distill, teacher_on_protocol
 from continuum_mj.evaluation import EvalProtocol
 from continuum_mj.ladder import REALISTIC_PLANT
+from continuum_mj.methods import training_cost
 from continuum_mj.training import TrainConfig, make_model, make_vec_env, train
 from continuum_mj.vector_env import ContinuumVectorEnv
 
@@ -105,6 +106,7 @@ def test_the_hysteresis_teacher_distills_on_mujoco_too(tmp_path):
     tuned_run = train(tuned, tmp_path / "mujoco", progress=False)
     rows = (tuned_run / "evaluations.csv").read_text().splitlines()[1:]
     assert [int(row.split(",")[0]) for row in rows] == [400]  # 2 MuJoCo episodes of 200 steps, no PPO steps left
+    assert training_cost(tuned_run)["steps"] == {"kinematic": 64, "mujoco": 400}  # the methods table's cost
     with pytest.raises(ValueError, match="the privileged teacher needs the kinematic backend"):
         TrainConfig.resolve_from(run, {"distill": {"teacher": "privileged"}}, backend="mujoco",
                                  mujoco_preset="realistic")

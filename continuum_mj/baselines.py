@@ -294,9 +294,8 @@ class HysteresisController(_Controller):
         seen = st["past"][0] + st["bias"]            # what the sensed tip shows: the shape `latency` steps ago
         jac = self._model.jacobian(seen, robot.lengths_array)
         residual = tip - self._model.tip(seen, robot.lengths_array)
-        step = np.swapaxes(jac, -1, -2) @ np.linalg.solve(jac @ np.swapaxes(jac, -1, -2) + 1e-4 * np.eye(jac.shape[-2]),
-                                                          residual[..., None])
-        st["bias"] = np.where(new[:, None], 0.0, st["bias"] + self.bias_gain * step[..., 0])
+        step = _task_step(jac, residual, 1e-4)
+        st["bias"] = np.where(new[:, None], 0.0, st["bias"] + self.bias_gain * step)
         st["side"][new], st["age"] = 0.0, np.where(new, 0, st["age"] + 1)
         if new.any():
             self._plan(np.flatnonzero(new), goal[new], keep_direction=False)

@@ -56,7 +56,8 @@ BASELINE_ROWS = ("jacobian", "dls_nullspace", "oracle_exact", "oracle", "hystere
 # On the obstacle task the Jacobian row and the exact oracle go straight at the goal (in task space,
 # in curvature space), blind to the obstacles: how often that collides shows that they matter.
 BASELINES_FOR = {"reach": BASELINE_ROWS, "pose": ("jacobian",), "track": ("jacobian", "dls_nullspace"),
-                 "obstacles": ("jacobian", "oracle_exact"), "reach3d": BASELINE_ROWS[:4]}
+                 "obstacles": ("jacobian", "oracle_exact"),
+                 "reach3d": tuple(name for name in BASELINE_ROWS if name != "hysteresis")}
 ENV_ID = "ContinuumReach-v0"
 REFERENCE = "oracle"  # the row whose kinematic steps to reach are the time-optimal reference
 RETRIES = 3           # Ray re-runs a trial whose worker died this many times

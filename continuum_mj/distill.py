@@ -34,7 +34,9 @@ distill={…}``): the rounds run before PPO's first rollout, in the training env
               noise: 0.1, log_std: -1.0}
 
 ``episodes`` per round (run in one batch), ``epochs`` over the aggregate after each round,
-``log_std`` the policy's exploration (log standard deviation) for PPO afterwards.
+``log_std`` the policy's exploration (log standard deviation) for PPO afterwards, ``loss``
+(`LOSSES`) ``mse`` or ``saturated`` (`action_error`: a label at a bound of the action space is
+met by any mean beyond it, as the env clips).
 ``teacher`` (`TEACHERS`): ``privileged`` (the default), `BandTeacher`; or ``hysteresis``,
 the `hysteresis` baseline designed for the training robots' plant (the ``randomize`` block
 at the middle of its ranges), which labels every state from the observations the student
@@ -76,6 +78,7 @@ class DistillConfig:
     noise: float = 0.1
     log_std: float = -1.0
     teacher: str = "privileged"
+    loss: str = "mse"
 
     @classmethod
     def from_fields(cls, fields: Mapping[str, Any] | None) -> "DistillConfig | None":
@@ -93,6 +96,15 @@ TEACHERS = {
 }
 
 
+# How the student's mean action is fit to the labels (`action_error`).
+LOSSES = {
+    "mse": "least squares on the mean action",
+    "saturated": "least squares on the action the env applies: a label at a bound of [-1, 1] is met by "
+                 "any mean between that bound and SATURATED_CAP beyond it",
+}
+SATURATED_CAP = 1.5
+
+
 # The keys' rules (continuum_mj.validation.check_field).
 _RULES: dict[str, tuple] = {
     "rounds": ("int", 1, True, 100, "rounds"),
@@ -103,6 +115,7 @@ _RULES: dict[str, tuple] = {
     "noise": ("float", 0.0, True, 1.0, "action units"),
     "log_std": ("float", -10.0, True, 2.0, ""),
     "teacher": (tuple(TEACHERS),),
+    "loss": (tuple(LOSSES),),
 }
 
 
@@ -157,6 +170,24 @@ def teacher_on_protocol(protocol, randomize: Mapping[str, Any], robot: RobotSpec
     tips = kinematics.model_of(robot).tip(teacher.plans, robot.lengths_array)
     return {"distance": info["distance"], "kappa": info["kappa"], "plans": teacher.plans.copy(),
             "plan_residual": np.linalg.norm(tips - info["goal"], axis=-1)}
+
+
+def action_error(mean: torch.Tensor, labels: torch.Tensor, loss: str) -> torch.Tensor:
+    """The student's error per action component, for the ``loss`` of `LOSSES`.
+
+    ``saturated`` fits what the env applies, the mean clipped to [-1, 1]: a label at a bound
+    (the teacher driving at the full rate, most of its labels) is met by any mean from the bound
+    to `SATURATED_CAP` beyond it, so the student can switch between the bounds as sharply as
+    the teacher does instead of rounding each switch off to a smooth least-squares ramp; the
+    cap keeps the mean where PPO's exploration afterwards still reaches inside the bounds."""
+    error = mean - labels
+    if loss == "saturated":
+        top, bottom = labels >= 1.0, labels <= -1.0
+        over = torch.clamp(mean - SATURATED_CAP, min=0.0)
+        under = torch.clamp(mean + SATURATED_CAP, max=0.0)
+        error = torch.where(top, torch.clamp(error, max=0.0) + over, error)
+        error = torch.where(bottom, torch.clamp(error, min=0.0) + under, error)
+    return error
 
 
 def _returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
@@ -249,7 +280,8 @@ def distill(model, config, settings: DistillConfig, on_round=None) -> int:
             for batch in torch.randperm(len(x), generator=generator).split(settings.batch_size):
                 mean = policy.get_distribution(x[batch]).distribution.mean
                 value = policy.predict_values(x[batch]).squeeze(-1)
-                loss = torch.mean((mean - y[batch]) ** 2) + 0.5 * torch.mean((value - v[batch]) ** 2)
+                error = action_error(mean, y[batch], settings.loss)
+                loss = torch.mean(error ** 2) + 0.5 * torch.mean((value - v[batch]) ** 2)
                 optimizer.zero_grad()
                 loss.backward()
                 optimizer.step()

@@ -262,9 +262,10 @@ class ContinuumEnv(gym.Env):
     ``paths``, a subset of ["circle", "figure8", "curve"], and ``horizon``, the steps over
     which a path's feasibility is checked; obstacles: ``obstacles``, ``obstacle_radius``,
     ``robot_radius``, ``horizon``).
-    ``history={"observations": k, "actions": m, "travel": c}`` appends the previous k
-    observations, the last m actions and each curvature's command travel since its last
-    reversal (the memory of tendon friction) to the observation (`continuum_mj.history`).
+    ``history={"observations": k, "actions": m, "travel": c, "first": f}`` appends the previous k
+    observations, the episode's first one (f = 1), the last m actions and each curvature's
+    command travel since its last reversal (the memory of tendon friction) to the observation
+    (`continuum_mj.history`).
     ``randomize`` (kinematic backend) makes every episode's robot a different imperfect one:
     lag, rate gain, offsets, backlash, length errors, sensor noise and latency drawn from
     ranges (`continuum_mj.randomization`); ``info`` and the reward stay the true values.

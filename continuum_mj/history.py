@@ -2,12 +2,17 @@
 
 With an actuator lag, sensor latency or tendon friction the present observation does
 not tell where the robot is going (the lagged command, the shape inside its friction
-band, the chain's velocities).  ``history={"observations": k, "actions": m, "travel": c}``
-(an env argument, both envs; every key optional) appends the previous k observations, the
-last m actions, newest first, and each curvature's travel since its last reversal to every
-observation::
+band, the chain's velocities).  ``history={"observations": k, "actions": m, "travel": c,
+"first": f}`` (an env argument, both envs; every key optional) appends the previous k
+observations, the episode's first observation (f = 1), the last m actions, newest first, and
+each curvature's travel since its last reversal to every observation::
 
-    [obs_t, obs_{t-1}, ..., obs_{t-k}, a_{t-1}, ..., a_{t-m}, r_1, ..., r_n]
+    [obs_t, obs_{t-1}, ..., obs_{t-k}, (obs_0), a_{t-1}, ..., a_{t-m}, r_1, ..., r_n]
+
+The first observation is where the episode started from (at rest, so shape and command
+agree) and its goal: what a controller that plans once, at the start, decides its plan from,
+so a policy that imitates one (`continuum_mj.distill`) sees what the plan it follows
+depends on all the way through the episode.
 
 The travel is the memory of tendon friction.  Inside a friction band the shape stays
 put while the command moves, and how far the command has gone since it last changed
@@ -36,15 +41,16 @@ import numpy as np
 from continuum_mj.validation import check_block, check_field
 
 
-KEYS = ("observations", "actions", "travel")
+KEYS = ("observations", "actions", "travel", "first")
+_LONGEST = {"observations": 64, "actions": 64, "travel": 64, "first": 1}  # first: a flag (0 or 1)
 
 
-def history_lengths(history: Mapping[str, Any] | None) -> tuple[int, int, int]:
-    """(observations, actions, travel) from a ``history`` option, checked; zeros for none."""
+def history_lengths(history: Mapping[str, Any] | None) -> tuple[int, int, int, int]:
+    """(observations, actions, travel, first) from a ``history`` option, checked; zeros for none."""
     if history is None:
-        return 0, 0, 0
+        return 0, 0, 0, 0
     check_block("history", history, sorted(KEYS), "like {observations: 2, actions: 2}")
-    return tuple(check_field("history", key, history.get(key, 0), ("int", 0, True, 64, "control steps"))
+    return tuple(check_field("history", key, history.get(key, 0), ("int", 0, True, _LONGEST[key], "control steps"))
                  for key in KEYS)
 
 
@@ -52,27 +58,30 @@ class History:
     """The past observations and actions of ``num`` robots (see the module docstring)."""
 
     def __init__(self, num: int, obs_dim: int, act_dim: int, observations: int = 0, actions: int = 0,
-                 travel: int = 0):
+                 travel: int = 0, first: int = 0):
         self.observations, self.actions, self.travel = int(observations), int(actions), int(travel)
         self._obs = np.zeros((int(num), self.observations + 1, obs_dim), np.float32)
+        self._first = np.zeros((int(num), int(first), obs_dim), np.float32)
         self._act = np.zeros((int(num), self.actions, act_dim), np.float32)
         # Signed travel since the last reversal, in full-rate steps (unscaled, unclipped).
         self._travel = np.zeros((int(num), act_dim if self.travel else 0), np.float64)
 
     @property
     def size(self) -> int:
-        return self._obs.shape[1] * self._obs.shape[2] + self._act.shape[1] * self._act.shape[2] + \
-            self._travel.shape[1]
+        return (self._obs.shape[1] + self._first.shape[1]) * self._obs.shape[2] + \
+            self._act.shape[1] * self._act.shape[2] + self._travel.shape[1]
 
     def bounds(self, low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The augmented observation's bounds from the plain one's (actions and travel are in [-1, 1])."""
-        reps, width = self.observations + 1, self.actions * self._act.shape[2] + self._travel.shape[1]
+        reps = self.observations + 1 + self._first.shape[1]
+        width = self.actions * self._act.shape[2] + self._travel.shape[1]
         return (np.concatenate([np.tile(low, reps), -np.ones(width)]),
                 np.concatenate([np.tile(high, reps), np.ones(width)]))
 
     def reset(self, rows: np.ndarray, obs: np.ndarray) -> None:
         """Robots ``rows`` start an episode with observations ``obs`` (len(rows), obs_dim)."""
         self._obs[rows] = np.asarray(obs, np.float32)[:, None, :]
+        self._first[rows] = np.asarray(obs, np.float32)[:, None, :]
         self._act[rows] = 0.0
         self._travel[rows] = 0.0
 
@@ -92,17 +101,20 @@ class History:
 
     def view(self, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
         """The augmented observations of ``rows``, (len(rows), size)."""
-        obs, act = self._obs[rows], self._act[rows]
+        obs, first, act = self._obs[rows], self._first[rows], self._act[rows]
         travel = np.clip(self._travel[rows] / max(self.travel, 1), -1.0, 1.0).astype(np.float32)
-        return np.concatenate([obs.reshape(len(obs), -1), act.reshape(len(act), -1), travel], axis=1)
+        return np.concatenate([obs.reshape(len(obs), -1), first.reshape(len(first), -1), act.reshape(len(act), -1),
+                               travel], axis=1)
 
     def get_state(self) -> dict[str, np.ndarray]:
-        return {"obs": self._obs.copy(), "act": self._act.copy(), "travel": self._travel.copy()}
+        return {"obs": self._obs.copy(), "act": self._act.copy(), "travel": self._travel.copy(),
+                "first": self._first.copy()}
 
     def set_state(self, state: Mapping[str, np.ndarray]) -> None:
         self._obs[...] = state["obs"]
         self._act[...] = state["act"]
         self._travel[...] = state.get("travel", 0.0)
+        self._first[...] = state.get("first", 0.0)
 
 
 def make_history(history: Mapping[str, Any] | None, num: int, obs_dim: int, act_dim: int) -> History | None:

@@ -40,6 +40,7 @@ API = [
     ("backend name", lambda: make(backend="quantum"), "unknown backend 'quantum'"),
     ("randomize key", lambda: make(randomize={"wobble": [0, 1]}), "unknown randomize key(s) ['wobble']"),
     ("history key", lambda: make(history={"frames": 2}), "unknown history key(s) ['frames']"),
+    ("history first", lambda: make(history={"first": 2}), "history.first must be"),
     ("observation mode", lambda: make(observation="pixels"), "observation must be one of"),
     ("reward mode", lambda: make(reward="joy"), "reward must be one of"),
     ("tolerance", lambda: make(tolerance=-0.01), "tolerance must be a positive number"),

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 import torch
 
-from continuum_mj.distill import DistillConfig, _labeller, distill, teacher_on_protocol
+from continuum_mj.distill import (SATURATED_CAP, DistillConfig, _labeller, action_error, distill,
+                                  teacher_on_protocol)
 from continuum_mj.evaluation import EvalProtocol
 from continuum_mj.ladder import REALISTIC_PLANT
 from continuum_mj.methods import training_cost
@@ -58,22 +59,35 @@ def _labels_error(model, config, teacher, seed=123):
     return float(np.mean(errors))
 
 
-@pytest.mark.parametrize("teacher", ["privileged", "hysteresis"])
-def test_dagger_moves_the_student_toward_the_teacher(teacher):
+@pytest.mark.parametrize("teacher, loss", [("privileged", "mse"), ("hysteresis", "mse"), ("hysteresis", "saturated")])
+def test_dagger_moves_the_student_toward_the_teacher(teacher, loss):
     """Either teacher: the one that reads the plant, or the hysteresis baseline that reads only
-    the observations."""
+    the observations; either loss (the gap is measured on the clipped action, which both fit)."""
     config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "batch_size": 256, "net_arch": [64, 64], "randomize": RUNG,
                                                  "env_kwargs": {"history": {"travel": 64}}}, seed=0)
     torch.manual_seed(0)
     model = make_model(config, make_vec_env(config, None), None)
     before = _labels_error(model, config, teacher)
     rounds = []
-    steps = distill(model, config, DistillConfig(rounds=2, episodes=32, epochs=4, log_std=-1.5, teacher=teacher),
+    steps = distill(model, config, DistillConfig(rounds=2, episodes=32, epochs=4, log_std=-1.5, teacher=teacher,
+                                                 loss=loss),
                     rounds.append)
     assert steps == 2 * 32 * 200 and rounds == [32 * 200, 2 * 32 * 200]
     after = _labels_error(model, config, teacher)
     assert after < 0.5 * before, (before, after)
     assert np.allclose(model.policy.log_std.detach().numpy(), -1.5)
+
+
+def test_the_saturated_loss_counts_a_mean_beyond_a_saturated_label_as_on_it():
+    """A label at +1 or -1 is met by any mean from the bound to SATURATED_CAP beyond it (the env
+    clips there), missed by the shortfall inside and by the overshoot past the cap; a label inside
+    the bounds is plain least squares, as with ``mse``."""
+    labels = torch.tensor([1.0, 1.0, 1.0, 1.0, -1.0, -1.0, 0.2, 0.2])
+    mean = torch.tensor([0.5, 1.0, 1.4, 2.0, -1.3, 0.0, 0.5, 1.4])
+    assert SATURATED_CAP == 1.5
+    assert torch.allclose(action_error(mean, labels, "saturated"),
+                          torch.tensor([-0.5, 0.0, 0.0, 0.5, 0.0, 1.0, 0.3, 1.2]))
+    assert torch.allclose(action_error(mean, labels, "mse"), mean - labels)
 
 
 def test_a_distill_block_runs_before_ppo_and_counts_in_the_run(tmp_path):
@@ -116,6 +130,7 @@ def test_the_hysteresis_teacher_distills_on_mujoco_too(tmp_path):
     ({"distill": {"rounds": 0}}, "distill.rounds"),
     ({"distill": {"teacher": "band"}}, r"distill.teacher must be one of \['privileged', 'hysteresis'\]"),
     ({"distill": {"student": "band"}}, "unknown distill key"),
+    ({"distill": {"loss": "huber"}}, r"distill.loss must be one of \['mse', 'saturated'\]"),
     ({"distill": [4]}, "distill must be a mapping"),
 ])
 def test_bad_distill_blocks_are_refused_by_name(change, message):

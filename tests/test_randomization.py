@@ -154,6 +154,30 @@ def test_history_is_the_same_on_the_single_and_the_vectorised_env(mode):
     vector.close()
 
 
+def test_the_first_observation_stays_in_the_history_until_each_sub_env_restarts():
+    """history.first: the episode's first observation after the past ones, the same all episode on
+    the single and the vectorised env, and a sub-env's own new first one after its autoreset."""
+    history = {"observations": 1, "first": 1, "actions": 1}
+    vector = ContinuumReachVectorEnv(2, history=history, max_episode_steps=4, autoreset_mode="same_step")
+    singles = [ContinuumReachEnv(history=history) for _ in range(2)]
+    d = ContinuumReachEnv().observation_space.shape[0]
+    assert vector.single_observation_space.shape == (3 * d + 3,)
+    obs, _ = vector.reset(seed=5)
+    np.testing.assert_array_equal(obs, [env.reset(seed=5 + i)[0] for i, env in enumerate(singles)])
+    first = obs[:, :d].copy()
+    rng = np.random.default_rng(1)
+    for t in range(10):
+        actions = rng.uniform(-1, 1, (2, 3)).astype(np.float32)
+        obs, _, _, truncated, _ = vector.step(actions)
+        if truncated.all():  # restarted in the same step: the new episode's first observation
+            first = obs[:, :d].copy()
+        elif t < 3:  # the first episode, step by step as on the single envs
+            np.testing.assert_array_equal(obs, [env.step(a)[0] for env, a in zip(singles, actions)])
+        np.testing.assert_array_equal(obs[:, 2 * d:3 * d], first)
+        assert not np.array_equal(obs[:, :d], first) or truncated.all()
+    vector.close()
+
+
 def test_history_with_randomisation_single_equals_vectorised_step_by_step():
     kwargs = {"history": {"observations": 1, "actions": 2, "travel": 8}, "randomize": FULL}
     vector = ContinuumReachVectorEnv(2, autoreset_mode="disabled", **kwargs)

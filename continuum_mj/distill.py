@@ -36,7 +36,12 @@ distill={…}``): the rounds run before PPO's first rollout, in the training env
 ``episodes`` per round (run in one batch), ``epochs`` over the aggregate after each round,
 ``log_std`` the policy's exploration (log standard deviation) for PPO afterwards, ``loss``
 (`LOSSES`) ``mse`` or ``saturated`` (`action_error`: a label at a bound of the action space is
-met by any mean beyond it, as the env clips).
+met by any mean beyond it, as the env clips).  The band-aware teachers drive at the full rate
+nearly all the time (96 % of the `hysteresis` teacher's labels on its student's validation
+episodes are at ±1), and a least-squares student rounds their switches off: on those steps it
+drove at the full rate 26 % of the time (the ``saturated`` student: 43 %).  With ``saturated``
+six rounds reached 80.0, 80.2, 80.2 % on MuJoCo `realistic` (seeds 0-2) against the least-squares
+77.4 % (seed 0; 500 held-out episodes; the README's methods table).
 ``teacher`` (`TEACHERS`): ``privileged`` (the default), `BandTeacher`; or ``hysteresis``,
 the `hysteresis` baseline designed for the training robots' plant (the ``randomize`` block
 at the middle of its ranges), which labels every state from the observations the student

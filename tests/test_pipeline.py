@@ -223,10 +223,11 @@ def test_the_shipped_ppo_policy_loads_without_pickle_and_reaches_its_goals():
 
 def test_the_shipped_robust_policy_brings_its_history_and_meets_the_realistic_rung():
     """ppo_robust (PPO's `fast_dr` history with the precise observation, distilled by DAgger from
-    the hysteresis baseline on the kinematic plant pinned to the realistic rung, then PPO there):
-    its config's observation and history (the travel, the previous observation) applied on load,
-    on the kinematic model and on MuJoCo `realistic` (measured on 500 held-out episodes: 94.4 %
-    and 83.6 %; on these 50 and 40: 96 % and 85 %)."""
+    the hysteresis baseline on the kinematic plant pinned to the realistic rung with the saturated
+    loss, then PPO on narrow randomisation around that plant): its config's observation and
+    history (the travel, the previous observation) applied on load, on the kinematic model and on
+    MuJoCo `realistic` (measured on 500 held-out episodes: 95.8 % and 83.6 %; on these 50 and 40:
+    98 % and 82.5 %)."""
     robust = load_policy("shipped:ppo_robust")
     assert robust.env_kwargs["history"] == {"observations": 1, "travel": 64}
     assert robust.env_kwargs["observation"] == "precise"

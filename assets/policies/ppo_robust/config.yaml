@@ -1,6 +1,6 @@
 algo: ppo
 preset: fast_dr
-seed: 2
+seed: 0
 env_id: ContinuumReach-v0
 backend: kinematic
 mujoco_preset: null
@@ -33,11 +33,20 @@ hyperparams:
   activation_fn: tanh
   randomize:
     actuator_lag:
-    - 0.1
-    - 0.1
+    - 0.05
+    - 0.15
     backlash:
-    - 3.0
-    - 3.0
+    - 2.5
+    - 3.5
+    rate_gain:
+    - 0.9
+    - 1.1
+    kappa_offset:
+    - -1.0
+    - 1.0
+    length_error:
+    - -0.02
+    - 0.02
     tip_noise:
     - 1.0
     - 1.0
@@ -46,6 +55,6 @@ hyperparams:
     - 1
     commanded_curvature: 1.0
   learning_rate_schedule: linear
-init: runs/mjdag/kin6p/ContinuumReach-v0__ppo__2__20261218-085818
-init_model: runs/mjdag/kin6p/ContinuumReach-v0__ppo__2__20261218-085818/best_model.zip
+init: runs/sat/kin/ContinuumReach-v0__ppo__0__20261218-103511
+init_model: runs/sat/kin/ContinuumReach-v0__ppo__0__20261218-103511/best_model.zip
 init_buffer: false

@@ -42,7 +42,7 @@ from continuum_mj.validation import check_block, check_field
 
 
 KEYS = ("observations", "actions", "travel", "first")
-_LONGEST = {"observations": 64, "actions": 64, "travel": 64, "first": 1}  # first: a flag (0 or 1)
+_RULES = {key: ("int", 0, True, 64, "control steps") for key in KEYS[:3]} | {"first": ("int", 0, True, 1, "a flag")}
 
 
 def history_lengths(history: Mapping[str, Any] | None) -> tuple[int, int, int, int]:
@@ -50,8 +50,7 @@ def history_lengths(history: Mapping[str, Any] | None) -> tuple[int, int, int, i
     if history is None:
         return 0, 0, 0, 0
     check_block("history", history, sorted(KEYS), "like {observations: 2, actions: 2}")
-    return tuple(check_field("history", key, history.get(key, 0), ("int", 0, True, _LONGEST[key], "control steps"))
-                 for key in KEYS)
+    return tuple(check_field("history", key, history.get(key, 0), _RULES[key]) for key in KEYS)
 
 
 class History:

@@ -12,7 +12,9 @@ each curvature's travel since its last reversal to every observation::
 The first observation is where the episode started from (at rest, so shape and command
 agree) and its goal: what a controller that plans once, at the start, decides its plan from,
 so a policy that imitates one (`continuum_mj.distill`) sees what the plan it follows
-depends on all the way through the episode.
+depends on all the way through the episode.  Measured, it did not help there: the six-round
+saturated-loss DAgger of the README's fifth round scored 75.2 % on MuJoCo `realistic` with it
+and 80.0 % without (seed 0, 500 held-out episodes).
 
 The travel is the memory of tendon friction.  Inside a friction band the shape stays
 put while the command moves, and how far the command has gone since it last changed

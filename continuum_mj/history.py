@@ -43,8 +43,10 @@ import numpy as np
 from continuum_mj.validation import check_block, check_field
 
 
-KEYS = ("observations", "actions", "travel", "first")
-_RULES = {key: ("int", 0, True, 64, "control steps") for key in KEYS[:3]} | {"first": ("int", 0, True, 1, "a flag")}
+# Each key's rule (continuum_mj.validation.check_field): three lengths and a flag.
+_RULES = {"observations": ("int", 0, True, 64, "control steps"), "actions": ("int", 0, True, 64, "control steps"),
+          "travel": ("int", 0, True, 64, "control steps"), "first": ("int", 0, True, 1, "a flag")}
+KEYS = tuple(_RULES)
 
 
 def history_lengths(history: Mapping[str, Any] | None) -> tuple[int, int, int, int]:
@@ -69,15 +71,18 @@ class History:
 
     @property
     def size(self) -> int:
-        return (self._obs.shape[1] + self._first.shape[1]) * self._obs.shape[2] + \
-            self._act.shape[1] * self._act.shape[2] + self._travel.shape[1]
+        return self._frames * self._obs.shape[2] + self._act.shape[1] * self._act.shape[2] + self._travel.shape[1]
+
+    @property
+    def _frames(self) -> int:
+        """The observations in the augmented one: the present, the past ones and the first."""
+        return self._obs.shape[1] + self._first.shape[1]
 
     def bounds(self, low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The augmented observation's bounds from the plain one's (actions and travel are in [-1, 1])."""
-        reps = self.observations + 1 + self._first.shape[1]
         width = self.actions * self._act.shape[2] + self._travel.shape[1]
-        return (np.concatenate([np.tile(low, reps), -np.ones(width)]),
-                np.concatenate([np.tile(high, reps), np.ones(width)]))
+        return (np.concatenate([np.tile(low, self._frames), -np.ones(width)]),
+                np.concatenate([np.tile(high, self._frames), np.ones(width)]))
 
     def reset(self, rows: np.ndarray, obs: np.ndarray) -> None:
         """Robots ``rows`` start an episode with observations ``obs`` (len(rows), obs_dim)."""

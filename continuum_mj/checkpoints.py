@@ -10,8 +10,8 @@ A checkpoint at N steps is, in the run's ``checkpoints/`` folder:
   the random generators (Python's, numpy's global one, torch's, the action space's), the
   action noise's state, the training env's full state (robots, goals, episode clocks, goal
   generators, sensor), SB3's counters and its last observation, the episode statistics, the
-  callbacks' clocks and best score, and how many rows ``monitor.csv`` and
-  ``evaluations.csv`` had.
+  callbacks' clocks and best score, a recurrent policy's memory of the episodes in progress
+  (``ppo_lstm``'s LSTM states), and how many rows ``monitor.csv`` and ``evaluations.csv`` had.
 
 Written in that order, each file atomically: the state file, last, marks the checkpoint
 complete.  It is taken at the start of a rollout, after the previous step's gradient
@@ -105,8 +105,16 @@ def capture(model, callbacks: dict[str, Any], rows: dict[str, int]) -> dict[str,
         "monitor": {"returns": monitor.episode_returns, "lengths": monitor.episode_lengths,
                     "count": monitor.episode_count},
         "env": monitor.venv.get_state(),
+        "lstm_states": _lstm_states(model),
         "callbacks": callbacks, "rows": rows,
     }
+
+
+def _lstm_states(model) -> list[np.ndarray] | None:
+    """A recurrent policy's memory of the episodes in progress (ppo_lstm: the actor's and the
+    critic's hidden and cell states, in that order); None for the others."""
+    states = getattr(model, "_last_lstm_states", None)
+    return None if states is None else [tensor.cpu().numpy() for pair in states for tensor in pair]
 
 
 def save(model, folder: Path, callbacks: dict[str, Any], rows: dict[str, int], best: Path | None) -> None:
@@ -174,6 +182,11 @@ def restore(model, model_path: Path, state: dict[str, Any]) -> None:
     monitor.episode_lengths = np.asarray(state["monitor"]["lengths"])
     monitor.episode_count = int(state["monitor"]["count"])
     monitor.venv.set_state(state["env"])
+    if state.get("lstm_states") is not None:
+        from sb3_contrib.common.recurrent.type_aliases import RNNStates
+
+        h_pi, c_pi, h_vf, c_vf = (torch.as_tensor(np.asarray(a), dtype=torch.float32) for a in state["lstm_states"])
+        model._last_lstm_states = RNNStates((h_pi, c_pi), (h_vf, c_vf))
 
 
 def _stored(buffer, data):

@@ -67,6 +67,7 @@ import torch
 
 from continuum_mj.baselines import HysteresisController, nearest_solution
 from continuum_mj.friction_band import hold_action, reachable_box
+from continuum_mj.policies import EpisodeActions
 from continuum_mj.spec import RobotSpec
 from continuum_mj.validation import check_block, check_field
 
@@ -229,10 +230,11 @@ def _rollout(env, label, policy, student: bool, noise: float, rng: np.random.Gen
     """One batch of episodes in lockstep: the observations, the teacher's labels and the rewards, (T, B, ...)."""
     obs, info = env.reset(seed=seed)
     observations, labels, rewards = [], [], []
+    actions = EpisodeActions(policy)
     for t in range(env.max_episode_steps):
         target = label(obs, info, t == 0)
         if student:
-            action, _ = policy.predict(obs, deterministic=True)
+            action = actions(obs)
             action = np.clip(action + noise * rng.standard_normal(action.shape), -1.0, 1.0)
         else:
             action = target
@@ -241,6 +243,26 @@ def _rollout(env, label, policy, student: bool, noise: float, rng: np.random.Gen
         obs, reward, _, _, info = env.step(np.asarray(action, dtype=np.float32))
         rewards.append(reward)
     return np.stack(observations), np.stack(labels), np.stack(rewards)
+
+
+def _recurrent(policy) -> bool:
+    """Whether ``policy`` keeps a memory through the episode (``ppo_lstm``'s LSTM policy)."""
+    return hasattr(policy, "lstm_actor")
+
+
+def _student(policy, x: torch.Tensor, recurrent: bool) -> tuple[torch.Tensor, torch.Tensor]:
+    """The student's mean actions and values at observations ``x``: single steps (n, D), or for
+    a recurrent policy whole episodes (n, T, D), run from a fresh memory at their first step
+    as `EpisodeActions` runs them."""
+    if not recurrent:
+        return policy.get_distribution(x).distribution.mean, policy.predict_values(x).squeeze(-1)
+    n, steps = x.shape[:2]
+    layers, _, width = policy.lstm_hidden_state_shape
+    fresh = (torch.zeros(layers, n, width), torch.zeros(layers, n, width))
+    flat, starts = x.flatten(0, 1), torch.zeros(n * steps)  # (a fresh memory needs no reset inside)
+    distribution, _ = policy.get_distribution(flat, fresh, starts)
+    value = policy.predict_values(flat, fresh, starts)
+    return distribution.distribution.mean.reshape(n, steps, -1), value.reshape(n, steps)
 
 
 def check_distill_run(config, teacher: str | None = None) -> None:
@@ -266,6 +288,7 @@ def distill(model, config, settings: DistillConfig, on_round=None) -> int:
     env = ContinuumVectorEnv(settings.episodes, kwargs.pop("backend"), autoreset_mode="disabled", **kwargs)
     label = _labeller(settings.teacher, env, config.hyperparams.get("randomize"))
     policy, gamma = model.policy, float(model.gamma)
+    recurrent = _recurrent(policy)
     optimizer = torch.optim.Adam(policy.parameters(), lr=settings.learning_rate)
     rng = np.random.default_rng(config.seed)
     data_obs, data_act, data_ret, steps = [], [], [], 0
@@ -273,18 +296,22 @@ def distill(model, config, settings: DistillConfig, on_round=None) -> int:
         obs, labels, rewards = _rollout(env, label, model, round_ > 0, settings.noise, rng,
                                         seed=config.seed * 1000 + round_)
         steps += rewards.size
-        data_obs.append(obs.reshape(-1, obs.shape[-1]))
-        data_act.append(labels.reshape(-1, labels.shape[-1]))
-        data_ret.append(_returns(rewards, gamma).reshape(-1))
-        x = torch.as_tensor(np.concatenate(data_obs), dtype=torch.float32)
-        y = torch.as_tensor(np.concatenate(data_act), dtype=torch.float32)
-        v = torch.as_tensor(np.concatenate(data_ret), dtype=torch.float32)
+        data_obs.append(obs)
+        data_act.append(labels)
+        data_ret.append(_returns(rewards, gamma))
+        if recurrent:  # whole episodes (E, T, ...), in batches of about batch_size steps
+            x, y, v = (torch.as_tensor(np.concatenate(data, axis=1).swapaxes(0, 1), dtype=torch.float32)
+                       for data in (data_obs, data_act, data_ret))
+            per_batch = max(1, settings.batch_size // x.shape[1])
+        else:  # single steps (T * B per round, time-major), in batches of batch_size
+            x, y, v = (torch.as_tensor(np.concatenate([d.reshape(-1, *d.shape[2:]) for d in data]), dtype=torch.float32)
+                       for data in (data_obs, data_act, data_ret))
+            per_batch = settings.batch_size
         generator = torch.Generator().manual_seed(config.seed + round_)
         policy.set_training_mode(True)
         for _ in range(settings.epochs):
-            for batch in torch.randperm(len(x), generator=generator).split(settings.batch_size):
-                mean = policy.get_distribution(x[batch]).distribution.mean
-                value = policy.predict_values(x[batch]).squeeze(-1)
+            for batch in torch.randperm(len(x), generator=generator).split(per_batch):
+                mean, value = _student(policy, x[batch], recurrent)
                 error = action_error(mean, y[batch], settings.loss)
                 loss = torch.mean(error ** 2) + 0.5 * torch.mean((value - v[batch]) ** 2)
                 optimizer.zero_grad()

@@ -38,6 +38,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from continuum_mj.io import atomic_write_json
+from continuum_mj.policies import EpisodeActions
 from continuum_mj.spec import RobotSpec
 from continuum_mj.tasks import Task, make_task, own_fields
 from continuum_mj.envs import robot_from
@@ -427,9 +428,9 @@ def _run_batch(policy, env: ContinuumVectorEnv, starts, goal_options: Mapping[st
         from continuum_mj.progress import progress_bar
 
         steps = progress_bar(steps, desc=f"evaluate {progress_label}", unit="step", leave=False)
+    actions = EpisodeActions(policy)
     for _ in steps:
-        action, _ = policy.predict(obs, deterministic=True)
-        obs, _, _, truncated, info = env.step(action)
+        obs, _, _, truncated, info = env.step(actions(obs))
         for key in record:
             record[key].append(info[key])
         if "physics_failure" in info:

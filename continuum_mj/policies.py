@@ -8,6 +8,7 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from continuum_mj.assets_io import assets_dir
@@ -32,6 +33,28 @@ class LoadedPolicy:
     @property
     def name(self) -> str:
         return self.path.parent.name if self.path.name in ("model.zip", "best_model.zip") else self.path.stem
+
+
+class EpisodeActions:
+    """A policy's actions through one batch of episodes run in lockstep, from their first step.
+
+    ``actions(obs)`` calls the policy's ``predict(obs, state, episode_start, deterministic)``
+    and feeds the state it returns back in: a recurrent policy (``ppo_lstm``) keeps its memory
+    through the episodes and starts it afresh at the first call; a feed-forward policy or a
+    baseline returns no state and is called as before.  A new batch of episodes takes a new
+    instance.  The one place an episode's steps call a policy (evaluation, videos, DAgger)."""
+
+    def __init__(self, policy, deterministic: bool = True):
+        self.policy, self.deterministic = policy, deterministic
+        self._state, self._start = None, True
+
+    def __call__(self, observation):
+        count = len(observation) if getattr(observation, "ndim", 1) > 1 else 1
+        action, self._state = self.policy.predict(observation, state=self._state,
+                                                  episode_start=np.full(count, self._start),
+                                                  deterministic=self.deterministic)
+        self._start = False
+        return action
 
 
 def shipped_policy_dir(name: str = SHIPPED_POLICY) -> Path:

@@ -30,6 +30,7 @@ import numpy as np  # noqa: E402
 
 from continuum_mj import kinematics  # noqa: E402
 from continuum_mj.backends.mujoco_model import (JointLayout, build_model_spec, preset_config)  # noqa: E402
+from continuum_mj.policies import EpisodeActions  # noqa: E402
 from continuum_mj.spec import RobotSpec  # noqa: E402
 
 GOAL_RGBA = (0.85, 0.1, 0.1, 1.0)
@@ -297,9 +298,9 @@ def episode_frames(policy, renderer: SceneRenderer, start: np.ndarray, goal: np.
             frames.append(renderer.frame(env, record_trail=True, label=label))
 
         env.frame_hook = (frames_per_step, grab)
+        actions = EpisodeActions(policy)
         for _ in range(horizon):
-            action, _ = policy.predict(obs, deterministic=True)
-            obs, _, terminated, truncated, _ = env.step(action)
+            obs, _, terminated, truncated, _ = env.step(actions(obs))
             if terminated or truncated:
                 break
         return frames

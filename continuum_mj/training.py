@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 import torch
 import yaml
+from sb3_contrib import RecurrentPPO
 from stable_baselines3 import DDPG, PPO, SAC, TD3
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise, VectorizedActionNoise
@@ -38,8 +39,11 @@ from continuum_mj.policies import read_run_config
 from continuum_mj.sb3_vec import Sb3VecEnv
 from continuum_mj.validation import check_field, parse_pairs
 
-ALGOS = ("ddpg", "td3", "sac", "ppo")
+ALGOS = ("ddpg", "td3", "sac", "ppo", "ppo_lstm")
 OFF_POLICY = ("ddpg", "td3", "sac")  # with a replay buffer; PPO learns from its own rollouts
+ON_POLICY = ("ppo", "ppo_lstm")  # PPO, and PPO with an LSTM policy (sb3-contrib's RecurrentPPO)
+# The policy class of each algorithm (rl-zoo3's names): ppo_lstm's keeps an LSTM state per episode.
+POLICY = {"ppo_lstm": "MlpLstmPolicy"}
 _WITH_NOISE = ("ddpg", "td3")  # deterministic actors explored with action noise
 # Periodic evaluation during training (and the choice of best_model.zip) uses
 # episodes from this seed, distinct from the held-out test protocol's.
@@ -48,7 +52,7 @@ PRESETS = ("paper", "fast", "precise", "fast_dr")
 # Keys of a config that are ours; everything else goes to the SB3 algorithm.
 _OWN_KEYS = {"env_kwargs", "n_envs", "n_timesteps", "policy", "noise_type", "noise_std", "noise_theta",
              "net_arch", "activation_fn", "actor_learning_rate", "critic_learning_rate", "randomize",
-             "critic_warmup", "learning_rate_schedule", "distill"}
+             "critic_warmup", "learning_rate_schedule", "distill", "lstm_hidden_size"}
 
 
 # Rules (`continuum_mj.validation`) for our keys and the ones every algorithm here shares;
@@ -65,11 +69,11 @@ _HYPER_RULES: dict[str, tuple] = {
     "learning_starts": ("int", 0, True, None, "steps"),
     "critic_warmup": ("int", 0, True, None, "steps"),
     "train_freq": ("int", 1, True, None, "steps"),
+    "lstm_hidden_size": ("int", 1, True, 4096, "units"),
     "noise_std": ("float", 0.0, True, None, ""),
     "noise_theta": ("float", 0.0, True, None, ""),
     "noise_type": (("normal", "ornstein-uhlenbeck"),),
     "activation_fn": (("relu", "tanh"),),
-    "policy": (("MlpPolicy",),),
     "learning_rate_schedule": (("constant", "linear"),),
 }
 _ENV_KEYS = ("observation", "reward", "tolerance", "terminate_on_success", "sensing", "history", "task_options")
@@ -102,9 +106,13 @@ def check_hyperparams(algo: str, hyper: dict[str, Any], env_id: str = ENV_ID) ->
         elif key == "distill":
             from continuum_mj.distill import DistillConfig
 
-            if algo != "ppo":
-                raise ValueError(f"hyperparameter.distill pretrains a PPO policy, not {algo}")
+            if algo not in ON_POLICY:
+                raise ValueError(f"hyperparameter.distill pretrains a PPO policy (ppo, ppo_lstm), not {algo}")
             DistillConfig.from_fields(value)
+        elif key == "policy" and value != POLICY.get(algo, "MlpPolicy"):
+            raise ValueError(f"hyperparameter.policy of {algo} is {POLICY.get(algo, 'MlpPolicy')!r}, got {value!r}")
+        elif key == "lstm_hidden_size" and algo != "ppo_lstm":
+            raise ValueError(f"hyperparameter.lstm_hidden_size is the width of ppo_lstm's LSTM; {algo} has none")
         elif key == "noise_type" and value is None:
             continue
         elif key in _HYPER_RULES:
@@ -177,7 +185,7 @@ class WarmSAC(_WarmupWithPolicy, SAC):
     pass
 
 
-ALGO_CLASSES = {"ddpg": SplitDDPG, "td3": SplitTD3, "sac": WarmSAC, "ppo": PPO}
+ALGO_CLASSES = {"ddpg": SplitDDPG, "td3": SplitTD3, "sac": WarmSAC, "ppo": PPO, "ppo_lstm": RecurrentPPO}
 
 
 def task_of(env_id: str) -> str:
@@ -369,6 +377,8 @@ def make_model(config: TrainConfig, env, run_dir: Path | None):
     algo_kwargs = {k: v for k, v in hyper.items() if k not in _OWN_KEYS}
     activation = {"relu": torch.nn.ReLU, "tanh": torch.nn.Tanh}[hyper.get("activation_fn", "relu")]
     policy_kwargs = {"net_arch": list(hyper.get("net_arch", [256, 256])), "activation_fn": activation}
+    if "lstm_hidden_size" in hyper:
+        policy_kwargs["lstm_hidden_size"] = int(hyper["lstm_hidden_size"])
     if config.algo in _WITH_NOISE:
         algo_kwargs["action_noise"] = _action_noise(hyper, env.action_space.shape[0], env.num_envs)
         if "critic_learning_rate" in hyper:
@@ -388,7 +398,7 @@ def make_model(config: TrainConfig, env, run_dir: Path | None):
             tb = str(run_dir / "tb")
         except ImportError:
             tb = None
-    model = ALGO_CLASSES[config.algo](hyper.get("policy", "MlpPolicy"), env, seed=config.seed,
+    model = ALGO_CLASSES[config.algo](POLICY.get(config.algo, "MlpPolicy"), env, seed=config.seed,
                                       policy_kwargs=policy_kwargs, tensorboard_log=tb, verbose=0,
                                       **algo_kwargs)
     if config.algo in _WITH_NOISE:

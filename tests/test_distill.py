@@ -10,6 +10,7 @@ from continuum_mj.distill import (SATURATED_CAP, DistillConfig, _labeller, actio
 from continuum_mj.evaluation import EvalProtocol
 from continuum_mj.ladder import REALISTIC_PLANT
 from continuum_mj.methods import training_cost
+from continuum_mj.policies import EpisodeActions
 from continuum_mj.training import TrainConfig, make_model, make_vec_env, train
 from continuum_mj.vector_env import ContinuumVectorEnv
 
@@ -49,32 +50,42 @@ def _labels_error(model, config, teacher, seed=123):
         k: v for k, v in config.env_kwargs().items() if k != "backend"})
     label = _labeller(teacher, env, config.hyperparams["randomize"])
     obs, info = env.reset(seed=seed)
+    student = EpisodeActions(model)  # its mean action, clipped (and a recurrent one's memory)
     errors = []
     for t in range(60):
         target = label(obs, info, t == 0)
-        with torch.no_grad():
-            mean = model.policy.get_distribution(torch.as_tensor(obs)).distribution.mean.numpy()
-        errors.append(np.mean((np.clip(mean, -1, 1) - target) ** 2))
+        errors.append(np.mean((student(obs) - target) ** 2))
         obs, _, _, _, info = env.step(target.astype(np.float32))
     return float(np.mean(errors))
 
 
-@pytest.mark.parametrize("teacher, loss", [("privileged", "mse"), ("hysteresis", "mse"), ("hysteresis", "saturated")])
-def test_dagger_moves_the_student_toward_the_teacher(teacher, loss):
+# The recurrent student learns more slowly from 64 episodes: 8 epochs at 3e-3 over batches of
+# four whole episodes took its gap from 0.946 to 0.477 and 0.447 (seeds 0, 1), so it is asked
+# for 0.6 of where it started, the feed-forward ones for half.
+LSTM_SETTINGS = {"epochs": 8, "learning_rate": 3e-3, "batch_size": 800}
+
+
+@pytest.mark.parametrize("teacher, loss, algo", [("privileged", "mse", "ppo"), ("hysteresis", "mse", "ppo"),
+                                                 ("hysteresis", "saturated", "ppo"),
+                                                 ("privileged", "saturated", "ppo_lstm")])
+def test_dagger_moves_the_student_toward_the_teacher(teacher, loss, algo):
     """Either teacher: the one that reads the plant, or the hysteresis baseline that reads only
-    the observations; either loss (the gap is measured on the clipped action, which both fit)."""
-    config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "batch_size": 256, "net_arch": [64, 64], "randomize": RUNG,
-                                                 "env_kwargs": {"history": {"travel": 64}}}, seed=0)
+    the observations; either loss (the gap is measured on the clipped action, which both fit);
+    a feed-forward student or a recurrent one (learning whole episodes from their start)."""
+    lstm = {"lstm_hidden_size": 32} if algo == "ppo_lstm" else {}
+    settings, ratio = (LSTM_SETTINGS, 0.6) if lstm else ({"epochs": 4}, 0.5)
+    config = TrainConfig.resolve(algo, "fast", {"n_envs": 2, "batch_size": 256, "net_arch": [64, 64], "randomize": RUNG,
+                                                "env_kwargs": {"history": {"travel": 64}}, **lstm}, seed=0)
     torch.manual_seed(0)
     model = make_model(config, make_vec_env(config, None), None)
     before = _labels_error(model, config, teacher)
     rounds = []
-    steps = distill(model, config, DistillConfig(rounds=2, episodes=32, epochs=4, log_std=-1.5, teacher=teacher,
-                                                 loss=loss),
+    steps = distill(model, config, DistillConfig(rounds=2, episodes=32, log_std=-1.5, teacher=teacher, loss=loss,
+                                                 **settings),
                     rounds.append)
     assert steps == 2 * 32 * 200 and rounds == [32 * 200, 2 * 32 * 200]
     after = _labels_error(model, config, teacher)
-    assert after < 0.5 * before, (before, after)
+    assert after < ratio * before, (before, after)
     assert np.allclose(model.policy.log_std.detach().numpy(), -1.5)
 
 

@@ -356,6 +356,33 @@ def test_evaluation_is_bit_identical_whatever_the_batch_and_thread_count(backend
             np.testing.assert_array_equal(getattr(runs[0], key), getattr(other, key))
 
 
+class _Memoryless:
+    """A policy's predict with its state dropped at every step: what a recurrent policy would do
+    if the evaluation did not thread its memory through the episode."""
+
+    def __init__(self, model):
+        self.model, self.observation_space, self.action_space = model, model.observation_space, model.action_space
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        return self.model.predict(observation, deterministic=deterministic)[0], None
+
+
+def test_a_recurrent_policy_keeps_its_memory_through_each_evaluated_episode(tmp_path):
+    """ppo_lstm: every episode starts from a fresh memory and keeps it to its end, whatever the
+    batching (each batch's episodes start together); without the memory it acts otherwise."""
+    config = TrainConfig.resolve("ppo_lstm", "fast", {"n_envs": 2, "n_steps": 32, "batch_size": 32, "n_epochs": 1,
+                                                      "net_arch": [8], "lstm_hidden_size": 8},
+                                 seed=0, total_timesteps=64, eval_freq=10_000, eval_episodes=2)
+    policy = load_policy(train(config, tmp_path, progress=False))
+    protocol = EvalProtocol(episodes=6, horizon=30)
+    whole, ones = (evaluate_policy(policy.model, protocol, batch_size=b, **policy.env_kwargs) for b in (None, 1))
+    np.testing.assert_allclose(whole.tip, ones.tip, atol=1e-6)
+    again = evaluate_policy(policy.model, protocol, **policy.env_kwargs)
+    np.testing.assert_array_equal(whole.tip, again.tip)
+    forgetful = evaluate_policy(_Memoryless(policy.model), protocol, **policy.env_kwargs)
+    assert np.abs(forgetful.kappa_cmd[:, 2:] - whole.kappa_cmd[:, 2:]).max() > 1e-3
+
+
 def test_init_starts_from_the_policy_and_goes_on(run_dir, tmp_path):
     """--init: the weights (and optimiser states) of the run it starts from; with no update yet
     the policy is that run's best; its algorithm and hyperparameters carry over, --set on top."""

@@ -64,13 +64,17 @@ def _same_run(a, b):
 
 # Normal noise over 4 envs; the paper's Ornstein-Uhlenbeck noise (state between steps) on one
 # env with a noisy, late sensor; SAC (torch's generator samples its actions); PPO (no replay
-# buffer: its rollouts of 4 x 50 steps start exactly at the checkpoints' 200-step marks).
+# buffer: its rollouts of 4 x 50 steps start exactly at the checkpoints' 200-step marks), and
+# with an LSTM policy.
 CASES = {
     "ddpg-fast": ("ddpg", "fast", TINY),
     "ddpg-paper-sensing": ("ddpg", "paper", {**TINY, "n_envs": 1, "learning_starts": 50, "net_arch": [16, 16],
                                              "env_kwargs": {"sensing": {"tip_noise": 1.0, "latency": 2}}}),
     "sac-fast": ("sac", "fast", TINY),
     "ppo-fast": ("ppo", "fast", {"n_envs": 4, "n_steps": 50, "batch_size": 50, "n_epochs": 2, "net_arch": [32, 32]}),
+    # RecurrentPPO: its LSTM's memory of the 200-step episodes goes across the checkpoints.
+    "ppo_lstm-fast": ("ppo_lstm", "fast", {"n_envs": 4, "n_steps": 50, "batch_size": 50, "n_epochs": 2,
+                                           "net_arch": [16], "lstm_hidden_size": 8}),
 }
 
 

@@ -42,6 +42,13 @@ episodes are at ±1), and a least-squares student rounds their switches off: on 
 drove at the full rate 26 % of the time (the ``saturated`` student: 43 %).  With ``saturated``
 six rounds reached 80.0, 80.2, 80.2 % on MuJoCo `realistic` (seeds 0-2) against the least-squares
 77.4 % (seed 0; 500 held-out episodes; the README's methods table).
+A recurrent student (``--algo ppo_lstm``: an LSTM before the layers) learns whole episodes, from
+a fresh memory at their first step as every command runs it, in batches of about
+``batch_size`` steps (``batch_size // 200`` episodes).  Measured, the memory did not help: the
+same six rounds (4 epochs over batches of 32 episodes) reached 67.8 and 77.4 % on `realistic`
+(seeds 0, 1) against the feed-forward 80.0 and 80.2 %, and 75.4 and 82.0 % held-out on the
+training plant itself against the feed-forward 81.0 and 82.4 %: it imitates no better and
+transfers worse.
 ``teacher`` (`TEACHERS`): ``privileged`` (the default), `BandTeacher`; or ``hysteresis``,
 the `hysteresis` baseline designed for the training robots' plant (the ``randomize`` block
 at the middle of its ranges), which labels every state from the observations the student

@@ -1,0 +1,121 @@
+"""Where a distilled student loses against its teacher, episode by episode.
+
+    python scripts/student_vs_teacher.py RUN [RUN ...] [--episodes 500] [--gains 1.5 3]
+
+The `hysteresis` baseline (the teacher of `distill: {teacher: hysteresis}`) and each student run
+(its ``best_model.zip``) on the held-out protocol's episodes, on two robots: the kinematic plant
+pinned to the `realistic` rung (`ladder.REALISTIC_PLANT`, the plant the students are taught
+on) and MuJoCo `realistic` (where they are scored).  Printed per run and robot:
+
+* success (final distance under the tolerance) of teacher and student, and the episodes only
+  one of them ends inside: "lost" (the teacher's, not the student's) and "won";
+* on the lost episodes and on those both end inside, the teacher's median first step inside the
+  tolerance, and on the lost ones the student's median final distance;
+* on the training plant, the student's actions against the teacher's labels of the states it
+  visits (the teacher run beside it on the same observations, as DAgger labels them): per window
+  of steps, how often the student is at the full rate (|a| > 0.95) where the teacher is, and how
+  often it drives against the teacher's sign where the teacher drives (|a| > 0.5);
+* with ``--gains``, the student's mean action scaled by each gain (then clipped) on both robots:
+  whether it is slow or wrong.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+import torch
+
+from continuum_mj.baselines import HysteresisController
+from continuum_mj.envs import robot_from
+from continuum_mj.evaluation import EvalProtocol, evaluate_policy, protocol_task
+from continuum_mj.ladder import REALISTIC_PLANT
+from continuum_mj.policies import EpisodeActions, load_policy
+from continuum_mj.tasks import make_task
+from continuum_mj.vector_env import ContinuumVectorEnv
+
+ROBOTS = {"training plant": {"backend": "kinematic", "randomize": REALISTIC_PLANT},
+          "MuJoCo realistic": {"backend": "mujoco", "preset": "realistic"}}
+WINDOWS = ((0, 25), (25, 50), (50, 100), (100, 200))
+
+
+class Scaled:
+    """A feed-forward policy's mean action times ``gain``, clipped to [-1, 1]."""
+
+    def __init__(self, model, gain: float):
+        self.model, self.gain = model, gain
+        self.observation_space, self.action_space = model.observation_space, model.action_space
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        with torch.no_grad():
+            mean = self.model.policy.get_distribution(torch.as_tensor(observation)).distribution.mean.numpy()
+        return np.clip(self.gain * mean, -1.0, 1.0), None
+
+
+def median(values: np.ndarray) -> float:
+    return float(np.median(values)) if len(values) else float("nan")
+
+
+def first_inside(distance: np.ndarray, tolerance: float) -> np.ndarray:
+    inside = distance < tolerance
+    return np.where(inside.any(axis=1), inside.argmax(axis=1), distance.shape[1])
+
+
+def labelled_rollout(model, env_kwargs, protocol: EvalProtocol):
+    """The student on the training plant with the teacher labelling every state it visits:
+    (student actions, teacher labels), (T, E, N)."""
+    robot = robot_from(None, "reach")
+    task, kwargs = protocol_task(protocol, env_kwargs, robot)
+    starts, _, options = protocol.draw(task)
+    env = ContinuumVectorEnv(protocol.episodes, "kinematic", robot=robot, tolerance=protocol.tolerance,
+                             autoreset_mode="disabled", max_episode_steps=protocol.horizon,
+                             randomize=REALISTIC_PLANT, **kwargs)
+    obs, _ = env.reset(seed=protocol.seed, options={"kappa": starts, **options})
+    teacher, student = HysteresisController(plant=REALISTIC_PLANT, task=env.task), EpisodeActions(model)
+    actions, labels = [], []
+    for _ in range(protocol.horizon):
+        labels.append(teacher.predict(obs)[0])
+        actions.append(student(obs))
+        obs, *_ = env.step(actions[-1])
+    env.close()
+    return np.array(actions), np.array(labels)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("runs", nargs="+", help="student run directories")
+    parser.add_argument("--episodes", type=int, default=500)
+    parser.add_argument("--gains", type=float, nargs="*", default=[])
+    args = parser.parse_args()
+    protocol = EvalProtocol(episodes=args.episodes)
+    tol = protocol.tolerance
+    teacher = {name: evaluate_policy(HysteresisController(task=make_task("reach", tolerance=tol)), protocol, **robot)
+               for name, robot in ROBOTS.items()}
+    for name, result in teacher.items():
+        print(f"teacher on {name}: {np.mean(result.distance[:, -1] < tol):.1%}")
+    for run in args.runs:
+        policy = load_policy(run)
+        print(f"\n{run}")
+        for name, robot in ROBOTS.items():
+            t, s = teacher[name].distance, evaluate_policy(policy.model, protocol, **robot, **policy.env_kwargs).distance
+            t_in, s_in = t[:, -1] < tol, s[:, -1] < tol
+            lost, both = t_in & ~s_in, t_in & s_in
+            print(f"  {name}: student {s_in.mean():.1%}; lost {lost.sum()}, won {(~t_in & s_in).sum()}; teacher's "
+                  f"first step inside: {median(first_inside(t[lost], tol)):.0f} on the lost, "
+                  f"{median(first_inside(t[both], tol)):.0f} on both; the student's final distance on the lost "
+                  f"{1000 * median(s[lost, -1]):.1f} mm (median)")
+            for gain in args.gains:
+                scaled = evaluate_policy(Scaled(policy.model, gain), protocol, **robot, **policy.env_kwargs)
+                print(f"    mean action x {gain:g}: {np.mean(scaled.distance[:, -1] < tol):.1%}")
+        actions, labels = labelled_rollout(policy.model, policy.env_kwargs, protocol)
+        for lo, hi in WINDOWS:
+            a, y = actions[lo:hi], labels[lo:hi]
+            full = np.abs(y) >= 0.999
+            drives = np.abs(y) > 0.5
+            print(f"  steps {lo}-{hi} on the training plant: full rate where the teacher is "
+                  f"{np.mean(np.abs(a[full]) > 0.95):.0%} (teacher at it {full.mean():.0%}); against its sign "
+                  f"{np.mean(np.sign(a[drives]) != np.sign(y[drives])):.0%}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,6 +1,7 @@
 """Where a distilled student loses against its teacher, episode by episode.
 
     python scripts/student_vs_teacher.py RUN [RUN ...] [--episodes 500] [--gains 1.5 3]
+    python scripts/student_vs_teacher.py RUN RUN [RUN ...] --ensemble
 
 The `hysteresis` baseline (the teacher of `distill: {teacher: hysteresis}`) and each student run
 (its ``best_model.zip``) on the held-out protocol's episodes, on two robots: the kinematic plant
@@ -17,6 +18,10 @@ on) and MuJoCo `realistic` (where they are scored).  Printed per run and robot:
   often it drives against the teacher's sign where the teacher drives (|a| > 0.5);
 * with ``--gains``, the student's mean action scaled by each gain (then clipped) on both robots:
   whether it is slow or wrong.
+
+``--ensemble``: instead, the runs' students together (feed-forward ones with the same
+observation), each step the mean of their clipped mean actions, on both robots: whether the
+students' errors are their own (an average of independent errors shrinks) or shared.
 """
 
 from __future__ import annotations
@@ -39,17 +44,18 @@ ROBOTS = {"training plant": {"backend": "kinematic", "randomize": REALISTIC_PLAN
 WINDOWS = ((0, 25), (25, 50), (50, 100), (100, 200))
 
 
-class Scaled:
-    """A feed-forward policy's mean action times ``gain``, clipped to [-1, 1]."""
+class Averaged:
+    """Feed-forward policies' mean actions, each times ``gain`` and clipped to [-1, 1], averaged."""
 
-    def __init__(self, model, gain: float):
-        self.model, self.gain = model, gain
-        self.observation_space, self.action_space = model.observation_space, model.action_space
+    def __init__(self, models, gain: float = 1.0):
+        self.models, self.gain = list(models), gain
+        self.observation_space, self.action_space = self.models[0].observation_space, self.models[0].action_space
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         with torch.no_grad():
-            mean = self.model.policy.get_distribution(torch.as_tensor(observation)).distribution.mean.numpy()
-        return np.clip(self.gain * mean, -1.0, 1.0), None
+            means = [model.policy.get_distribution(torch.as_tensor(observation)).distribution.mean.numpy()
+                     for model in self.models]
+        return np.mean([np.clip(self.gain * mean, -1.0, 1.0) for mean in means], axis=0), None
 
 
 def median(values: np.ndarray) -> float:
@@ -86,9 +92,20 @@ def main() -> None:
     parser.add_argument("runs", nargs="+", help="student run directories")
     parser.add_argument("--episodes", type=int, default=500)
     parser.add_argument("--gains", type=float, nargs="*", default=[])
+    parser.add_argument("--ensemble", action="store_true", help="the runs' students together (see above)")
     args = parser.parse_args()
     protocol = EvalProtocol(episodes=args.episodes)
     tol = protocol.tolerance
+    if args.ensemble:
+        policies = [load_policy(run) for run in args.runs]
+        if any(policy.env_kwargs != policies[0].env_kwargs for policy in policies):
+            parser.error("--ensemble: the runs' students see different observations (env_kwargs)")
+        together = Averaged([policy.model for policy in policies])
+        for name, robot in ROBOTS.items():
+            result = evaluate_policy(together, protocol, **robot, **policies[0].env_kwargs)
+            print(f"{len(policies)} students together on {name}: {np.mean(result.distance[:, -1] < tol):.1%}, "
+                  f"median final distance {1000 * np.median(result.distance[:, -1]):.2f} mm")
+        return
     teacher = {name: evaluate_policy(HysteresisController(task=make_task("reach", tolerance=tol)), protocol, **robot)
                for name, robot in ROBOTS.items()}
     for name, result in teacher.items():
@@ -105,7 +122,7 @@ def main() -> None:
                   f"{median(first_inside(t[both], tol)):.0f} on both; the student's final distance on the lost "
                   f"{1000 * median(s[lost, -1]):.1f} mm (median)")
             for gain in args.gains:
-                scaled = evaluate_policy(Scaled(policy.model, gain), protocol, **robot, **policy.env_kwargs)
+                scaled = evaluate_policy(Averaged([policy.model], gain), protocol, **robot, **policy.env_kwargs)
                 print(f"    mean action x {gain:g}: {np.mean(scaled.distance[:, -1] < tol):.1%}")
         actions, labels = labelled_rollout(policy.model, policy.env_kwargs, protocol)
         for lo, hi in WINDOWS:

@@ -23,7 +23,11 @@ ContinuumReach-v0:
     activation_fn: tanh
     lstm_hidden_size: 128
   # PPO's `fast_dr` robots (the friction band's travel and the previous observation in the
-  # observation too: the LSTM starts from what the feed-forward policy sees).
+  # observation too: the LSTM starts from what the feed-forward policy sees).  As the student
+  # of the README's saturated-loss DAgger (sixth round; 4 epochs over batches of 32 episodes)
+  # it reached 67.8 and 77.4 % on MuJoCo `realistic` (seeds 0, 1; 500 held-out episodes)
+  # against the feed-forward student's 80.0 and 80.2 %.  Its PPO updates cost about 9x PPO's
+  # (16,384 steps: 36 s against 4 s on one core).
   fast_dr:
     <<: *ppo_lstm_fast
     env_kwargs: {observation: default, reward: bonus, history: {observations: 1, travel: 64}}

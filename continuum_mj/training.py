@@ -107,7 +107,7 @@ def check_hyperparams(algo: str, hyper: dict[str, Any], env_id: str = ENV_ID) ->
             from continuum_mj.distill import DistillConfig
 
             if algo not in ON_POLICY:
-                raise ValueError(f"hyperparameter.distill pretrains a PPO policy (ppo, ppo_lstm), not {algo}")
+                raise ValueError(f"hyperparameter.distill pretrains a PPO policy, not {algo} (--algo ppo or ppo_lstm)")
             DistillConfig.from_fields(value)
         elif key == "policy" and value != POLICY.get(algo, "MlpPolicy"):
             raise ValueError(f"hyperparameter.policy of {algo} is {POLICY.get(algo, 'MlpPolicy')!r}, got {value!r}")

@@ -35,12 +35,12 @@ from continuum_mj.baselines import HysteresisController
 from continuum_mj.envs import robot_from
 from continuum_mj.evaluation import EvalProtocol, evaluate_policy, protocol_task
 from continuum_mj.ladder import REALISTIC_PLANT
-from continuum_mj.policies import EpisodeActions, load_policy
+from continuum_mj.policies import load_policy
 from continuum_mj.tasks import make_task
-from continuum_mj.vector_env import ContinuumVectorEnv
 
 ROBOTS = {"training plant": {"backend": "kinematic", "randomize": REALISTIC_PLANT},
           "MuJoCo realistic": {"backend": "mujoco", "preset": "realistic"}}
+LABELLED = "training plant"  # where the teacher labels the student's states
 WINDOWS = ((0, 25), (25, 50), (50, 100), (100, 200))
 
 
@@ -67,24 +67,21 @@ def first_inside(distance: np.ndarray, tolerance: float) -> np.ndarray:
     return np.where(inside.any(axis=1), inside.argmax(axis=1), distance.shape[1])
 
 
-def labelled_rollout(model, env_kwargs, protocol: EvalProtocol):
-    """The student on the training plant with the teacher labelling every state it visits:
-    (student actions, teacher labels), (T, E, N)."""
-    robot = robot_from(None, "reach")
-    task, kwargs = protocol_task(protocol, env_kwargs, robot)
-    starts, _, options = protocol.draw(task)
-    env = ContinuumVectorEnv(protocol.episodes, "kinematic", robot=robot, tolerance=protocol.tolerance,
-                             autoreset_mode="disabled", max_episode_steps=protocol.horizon,
-                             randomize=REALISTIC_PLANT, **kwargs)
-    obs, _ = env.reset(seed=protocol.seed, options={"kappa": starts, **options})
-    teacher, student = HysteresisController(plant=REALISTIC_PLANT, task=env.task), EpisodeActions(model)
-    actions, labels = [], []
-    for _ in range(protocol.horizon):
-        labels.append(teacher.predict(obs)[0])
-        actions.append(student(obs))
-        obs, *_ = env.step(actions[-1])
-    env.close()
-    return np.array(actions), np.array(labels)
+class Labelled:
+    """A student acting, with the teacher labelling every state it visits (as DAgger labels them):
+    its ``actions`` and the teacher's ``labels``, a (E, N) array per step."""
+
+    def __init__(self, model, teacher):
+        self.model, self.teacher = model, teacher
+        self.observation_space, self.action_space = model.observation_space, model.action_space
+        self.actions, self.labels = [], []
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        self.labels.append(self.teacher.predict(observation)[0])
+        action, state = self.model.predict(observation, state=state, episode_start=episode_start,
+                                           deterministic=deterministic)
+        self.actions.append(action)
+        return action, state
 
 
 def main() -> None:
@@ -113,8 +110,13 @@ def main() -> None:
     for run in args.runs:
         policy = load_policy(run)
         print(f"\n{run}")
+        # On the training plant the teacher labels the student's states as it goes (its own task:
+        # the student's observation layout).
+        task, _ = protocol_task(protocol, policy.env_kwargs, robot_from(None, "reach"))
+        labelled = Labelled(policy.model, HysteresisController(plant=REALISTIC_PLANT, task=task))
         for name, robot in ROBOTS.items():
-            t, s = teacher[name].distance, evaluate_policy(policy.model, protocol, **robot, **policy.env_kwargs).distance
+            acting = labelled if name == LABELLED else policy.model
+            t, s = teacher[name].distance, evaluate_policy(acting, protocol, **robot, **policy.env_kwargs).distance
             t_in, s_in = t[:, -1] < tol, s[:, -1] < tol
             lost, both = t_in & ~s_in, t_in & s_in
             print(f"  {name}: student {s_in.mean():.1%}; lost {lost.sum()}, won {(~t_in & s_in).sum()}; teacher's "
@@ -124,7 +126,7 @@ def main() -> None:
             for gain in args.gains:
                 scaled = evaluate_policy(Averaged([policy.model], gain), protocol, **robot, **policy.env_kwargs)
                 print(f"    mean action x {gain:g}: {np.mean(scaled.distance[:, -1] < tol):.1%}")
-        actions, labels = labelled_rollout(policy.model, policy.env_kwargs, protocol)
+        actions, labels = np.array(labelled.actions), np.array(labelled.labels)
         for lo, hi in WINDOWS:
             a, y = actions[lo:hi], labels[lo:hi]
             full = np.abs(y) >= 0.999

@@ -133,17 +133,19 @@ def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, wit
     box (the exact solutions of a 3-section planar robot form curves); the nearest converged
     one is then polished by SLSQP on (κ, t): minimise t subject to |κ_i - κ0_i| ≤ t and
     FK(κ) = goal (or |FK(κ) - goal| ≤ within).  Goals outside the task space get their
-    least-squares curvatures.  ``bounds`` (lo, hi), each (N,), narrows the box per curvature
-    (the starts must lie inside it)."""
+    least-squares curvatures.  ``bounds`` (lo, hi), each (N,) or one box per pair (B, N),
+    narrows the box per curvature (the starts must lie inside it).  Every pair is solved on
+    its own: a batch gives each pair the plan it would get alone (the seeded points are the
+    same fractions of each pair's box), only at once."""
     from scipy.optimize import minimize
 
     kappa0 = np.atleast_2d(np.asarray(kappa0, dtype=np.float64))
     goal = np.atleast_2d(np.asarray(goal, dtype=np.float64))
     lengths, model, n = robot.lengths_array, kinematics.model_of(robot), robot.n_curvatures
-    lo, hi = (robot.kappa_min, robot.kappa_max) if bounds is None else (np.asarray(b, np.float64) for b in bounds)
-    rng = np.random.default_rng(seed)
-    box = rng.uniform(lo, hi, (starts, n))
-    points = np.concatenate([kappa0[:, None, :], np.broadcast_to(box, (len(kappa0),) + box.shape)], axis=1)
+    lo, hi = (robot.kappa_min, robot.kappa_max) if bounds is None else bounds
+    lo, hi = (np.broadcast_to(np.asarray(b, np.float64), kappa0.shape)[:, None, :] for b in (lo, hi))  # (B, 1, N)
+    fractions = np.random.default_rng(seed).random((starts, n))  # what rng.uniform(lo, hi) draws, per box
+    points = np.concatenate([kappa0[:, None, :], lo + (hi - lo) * fractions], axis=1)
     found, cost = kinematics.refine(goal[:, None, :], points, lengths, lo, hi, model=model)
     distance = np.max(np.abs(found - kappa0[:, None, :]), axis=-1)
     converged = cost < 1e-12                                                      # within 1 µm
@@ -152,7 +154,7 @@ def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, wit
     plans = found[np.arange(len(found)), best]
     dims = robot.dims
     for i in np.flatnonzero(converged.any(axis=1)):
-        start, target = kappa0[i], goal[i]
+        start, target, low, high = kappa0[i], goal[i], lo[i, 0], hi[i, 0]
         x0 = np.append(plans[i], np.max(np.abs(plans[i] - start)))
         if within > 0:
             reach = {"type": "ineq", "fun": lambda x, g=target: np.array(
@@ -168,10 +170,9 @@ def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, wit
              "jac": lambda x: np.vstack([np.hstack([-np.eye(n), np.ones((n, 1))]),
                                          np.hstack([np.eye(n), np.ones((n, 1))])])}]
         result = minimize(lambda x: x[n], x0, jac=lambda x: np.eye(n + 1)[n], method="SLSQP",
-                          bounds=[*zip(np.broadcast_to(lo, n), np.broadcast_to(hi, n)), (0.0, None)],
-                          constraints=constraints,
+                          bounds=[*zip(low, high), (0.0, None)], constraints=constraints,
                           options={"maxiter": 100, "ftol": 1e-12})
-        kappa = np.clip(result.x[:n], lo, hi)
+        kappa = np.clip(result.x[:n], low, high)
         residual = np.linalg.norm(model.tip(kappa, lengths) - target)
         if residual < within + 1e-6 and np.max(np.abs(kappa - start)) < x0[n]:
             plans[i] = kappa
@@ -266,20 +267,27 @@ class HysteresisController(_Controller):
         self._state: dict[str, np.ndarray] = {}
 
     def _plan(self, rows: np.ndarray, goals: np.ndarray, keep_direction: bool) -> None:
+        """New plans for the robots ``rows``, all at once: with ``keep_direction`` first in the
+        box where every section keeps its direction, and for those whose goal is not in it,
+        in the whole box the band leaves reachable."""
         st, robot = self._state, self.robot
         start = st["shape"][rows] + st["bias"][rows]
         lo, hi = reachable_box(st["shape"][rows], self.band, robot)
         lo, hi = lo + st["bias"][rows], hi + st["bias"][rows]
-        for j, (row, goal) in enumerate(zip(rows, goals)):
-            boxes = [(lo[j], hi[j])]
-            if keep_direction:
-                side = st["side"][row]
-                boxes.insert(0, (np.where(side > 0, start[j], lo[j]), np.where(side < 0, start[j], hi[j])))
-            for k, bounds in enumerate(boxes):
-                plan = nearest_solution(start[j][None], goal[None], robot, starts=self.starts, bounds=bounds)[0]
-                if k == len(boxes) - 1 or np.linalg.norm(self._model.tip(plan, robot.lengths_array) - goal) < 1e-6:
+        boxes = [(lo, hi)]
+        if keep_direction:
+            side = st["side"][rows]
+            boxes.insert(0, (np.where(side > 0, start, lo), np.where(side < 0, start, hi)))
+        plans, todo = np.empty_like(start), np.ones(len(rows), bool)
+        for k, (low, high) in enumerate(boxes):
+            plans[todo] = nearest_solution(start[todo], goals[todo], robot, starts=self.starts,
+                                           bounds=(low[todo], high[todo]))
+            if k < len(boxes) - 1:  # those that reach their goal in this box keep its plan
+                reached = np.linalg.norm(self._model.tip(plans[todo], robot.lengths_array) - goals[todo], axis=-1) < 1e-6
+                todo[np.flatnonzero(todo)[reached]] = False
+                if not todo.any():
                     break
-            st["plan"][row] = plan
+        st["plan"][rows] = plans
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         readouts = self._task.point.decode(observation)  # (the reach layout leads every point task's)

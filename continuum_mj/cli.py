@@ -7,14 +7,15 @@
     continuum-mj gap MODEL_OR_RUN [MODEL_OR_RUN ...] [--presets ideal default ... realistic]
     continuum-mj sweep MODEL_OR_RUN [...] --param tip_mass --values 0 0.01 0.02 [--preset realistic]
     continuum-mj methods --method NAME=RUN,RUN,RUN [--method ...]   (methods x ladder rungs, over seeds)
+    continuum-mj ensemble RUN RUN [RUN ...] --out DIR   (several policies as one: their mean action)
     continuum-mj benchmark [--algos ddpg td3 sac ppo] [--seeds 5] [--presets default realistic] [--address ADDR]
     continuum-mj render MODEL_OR_RUN --backend kinematic|mujoco [--episodes N] [--side-by-side]
     continuum-mj figures RUN             (training curve and task space from a run directory)
     continuum-mj export-mjcf [--spatial] [--out PATH]
     continuum-mj main                    (train -> evaluate on both -> gap report -> video)
 
-MODEL_OR_RUN is a run directory, a model .zip, ``shipped`` (the pretrained ddpg_fast) or ``shipped:NAME``
-(a policy in assets/policies, e.g. shipped:td3_precise).
+MODEL_OR_RUN is a run directory, a model .zip, an ensemble directory, ``shipped`` (the pretrained
+ddpg_fast) or ``shipped:NAME`` (a policy in assets/policies, e.g. shipped:td3_precise).
 evaluate, gap, sweep, render and main take ``--physics key=value`` (MujocoConfig fields or
 ``material=NAME``; every MuJoCo rung) and ``--sensing key=value`` (tip_noise in mm, latency in
 control steps, curvature=measured|commanded), each repeatable; ``continuum-mj info`` lists them.
@@ -151,9 +152,11 @@ def _protocol(args: argparse.Namespace):
 
 
 def _out_dir(args: argparse.Namespace, policy, what: str) -> Path:
+    from continuum_mj.policies import POLICY_FILES
+
     if args.out:
         return Path(args.out)
-    in_run = policy.path.name in ("model.zip", "best_model.zip") and "assets" not in policy.path.parts
+    in_run = policy.path.name in POLICY_FILES and "assets" not in policy.path.parts
     base = policy.path.parent if in_run else Path("results")
     return base / what
 
@@ -204,6 +207,18 @@ def _cmd_methods(args: argparse.Namespace) -> int:
     paths = write_methods(table, args.out)
     print(paths["md"].read_text())
     _say(f"wrote {paths['md']} and {paths['json']}")
+    return 0
+
+
+def _cmd_ensemble(args: argparse.Namespace) -> int:
+    from continuum_mj.ensemble import make_ensemble
+    from continuum_mj.methods import training_cost
+
+    written = make_ensemble(args.models, args.out)
+    cost = training_cost(written.parent)
+    _say(f"wrote {written}: {len(args.models)} members; training cost {cost['wall_s'] / 60:.1f} min on "
+         f"{cost['cores']} cores (members one per core), {cost['steps']['kinematic']:,} kinematic and "
+         f"{cost['steps']['mujoco']:,} MuJoCo steps")
     return 0
 
 
@@ -452,6 +467,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="MuJoCo rungs (default: the whole ladder)")
     _add_protocol_args(p, out_default="results/methods")
     p.set_defaults(func=_cmd_methods)
+
+    p = sub.add_parser("ensemble", help="several trained policies as one: the mean of their actions")
+    p.add_argument("models", nargs="+", help="two or more run directories / model files / 'shipped:NAME'")
+    p.add_argument("--out", required=True, help="the ensemble's directory (new; every command loads it)")
+    p.set_defaults(func=_cmd_ensemble)
 
     from continuum_mj.leaderboard import BASELINE_ROWS, DEFAULT_ALGOS, DEFAULT_PRESETS
 

@@ -8,7 +8,8 @@ protocol on the kinematic model and every MuJoCo rung (the gap report's `run_gap
 cell of the table is the method's mean success over its runs with a 95 % t-interval
 (`continuum_mj.gap.aggregate_runs`), and each row says what the training cost: wall time
 and env steps on each backend, a fine-tuned run's counted with the run it started from
-(``--init``, followed back to the first).  Written: ``methods.json`` (everything) and
+(``--init``, followed back to the first).  A run may be an ensemble (``continuum-mj
+ensemble``): its cost is its members', trained one per core.  Written: ``methods.json`` (everything) and
 ``methods.md`` (the table); ``runs/`` keeps each run's report, so adding a method to the
 table evaluates only its runs.
 """
@@ -25,7 +26,7 @@ from typing import Any, Sequence
 from continuum_mj.evaluation import EvalProtocol, summary_label
 from continuum_mj.gap import GAP_PRESETS, aggregate_runs, gap_report, run_gap, t_interval_text
 from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
-from continuum_mj.policies import load_policy, read_run_config, resolve_model_path
+from continuum_mj.policies import load_policy, policy_location, read_run_config, resolve_model_path
 
 
 def parse_method(text: str) -> tuple[str, list[str]]:
@@ -39,7 +40,12 @@ def parse_method(text: str) -> tuple[str, list[str]]:
 
 def training_cost(run: str | Path) -> dict[str, Any]:
     """Wall time (s, from the run's evaluations.csv) and env steps per backend of a run, with
-    those of the run it was fine-tuned from (``init``), and so on back."""
+    those of the run it was fine-tuned from (``init``), and so on back.  An ensemble's, from its
+    members' (`continuum_mj.ensemble.ensemble_cost`: steps summed, members one per core)."""
+    from continuum_mj.ensemble import ensemble_cost, is_ensemble
+
+    if is_ensemble(policy_location(run)):
+        return ensemble_cost(policy_location(run))
     cost: dict[str, Any] = {"wall_s": 0.0, "steps": {"kinematic": 0, "mujoco": 0}, "chain": []}
     seen = set()
     while run is not None:
@@ -110,7 +116,8 @@ def markdown_table(table: dict[str, Any]) -> str:
     protocol = table["protocol"]
     lines = [f"Final-step success on {protocol['episodes']} held-out episodes (seed {protocol['seed']}), mean over "
              "each method's runs [95% t-interval, clipped to 0-100%]; cost per run: training wall time on 2 CPU cores and env steps "
-             "per backend (a fine-tuned run's include the run it started from).", "",
+             "per backend (a fine-tuned run's include the run it started from; an ensemble's are its members', "
+             "trained one per core).", "",
              "| method | runs | " + " | ".join(columns) + " | wall time | kinematic steps | MuJoCo steps |",
              "|---|---|" + "---|" * len(columns) + "---|---|---|"]
     for name, row in methods.items():

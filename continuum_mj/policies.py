@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import shutil
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -14,6 +15,8 @@ import yaml
 from continuum_mj.assets_io import assets_dir
 
 SHIPPED_POLICY = "ddpg_fast"  # what "shipped" names; "shipped:NAME" names assets/policies/NAME
+# The file a policy directory is named by (a run's, a shipped policy's, an ensemble's).
+POLICY_FILES = ("model.zip", "best_model.zip", "ensemble.yaml")
 
 
 @dataclasses.dataclass
@@ -32,7 +35,7 @@ class LoadedPolicy:
 
     @property
     def name(self) -> str:
-        return self.path.parent.name if self.path.name in ("model.zip", "best_model.zip") else self.path.stem
+        return self.path.parent.name if self.path.name in POLICY_FILES else self.path.stem
 
 
 class EpisodeActions:
@@ -62,18 +65,32 @@ def shipped_policy_dir(name: str = SHIPPED_POLICY) -> Path:
 
 
 def shipped_names() -> list[str]:
-    return sorted(p.name for p in (assets_dir() / "policies").iterdir() if (p / "model.zip").is_file())
+    from continuum_mj.ensemble import is_ensemble
+
+    return sorted(p.name for p in (assets_dir() / "policies").iterdir()
+                  if (p / "model.zip").is_file() or is_ensemble(p))
 
 
-def resolve_model_path(model_or_run: str | Path) -> tuple[Path, Path | None]:
-    """(model file, config file or None) from a run directory, a model .zip, 'shipped' or 'shipped:NAME'."""
+def policy_location(model_or_run: str | Path) -> Path:
+    """The path a policy name stands for: 'shipped' and 'shipped:NAME' resolved, others as given."""
     text = str(model_or_run)
     if text == "shipped" or text.startswith("shipped:"):
         name = text.partition(":")[2] or SHIPPED_POLICY
         if name not in shipped_names():
             raise FileNotFoundError(f"no shipped policy {name!r}; shipped: {shipped_names()}")
-        model_or_run = shipped_policy_dir(name)
-    path = Path(model_or_run)
+        return shipped_policy_dir(name)
+    return Path(model_or_run)
+
+
+def resolve_model_path(model_or_run: str | Path) -> tuple[Path, Path | None]:
+    """(model file, config file or None) of one trained policy: a run directory, a model .zip,
+    'shipped' or 'shipped:NAME'.  An ensemble has several: a ValueError naming its members."""
+    from continuum_mj.ensemble import is_ensemble
+
+    path = policy_location(model_or_run)
+    if is_ensemble(path):
+        raise ValueError(f"{path} is an ensemble of several policies, not one model (one of them: "
+                         f"{path / 'members' / '0'})")
     if path.is_dir():
         # A run's best_model.zip (chosen on validation episodes) is its policy; model.zip the last.
         model = path / "best_model.zip" if (path / "best_model.zip").is_file() else path / "model.zip"
@@ -99,7 +116,13 @@ def load_policy(model_or_run: str | Path, *, trust_pickle: bool = False) -> Load
     beside it has its architecture only in those pickles: it is refused unless
     ``trust_pickle=True`` (``--trust-pickle``), which loads it with
     stable-baselines3 itself, running whatever the file contains.
+
+    An ensemble directory (`continuum_mj.ensemble`) loads as an `Ensemble` of its members.
     """
+    from continuum_mj.ensemble import is_ensemble, load_ensemble
+
+    if is_ensemble(policy_location(model_or_run)):
+        return load_ensemble(policy_location(model_or_run), trust_pickle=trust_pickle)
     model_path, config_path = resolve_model_path(model_or_run)
     config = read_run_config(config_path) if config_path else {}
     if not zipfile.is_zipfile(model_path):
@@ -110,6 +133,25 @@ def load_policy(model_or_run: str | Path, *, trust_pickle: bool = False) -> Load
         raise ValueError(f"{model_path} has no config.yaml beside it, so its architecture is only in pickled "
                          "fields; load it with --trust-pickle if you trust the file (that runs code from it)")
     return LoadedPolicy(_load_weights_only(model_path, config), model_path, config)
+
+
+RUN_RECORDS = ("config.yaml", "command.txt", "evaluations.csv")  # what travels with a copied policy
+
+
+def copy_policy(model_or_run: str | Path, target: str | Path) -> Path:
+    """Copy one trained policy into the directory ``target`` in a shipped policy's layout: its
+    model file (a run's best_model.zip, chosen on validation episodes) as ``model.zip``, with
+    the run's `RUN_RECORDS`.  Returns ``target``."""
+    model, config = resolve_model_path(model_or_run)
+    if config is None:
+        raise ValueError(f"{model_or_run} has no config.yaml beside it: not a run directory")
+    target = Path(target)
+    target.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(model, target / "model.zip")
+    for name in RUN_RECORDS:
+        if (config.parent / name).is_file():
+            shutil.copyfile(config.parent / name, target / name)
+    return target
 
 
 def read_run_config(path: Path) -> dict[str, Any]:

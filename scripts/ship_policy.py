@@ -1,10 +1,11 @@
-"""Copy a finished run's policy into assets/policies/NAME (a shipped pretrained policy).
+"""Copy a finished run's policy (or an ensemble) into assets/policies/NAME (a shipped pretrained policy).
 
     python scripts/ship_policy.py RUN_DIR [NAME]     (NAME defaults to ddpg_fast, what "shipped" loads)
+    python scripts/ship_policy.py ENSEMBLE_DIR NAME  (an ensemble directory, copied whole)
 
 Copies the run's best_model.zip (chosen on validation episodes) as model.zip, with its
-config.yaml, command.txt and evaluations.csv, so `continuum-mj evaluate shipped` (or
-`shipped:NAME`) works right after installation.
+config.yaml, command.txt and evaluations.csv (`continuum_mj.policies.copy_policy`), so
+`continuum-mj evaluate shipped` (or `shipped:NAME`) works right after installation.
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ import shutil
 import sys
 from pathlib import Path
 
-from continuum_mj.policies import load_policy, resolve_model_path, shipped_policy_dir
+from continuum_mj.ensemble import is_ensemble
+from continuum_mj.policies import copy_policy, load_policy, shipped_policy_dir
 
 
 def main() -> None:
@@ -21,17 +23,18 @@ def main() -> None:
         sys.exit(__doc__)
     run = Path(sys.argv[1])
     name = sys.argv[2] if len(sys.argv) == 3 else shipped_policy_dir().name
-    model, config = resolve_model_path(run)
-    if config is None:
-        sys.exit(f"{run} has no config.yaml: not a run directory")
     target = Path(__file__).resolve().parents[1] / "assets" / "policies" / name
-    target.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(model, target / "model.zip")
-    for name in ("config.yaml", "command.txt", "evaluations.csv"):
-        if (run / name).is_file():
-            shutil.copyfile(run / name, target / name)
-    load_policy(target)  # it must load
-    print(f"shipped {model} -> {target}")
+    try:
+        if is_ensemble(run):
+            load_policy(run)  # it must load, its members' files the ones it was made with
+            shutil.rmtree(target, ignore_errors=True)
+            shutil.copytree(run, target, ignore=shutil.ignore_patterns(".*", "evaluation", "gap", "videos"))
+        else:
+            copy_policy(run, target)
+        load_policy(target)  # it must load
+    except (ValueError, FileNotFoundError) as error:
+        sys.exit(f"ship_policy: {error}")
+    print(f"shipped {run} -> {target}")
 
 
 if __name__ == "__main__":

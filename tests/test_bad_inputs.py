@@ -17,6 +17,7 @@ import pytest
 from continuum_mj import RobotSpec
 from continuum_mj.backends.mujoco_model import MujocoConfig, preset_config
 from continuum_mj.evaluation import EvaluationResult
+from continuum_mj.ensemble import make_ensemble
 from continuum_mj.envs import ContinuumReachEnv
 from continuum_mj.policies import shipped_policy_dir
 from continuum_mj.vector_env import ContinuumReachVectorEnv
@@ -106,6 +107,8 @@ def files(tmp_path_factory):
             (run / "config.yaml").write_text(text)
         else:
             (run / "config.yaml").write_text(config)
+    make_ensemble(["shipped:ddpg_fast", "shipped:ppo_fast"], root / "tampered_ensemble")
+    shutil.copy(shipped / "model.zip", root / "tampered_ensemble" / "members" / "1" / "model.zip")
     (root / "a_file").write_text("in the way")
     (root / "no_monitor").mkdir()
     (root / "cut_monitor").mkdir()
@@ -155,6 +158,16 @@ CLI = [
     ("benchmark no cluster", ["benchmark", "--address", "127.0.0.1:9"], "no Ray cluster answers at 127.0.0.1:9"),
     ("methods syntax", ["methods", "--method", "shipped"], "--method takes NAME=RUN"),
     ("methods missing run", ["methods", "--method", "a={root}/nothing_here"], "no policy at"),
+    ("ensemble one member", ["ensemble", "shipped", "--out", "{root}/ens"], "at least two policies"),
+    ("ensemble member twice", ["ensemble", "shipped", "shipped:ddpg_fast", "--out", "{root}/ens"], "twice"),
+    ("ensemble observations", ["ensemble", "shipped:ddpg_fast", "shipped:ddpg_precise", "--out", "{root}/ens"],
+     "must see the same observation"),
+    ("ensemble of an ensemble", ["ensemble", "{root}/tampered_ensemble", "shipped", "--out", "{root}/ens"],
+     "not the model the ensemble was made with"),
+    ("ensemble existing out", ["ensemble", "shipped:ddpg_fast", "shipped:ppo_fast", "--out", "{root}/bare"],
+     "exists; an ensemble is written to a new directory"),
+    ("ensemble tampered member", ["evaluate", "{root}/tampered_ensemble"], "not the model the ensemble was made"),
+    ("train init ensemble", ["train", "--init", "{root}/tampered_ensemble"], "is an ensemble of several policies"),
     ("evaluate no policy", ["evaluate", "{root}/nothing.zip"], "no policy at"),
     ("evaluate not a zip", ["evaluate", "{root}/notzip.zip"], "not a stable-baselines3 model file"),
     ("evaluate truncated zip", ["evaluate", "{root}/truncated.zip"], "not a stable-baselines3 model file"),

@@ -117,6 +117,22 @@ def test_the_oracle_plan_is_the_nearest_exact_solution_in_the_max_norm():
     assert np.all(np.max(np.abs(plans - starts), axis=-1) <= others.min(axis=1) + 1e-6)
 
 
+def test_a_batch_of_plans_each_in_its_own_box_equals_the_plans_made_one_by_one():
+    """The hysteresis teacher plans every new episode at once, each in the box its band leaves
+    reachable: the same plans, bit for bit, as one call per episode (its earlier loop)."""
+    robot = RobotSpec()
+    starts, goals = EvalProtocol(episodes=24, seed=5).episodes_for(robot)
+    rng = np.random.default_rng(2)
+    lo = np.minimum(starts, rng.uniform(robot.kappa_min, robot.kappa_min + 6, starts.shape))
+    hi = np.maximum(starts, rng.uniform(robot.kappa_max - 6, robot.kappa_max, starts.shape))
+    together = nearest_solution(starts, goals, robot, bounds=(lo, hi))
+    alone = np.concatenate([nearest_solution(starts[i][None], goals[i][None], robot, bounds=(lo[i], hi[i]))
+                            for i in range(len(goals))])
+    assert np.array_equal(together, alone)
+    assert np.all((together >= lo - 1e-12) & (together <= hi + 1e-12))
+    assert not np.array_equal(together, nearest_solution(starts, goals, robot))  # the boxes matter
+
+
 def test_the_oracle_takes_the_closed_form_number_of_steps_and_no_controller_reaches_sooner():
     robot = RobotSpec()
     protocol = EvalProtocol(episodes=100)

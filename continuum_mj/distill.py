@@ -42,6 +42,11 @@ episodes are at ±1), and a least-squares student rounds their switches off: on 
 drove at the full rate 26 % of the time (the ``saturated`` student: 43 %).  With ``saturated``
 six rounds reached 80.0, 80.2, 80.2 % on MuJoCo `realistic` (seeds 0-2) against the least-squares
 77.4 % (seed 0; 500 held-out episodes; the README's methods table).
+More of the teacher's episodes help the student more than more rounds do: the `hysteresis`
+teacher plans each batch of episodes at once, so a round of 2048 episodes costs about what a
+round of 512 did before, and six such rounds with 2 epochs each (the gradient steps of
+512 episodes and 8 epochs) reached 84.6, 84.6 and 81.8 % on `realistic` (seeds 0-2), in
+13.3 min each, where twelve rounds of 512 episodes reached 82.0 % (seed 0).
 A recurrent student (``--algo ppo_lstm``: an LSTM before the layers) learns whole episodes, from
 a fresh memory at their first step as every command runs it, in batches of about
 ``batch_size`` steps (``batch_size // 200`` episodes).  Measured, the memory did not help: the

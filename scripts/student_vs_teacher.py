@@ -19,9 +19,10 @@ on) and MuJoCo `realistic` (where they are scored).  Printed per run and robot:
 * with ``--gains``, the student's mean action scaled by each gain (then clipped) on both robots:
   whether it is slow or wrong.
 
-``--ensemble``: instead, the runs' students together (feed-forward ones with the same
-observation), each step the mean of their clipped mean actions, on both robots: whether the
-students' errors are their own (an average of independent errors shrinks) or shared.
+``--ensemble``: instead, the runs' students together (`continuum_mj.ensemble.Ensemble`: each
+step the mean of their deterministic actions, for PPO their clipped mean actions), on both
+robots: whether the students' errors are their own (an average of independent errors shrinks)
+or shared.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ import numpy as np
 import torch
 
 from continuum_mj.baselines import HysteresisController
+from continuum_mj.ensemble import Ensemble
 from continuum_mj.envs import robot_from
 from continuum_mj.evaluation import EvalProtocol, evaluate_policy, protocol_task
 from continuum_mj.ladder import REALISTIC_PLANT
@@ -44,18 +46,17 @@ LABELLED = "training plant"  # where the teacher labels the student's states
 WINDOWS = ((0, 25), (25, 50), (50, 100), (100, 200))
 
 
-class Averaged:
-    """Feed-forward policies' mean actions, each times ``gain`` and clipped to [-1, 1], averaged."""
+class Scaled:
+    """A feed-forward policy's mean action times ``gain``, clipped to [-1, 1]."""
 
-    def __init__(self, models, gain: float = 1.0):
-        self.models, self.gain = list(models), gain
-        self.observation_space, self.action_space = self.models[0].observation_space, self.models[0].action_space
+    def __init__(self, model, gain: float):
+        self.model, self.gain = model, gain
+        self.observation_space, self.action_space = model.observation_space, model.action_space
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         with torch.no_grad():
-            means = [model.policy.get_distribution(torch.as_tensor(observation)).distribution.mean.numpy()
-                     for model in self.models]
-        return np.mean([np.clip(self.gain * mean, -1.0, 1.0) for mean in means], axis=0), None
+            mean = self.model.policy.get_distribution(torch.as_tensor(observation)).distribution.mean.numpy()
+        return np.clip(self.gain * mean, -1.0, 1.0), None
 
 
 def median(values: np.ndarray) -> float:
@@ -97,7 +98,7 @@ def main() -> None:
         policies = [load_policy(run) for run in args.runs]
         if any(policy.env_kwargs != policies[0].env_kwargs for policy in policies):
             parser.error("--ensemble: the runs' students see different observations (env_kwargs)")
-        together = Averaged([policy.model for policy in policies])
+        together = Ensemble([policy.model for policy in policies])
         for name, robot in ROBOTS.items():
             result = evaluate_policy(together, protocol, **robot, **policies[0].env_kwargs)
             print(f"{len(policies)} students together on {name}: {np.mean(result.distance[:, -1] < tol):.1%}, "
@@ -124,7 +125,7 @@ def main() -> None:
                   f"{median(first_inside(t[both], tol)):.0f} on both; the student's final distance on the lost "
                   f"{1000 * median(s[lost, -1]):.1f} mm (median)")
             for gain in args.gains:
-                scaled = evaluate_policy(Averaged([policy.model], gain), protocol, **robot, **policy.env_kwargs)
+                scaled = evaluate_policy(Scaled(policy.model, gain), protocol, **robot, **policy.env_kwargs)
                 print(f"    mean action x {gain:g}: {np.mean(scaled.distance[:, -1] < tol):.1%}")
         actions, labels = np.array(labelled.actions), np.array(labelled.labels)
         for lo, hi in WINDOWS:

@@ -239,6 +239,23 @@ def test_the_shipped_robust_policy_brings_its_history_and_meets_the_realistic_ru
     assert realistic["success_final"]["value"] >= 0.75  # where the kinematic-only DDPG scores about 64 %
 
 
+def test_the_shipped_robust_pair_is_two_students_acting_as_one_and_meets_the_realistic_rung():
+    """ppo_robust_pair (`continuum-mj ensemble` of two students of the seventh round's DAgger, 2048
+    episodes a round, seeds 0 and 1): it loads by name as an ensemble of its two copied members,
+    with their observation and history, and acts as their mean (measured on 500 held-out
+    episodes: 94.0 % kinematic and 85.4 % on `realistic`; on these 50 and 40: 98 % and 82.5 %)."""
+    from continuum_mj.ensemble import Ensemble
+
+    pair = load_policy("shipped:ppo_robust_pair")
+    assert isinstance(pair.model, Ensemble) and len(pair.model.members) == 2
+    assert pair.env_kwargs["history"] == {"observations": 1, "travel": 64} and pair.env_kwargs["observation"] == "precise"
+    kinematic = evaluate_policy(pair.model, EvalProtocol(episodes=50), **pair.env_kwargs).summary()
+    assert kinematic["success_final"]["value"] >= 0.9
+    realistic = evaluate_policy(pair.model, EvalProtocol(episodes=40), backend="mujoco", preset="realistic",
+                                **pair.env_kwargs).summary()
+    assert realistic["success_final"]["value"] >= 0.75
+
+
 @pytest.mark.parametrize("override, message", [
     ("learning_rate=abc", "hyperparameter.learning_rate must be a number > 0"),
     ("foo=1", "unknown hyperparameter 'foo' for ddpg"),

@@ -18,7 +18,9 @@ lists them with each one's source run, the SHA-256 of its model file and its tra
 (`continuum_mj.methods.training_cost`, recorded when the ensemble is made, so a moved or
 shipped ensemble keeps it).  The members must share the task and the observation and
 reward modes (``env_kwargs``): they see the same observation.  The directory appears whole
-or not at all, and an existing one is never overwritten.
+or not at all (staged beside it, then renamed; a killed writer's staging directory is swept
+by the next write there, `continuum_mj.io.remove_stale_temporaries`), and an existing one is
+never overwritten.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ from typing import Any, Sequence
 import numpy as np
 import yaml
 
-from continuum_mj.io import current_umask
+from continuum_mj.io import current_umask, remove_stale_temporaries
 
 ENSEMBLE_FILE = "ensemble.yaml"
 RULE = "mean_action"
@@ -98,6 +100,7 @@ def make_ensemble(runs: Sequence[str | Path], out: str | Path) -> Path:
         if policy.model.action_space != loaded[0].model.action_space:
             raise ValueError(f"{run} acts in {policy.model.action_space}, {runs[0]} in {loaded[0].model.action_space}")
     out.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(out.parent)  # a killed writer's staging directory
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-{os.getpid()}-", dir=out.parent))
     try:
         members = []

@@ -18,6 +18,7 @@ import fcntl
 import json
 import os
 import re
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Any, Iterator
@@ -69,7 +70,8 @@ def _running(pid: int) -> bool:
 
 def remove_stale_temporaries(folder: str | os.PathLike) -> list[Path]:
     """Delete the temporary files in ``folder`` left by writers that are no longer running
-    (killed before they could clean up); returns what was deleted."""
+    (killed before they could clean up), and their staging directories (an ensemble is
+    staged whole, then renamed); returns what was deleted."""
     removed = []
     try:
         names = os.listdir(folder)
@@ -80,7 +82,7 @@ def remove_stale_temporaries(folder: str | os.PathLike) -> list[Path]:
         if match and int(match.group(1)) != os.getpid() and not _running(int(match.group(1))):
             path = Path(folder) / name
             try:
-                path.unlink()
+                shutil.rmtree(path) if path.is_dir() and not path.is_symlink() else path.unlink()
                 removed.append(path)
             except OSError:  # a concurrent cleaner got it first, or it is not ours to delete
                 pass

@@ -1,7 +1,7 @@
 """Copy a finished run's policy (or an ensemble) into assets/policies/NAME (a shipped pretrained policy).
 
     python scripts/ship_policy.py RUN_DIR [NAME]     (NAME defaults to ddpg_fast, what "shipped" loads)
-    python scripts/ship_policy.py ENSEMBLE_DIR NAME  (an ensemble directory, copied whole)
+    python scripts/ship_policy.py ENSEMBLE_DIR NAME  (an ensemble: its ensemble.yaml and its members)
 
 Copies the run's best_model.zip (chosen on validation episodes) as model.zip, with its
 config.yaml, command.txt and evaluations.csv (`continuum_mj.policies.copy_policy`), so
@@ -14,7 +14,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from continuum_mj.ensemble import is_ensemble
+from continuum_mj.ensemble import ENSEMBLE_FILE, is_ensemble, read_ensemble
 from continuum_mj.policies import copy_policy, load_policy, shipped_policy_dir
 
 
@@ -25,10 +25,12 @@ def main() -> None:
     name = sys.argv[2] if len(sys.argv) == 3 else shipped_policy_dir().name
     target = Path(__file__).resolve().parents[1] / "assets" / "policies" / name
     try:
-        if is_ensemble(run):
-            load_policy(run)  # it must load, its members' files the ones it was made with
+        if is_ensemble(run):  # its ensemble.yaml and the members it lists, nothing a command wrote beside them
+            members = read_ensemble(run)["members"]  # checked: each member the file it was made with
             shutil.rmtree(target, ignore_errors=True)
-            shutil.copytree(run, target, ignore=shutil.ignore_patterns(".*", "evaluation", "gap", "videos"))
+            for member in members:
+                copy_policy(run / member["path"], target / member["path"])
+            shutil.copyfile(run / ENSEMBLE_FILE, target / ENSEMBLE_FILE)
         else:
             copy_policy(run, target)
         load_policy(target)  # it must load

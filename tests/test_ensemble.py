@@ -75,6 +75,19 @@ def test_a_bad_ensemble_is_one_clear_line(members, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["broken", "pair"]  # nothing half-written
 
 
+def test_a_killed_writers_staging_directory_is_swept_by_the_next_ensemble(members, tmp_path):
+    import subprocess
+    import sys
+
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True).stdout.strip()  # a process id no longer running
+    stale = tmp_path / f".pair.tmp-{dead}-x1y2"
+    (stale / "members" / "0").mkdir(parents=True)
+    (stale / "members" / "0" / "model.zip").write_bytes(b"half")
+    make_ensemble([str(m) for m in members], tmp_path / "pair")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pair"]
+
+
 class _Counting:
     """A stand-in recurrent policy: its action is the number of steps since the episode began,
     plus ``offset``; its state is that count."""

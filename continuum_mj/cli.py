@@ -6,7 +6,7 @@
     continuum-mj evaluate MODEL_OR_RUN --backend kinematic|mujoco [--preset P] [--episodes N]
     continuum-mj gap MODEL_OR_RUN [MODEL_OR_RUN ...] [--presets ideal default ... realistic]
     continuum-mj sweep MODEL_OR_RUN [...] --param tip_mass --values 0 0.01 0.02 [--preset realistic]
-    continuum-mj methods --method NAME=RUN,RUN,RUN [--method ...]   (methods x ladder rungs, over seeds)
+    continuum-mj methods --method NAME=RUN,RUN,RUN [--method ...] [--add]   (methods x ladder rungs, over seeds)
     continuum-mj ensemble RUN RUN [RUN ...] --out DIR   (several policies as one: their mean action)
     continuum-mj benchmark [--algos ddpg td3 sac ppo] [--seeds 5] [--presets default realistic] [--address ADDR]
     continuum-mj render MODEL_OR_RUN --backend kinematic|mujoco [--episodes N] [--side-by-side]
@@ -198,13 +198,23 @@ def _cmd_gap(args: argparse.Namespace) -> int:
 
 
 def _cmd_methods(args: argparse.Namespace) -> int:
-    from continuum_mj.methods import parse_method, run_methods, write_methods
+    from continuum_mj.methods import add_methods, check_addable, conditions, parse_method, run_methods, write_methods
 
     methods = dict(parse_method(m) for m in args.method)
     if len(methods) != len(args.method):
         raise ValueError("--method names must differ")
-    table = run_methods(methods, args.presets, _protocol(args), progress=_say, cache=Path(args.out) / "runs")
-    paths = write_methods(table, args.out)
+    physics, sensing = _overrides(args, args.presets)
+    protocol = _protocol(args)
+    existing = None
+    if args.add:  # checked before anything is evaluated
+        index = Path(args.out) / "methods.json"
+        if not index.is_file():
+            raise ValueError(f"--add: no table at {index} to add to")
+        existing = json.loads(index.read_text())
+        check_addable(existing, conditions(args.presets, protocol, physics, sensing), str(index))
+    table = run_methods(methods, args.presets, protocol, progress=_say, cache=Path(args.out) / "runs",
+                        physics=physics, sensing=sensing)
+    paths = write_methods(add_methods(existing, table) if existing else table, args.out)
     print(paths["md"].read_text())
     _say(f"wrote {paths['md']} and {paths['json']}")
     return 0
@@ -465,6 +475,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="a method and its runs, one per seed (repeatable)")
     p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=list(MJ_PRESETS),
                    help="MuJoCo rungs (default: the whole ladder)")
+    p.add_argument("--add", action="store_true",
+                   help="keep the rows of the table already in --out and add these methods to it (one of the same "
+                        "name is replaced); the protocol, rungs and overrides must be the table's")
     _add_protocol_args(p, out_default="results/methods")
     p.set_defaults(func=_cmd_methods)
 

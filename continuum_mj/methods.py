@@ -12,6 +12,13 @@ and env steps on each backend, a fine-tuned run's counted with the run it starte
 ensemble``): its cost is its members', trained one per core.  Written: ``methods.json`` (everything) and
 ``methods.md`` (the table); ``runs/`` keeps each run's report, so adding a method to the
 table evaluates only its runs.
+
+``--add`` keeps the rows of the table already in ``--out`` and adds the named methods to it (one
+of the same name is replaced in place), for a table whose older rows' runs are not on this
+machine.  The table records what its numbers depend on besides the runs (`conditions`: the
+protocol, the rungs, ``--physics`` and ``--sensing``), and a method is added only under the same
+ones; a table written before these were all recorded (only episodes, seed and horizon) is taken
+to have the default tolerance and no overrides, the only ones its command could use.
 """
 
 from __future__ import annotations
@@ -23,9 +30,10 @@ import json
 from pathlib import Path
 from typing import Any, Sequence
 
-from continuum_mj.evaluation import EvalProtocol, summary_label
+from continuum_mj.evaluation import EvalProtocol, model_label, summary_label
 from continuum_mj.gap import GAP_PRESETS, aggregate_runs, gap_report, run_gap, t_interval_text
 from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
+from continuum_mj.ladder import in_ladder_order
 from continuum_mj.policies import load_policy, policy_location, read_run_config, resolve_model_path
 
 
@@ -68,20 +76,65 @@ def training_cost(run: str | Path) -> dict[str, Any]:
     return cost
 
 
+def conditions(presets: Sequence[str] = GAP_PRESETS, protocol: EvalProtocol | None = None,
+               physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None) -> dict[str, Any]:
+    """What a table's numbers depend on besides its runs, as the table records it: the protocol,
+    the rungs (its columns) and the overrides of every MuJoCo rung (``physics``) and every model
+    (``sensing``)."""
+    protocol = protocol or EvalProtocol()
+    recorded = {"protocol": {"episodes": protocol.episodes, "seed": protocol.seed, "horizon": protocol.horizon,
+                             "tolerance": protocol.tolerance},
+                "rungs": ["kinematic"] + [model_label("mujoco", p) for p in in_ladder_order(presets)],
+                "physics": dict(physics or {}), "sensing": dict(sensing or {})}
+    return json.loads(json.dumps(recorded))  # as read back from methods.json
+
+
+def table_conditions(table: dict[str, Any]) -> dict[str, Any]:
+    """`conditions` of a written table; one written before they were all recorded has the
+    default tolerance and no overrides (see the module docstring)."""
+    default = EvalProtocol()
+    rungs = table.get("rungs") or list(next(iter(table["methods"].values()))["success_final"])
+    return {"protocol": {"tolerance": default.tolerance, **table["protocol"]}, "rungs": rungs,
+            "physics": table.get("physics", {}), "sensing": table.get("sensing", {})}
+
+
+def check_addable(existing: dict[str, Any], recorded: dict[str, Any], where: str) -> None:
+    """One ValueError line naming the first condition under which the table ``where`` was made
+    that differs from ``recorded`` (`conditions`): its rows and the new ones would not compare."""
+    made = table_conditions(existing)
+    for key in ("protocol", "rungs", "physics", "sensing"):
+        if key == "protocol":
+            differ = [f"{k} {made[key].get(k)!r}, not {v!r}" for k, v in recorded[key].items() if made[key].get(k) != v]
+        else:
+            differ = [] if made[key] == recorded[key] else [f"{key} {made[key]!r}, not {recorded[key]!r}"]
+        if differ:
+            raise ValueError(f"--add: {where} was made with {differ[0]}; a method is added to a table only under "
+                             "the protocol, rungs and overrides it was made with")
+
+
+def add_methods(existing: dict[str, Any], table: dict[str, Any]) -> dict[str, Any]:
+    """``existing``'s rows with ``table``'s added (a row of the same name replaced in place);
+    the conditions are ``table``'s, checked equal by `check_addable`."""
+    rows = dict(existing["methods"])
+    rows.update(table["methods"])
+    return {**table, "methods": rows}
+
+
 def run_methods(methods: dict[str, list[str]], presets: Sequence[str] = GAP_PRESETS,
-                protocol: EvalProtocol | None = None, progress=None, cache: str | Path | None = None) -> dict[str, Any]:
+                protocol: EvalProtocol | None = None, progress=None, cache: str | Path | None = None,
+                physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None) -> dict[str, Any]:
     """Every run of every method through the ladder; the table's numbers (see the module docstring).
 
-    ``cache``: a folder keeping each run's report, keyed by the model file's digest, the rungs
-    and the protocol, so a table re-made with one more method evaluates only the new runs."""
+    ``cache``: a folder keeping each run's report, keyed by the model file's digest, the rungs,
+    the protocol and the overrides, so a table re-made with one more method evaluates only the
+    new runs.  ``physics``/``sensing``: as `continuum_mj.gap.run_gap`'s."""
     protocol = protocol or EvalProtocol()
     policies = {name: [load_policy(run) for run in runs] for name, runs in methods.items()}  # all loadable first
-    table = {"protocol": {"episodes": protocol.episodes, "seed": protocol.seed, "horizon": protocol.horizon},
-             "methods": {}}
+    table = {**conditions(presets, protocol, physics, sensing), "methods": {}}
     for name, loaded in policies.items():
         reports = []
         for run, policy in zip(methods[name], loaded):
-            key = _cache_key(policy.path, presets, protocol)
+            key = _cache_key(policy.path, presets, protocol, physics, sensing)
             cached = Path(cache) / f"{key}.json" if cache else None
             if cached is not None and cached.is_file():
                 reports.append(json.loads(cached.read_text()))
@@ -89,7 +142,7 @@ def run_methods(methods: dict[str, list[str]], presets: Sequence[str] = GAP_PRES
             if progress:
                 progress(f"{name}: {run}")
             reports.append(gap_report(run_gap(policy.model, presets, protocol, policy.env_kwargs,
-                                              reachability=False)))
+                                              physics=physics, sensing=sensing, reachability=False)))
             if cached is not None:
                 atomic_write_json(cached, reports[-1])
         aggregate = aggregate_runs(reports)
@@ -104,17 +157,24 @@ def run_methods(methods: dict[str, list[str]], presets: Sequence[str] = GAP_PRES
     return table
 
 
-def _cache_key(model: Path, presets: Sequence[str], protocol: EvalProtocol) -> str:
+def _cache_key(model: Path, presets: Sequence[str], protocol: EvalProtocol,
+               physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None) -> str:
     digest = hashlib.sha256(Path(model).read_bytes())
-    digest.update(json.dumps([list(presets), dataclasses.asdict(protocol)], sort_keys=True).encode())
+    overrides = [physics or {}, sensing or {}] if physics or sensing else []  # none: the keys written before them
+    digest.update(json.dumps([list(presets), dataclasses.asdict(protocol)] + overrides, sort_keys=True).encode())
     return digest.hexdigest()[:24]
 
 
 def markdown_table(table: dict[str, Any]) -> str:
     methods = table["methods"]
     columns = list(next(iter(methods.values()))["success_final"])
-    protocol = table["protocol"]
-    lines = [f"Final-step success on {protocol['episodes']} held-out episodes (seed {protocol['seed']}), mean over "
+    made = table_conditions(table)
+    protocol = made["protocol"]
+    overrides = "".join(f"; {name} {', '.join(f'{k}={v}' for k, v in made[name].items())} on every "
+                        f"{'MuJoCo rung' if name == 'physics' else 'model'}"
+                        for name in ("physics", "sensing") if made[name])
+    lines = [f"Final-step success (within {protocol['tolerance'] * 100:g} cm{overrides}) on {protocol['episodes']} "
+             f"held-out episodes (seed {protocol['seed']}), mean over "
              "each method's runs [95% t-interval, clipped to 0-100%]; cost per run: training wall time on 2 CPU cores and env steps "
              "per backend (a fine-tuned run's include the run it started from; an ensemble's are its members', "
              "trained one per core).", "",

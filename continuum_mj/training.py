@@ -55,6 +55,11 @@ _OWN_KEYS = {"env_kwargs", "n_envs", "n_timesteps", "policy", "noise_type", "noi
              "critic_warmup", "learning_rate_schedule", "distill", "lstm_hidden_size"}
 
 
+def policy_class(algo: str) -> str:
+    """The SB3 policy class name ``algo`` trains (`POLICY`, else ``MlpPolicy``)."""
+    return POLICY.get(algo, "MlpPolicy")
+
+
 # Rules (`continuum_mj.validation`) for our keys and the ones every algorithm here shares;
 # any other key must be a parameter of the algorithm's constructor (SB3 checks its value).
 _RATE = ("float", 0.0, False, 1.0, "")
@@ -109,8 +114,8 @@ def check_hyperparams(algo: str, hyper: dict[str, Any], env_id: str = ENV_ID) ->
             if algo not in ON_POLICY:
                 raise ValueError(f"hyperparameter.distill pretrains a PPO policy, not {algo} (--algo ppo or ppo_lstm)")
             DistillConfig.from_fields(value)
-        elif key == "policy" and value != POLICY.get(algo, "MlpPolicy"):
-            raise ValueError(f"hyperparameter.policy of {algo} is {POLICY.get(algo, 'MlpPolicy')!r}, got {value!r}")
+        elif key == "policy" and value != policy_class(algo):
+            raise ValueError(f"hyperparameter.policy of {algo} is {policy_class(algo)!r}, got {value!r}")
         elif key == "lstm_hidden_size" and algo != "ppo_lstm":
             raise ValueError(f"hyperparameter.lstm_hidden_size is the width of ppo_lstm's LSTM; {algo} has none")
         elif key == "noise_type" and value is None:
@@ -398,7 +403,7 @@ def make_model(config: TrainConfig, env, run_dir: Path | None):
             tb = str(run_dir / "tb")
         except ImportError:
             tb = None
-    model = ALGO_CLASSES[config.algo](POLICY.get(config.algo, "MlpPolicy"), env, seed=config.seed,
+    model = ALGO_CLASSES[config.algo](policy_class(config.algo), env, seed=config.seed,
                                       policy_kwargs=policy_kwargs, tensorboard_log=tb, verbose=0,
                                       **algo_kwargs)
     if config.algo in _WITH_NOISE:

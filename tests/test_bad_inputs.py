@@ -158,6 +158,8 @@ CLI = [
     ("benchmark no cluster", ["benchmark", "--address", "127.0.0.1:9"], "no Ray cluster answers at 127.0.0.1:9"),
     ("methods syntax", ["methods", "--method", "shipped"], "--method takes NAME=RUN"),
     ("methods missing run", ["methods", "--method", "a={root}/nothing_here"], "no policy at"),
+    ("methods add to nothing", ["methods", "--method", "a=shipped", "--add", "--out", "{root}/no_table"],
+     "--add: no table at"),
     ("ensemble one member", ["ensemble", "shipped", "--out", "{root}/ens"], "at least two policies"),
     ("ensemble member twice", ["ensemble", "shipped", "shipped:ddpg_fast", "--out", "{root}/ens"], "twice"),
     ("ensemble observations", ["ensemble", "shipped:ddpg_fast", "shipped:ddpg_precise", "--out", "{root}/ens"],

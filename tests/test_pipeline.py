@@ -461,6 +461,46 @@ def test_methods_table_aggregates_runs_and_counts_the_training_cost(run_dir, tmp
     assert "| kinematic | 2 |" in text and "| tuned | 1 |" in text and "80" in text
 
 
+def test_methods_are_added_to_a_table_only_under_its_protocol_rungs_and_overrides(run_dir, tmp_path):
+    from continuum_mj.methods import add_methods, check_addable, conditions, run_methods, write_methods
+
+    protocol = EvalProtocol(episodes=4, horizon=10)
+    first = run_methods({"a": [str(run_dir)], "b": [str(run_dir)]}, ("default",), protocol, cache=tmp_path / "light")
+    heavy = run_methods({"b": [str(run_dir)], "c": [str(run_dir)]}, ("default",), protocol, cache=tmp_path / "heavy",
+                        physics={"tip_mass": 0.5})  # a heavy tip: another table's numbers
+    assert heavy["physics"] == {"tip_mass": 0.5} and heavy["rungs"] == ["kinematic", "mujoco:default"]
+    (light_report,), (heavy_report,) = ([json.loads(f.read_text()) for f in (tmp_path / d).iterdir()]
+                                        for d in ("light", "heavy"))  # one model, one report each, keyed apart
+    assert (tmp_path / "light").iterdir().__next__().name != (tmp_path / "heavy").iterdir().__next__().name
+    distance = [[s["final_distance_mm"]["mean"] for s in r["summaries"]] for r in (light_report, heavy_report)]
+    assert distance[0][0] == distance[1][0] and distance[0][1] != distance[1][1]  # the payload reached MuJoCo only
+    with pytest.raises(ValueError, match=r"^--add: T was made with physics \{\}, not \{'tip_mass': 0.5\}"):
+        check_addable(first, conditions(("default",), protocol, {"tip_mass": 0.5}), "T")
+    with pytest.raises(ValueError, match="tolerance 0.01, not 0.02"):
+        check_addable(first, conditions(("default",), EvalProtocol(episodes=4, horizon=10, tolerance=0.02)), "T")
+    with pytest.raises(ValueError, match="rungs"):
+        check_addable(first, conditions(("default", "ideal"), protocol), "T")
+    same = run_methods({"b": [str(run_dir)], "c": [str(run_dir)]}, ("default",), protocol)
+    check_addable(first, conditions(("default",), protocol), "T")
+    merged = add_methods(first, same)
+    assert list(merged["methods"]) == ["a", "b", "c"] and merged["methods"]["c"] == same["methods"]["c"]
+    old_format = {"protocol": {"episodes": 4, "seed": protocol.seed, "horizon": 10},  # written before round 8
+                  "methods": first["methods"]}
+    check_addable(old_format, conditions(("default",), protocol), "T")  # the defaults its command used
+    assert "within 1 cm; physics tip_mass=0.5 on every MuJoCo rung" in write_methods(heavy, tmp_path)["md"].read_text()
+
+    out = tmp_path / "table"
+    write_methods(first, out)
+    cli = [sys.executable, "-m", "continuum_mj.cli", "methods", "--method", f"c={run_dir}", "--presets", "default",
+           "--episodes", "4", "--horizon", "10", "--out", str(out), "--add"]
+    refused = subprocess.run(cli + ["--physics", "tip_mass=0.5"], capture_output=True, text=True)
+    assert refused.returncode == 2 and "--add:" in refused.stderr and "physics" in refused.stderr
+    assert json.loads((out / "methods.json").read_text()) == json.loads(json.dumps(first))  # untouched
+    done = subprocess.run(cli, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert list(json.loads((out / "methods.json").read_text())["methods"]) == ["a", "b", "c"]
+
+
 def test_critic_warmup_keeps_the_actor_fixed_while_the_critic_learns(run_dir, tmp_path):
     from continuum_mj.training import TrainConfig
 

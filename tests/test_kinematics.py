@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from continuum_mj import kinematics
+from continuum_mj.kinematics import planar
 
 
 def paper_eq3(kappa, lengths):
@@ -184,3 +185,57 @@ def test_scalar_and_empty_inputs():
     np.testing.assert_allclose(kinematics.sinc(0.5), np.sin(0.5) / 0.5, rtol=1e-15)
     assert np.shape(kinematics.sinc(0.5)) == ()
     assert kinematics.forward(np.zeros((0, 3)), 0.1).shape == (0, 3)
+
+
+def _refine_every_start_every_time(goals, kappa, lengths, kappa_min, kappa_max, iterations=60, model=planar):
+    """`kinematics.refine` as first written: every start stepped at every iteration."""
+    from continuum_mj.kinematics.solve import _damped_step
+
+    kappa = np.array(kappa, dtype=np.float64)
+    n, dims = kappa.shape[-1], goals.shape[-1]
+    damping = np.full(kappa.shape[:2], 1e-3)
+    err = model.goal_error(goals, kappa, lengths)
+    cost = np.einsum("...i,...i->...", err, err)
+    eye = np.eye(n)
+    for _ in range(iterations):
+        jac = model.goal_jacobian(kappa, lengths, dims)
+        step = _damped_step(jac, err, damping, eye)
+        held = ((kappa <= kappa_min) & (step < 0)) | ((kappa >= kappa_max) & (step > 0))
+        if held.any():
+            step = np.where(held, 0.0, _damped_step(jac * ~held[..., None, :], err, damping, eye))
+        trial = np.clip(kappa + step, kappa_min, kappa_max)
+        trial_err = model.goal_error(goals, trial, lengths)
+        trial_cost = np.einsum("...i,...i->...", trial_err, trial_err)
+        better = trial_cost < cost
+        kappa = np.where(better[..., None], trial, kappa)
+        err = np.where(better[..., None], trial_err, err)
+        cost = np.where(better, trial_cost, cost)
+        damping = np.clip(np.where(better, damping * 0.3, damping * 10.0), 1e-9, 1e3)
+    return kappa, cost
+
+
+@pytest.mark.parametrize("case", ["point", "pose", "boxes", "spatial"])
+def test_refine_spends_work_only_where_it_can_change_something_with_the_same_numbers(rng, case):
+    """The solver skips the starts that are done and re-evaluates only the Jacobians that moved:
+    bit for bit the solver that steps every start every time (kept above as the reference)."""
+    from continuum_mj.kinematics import spatial
+
+    model = spatial if case == "spatial" else planar
+    n = 3 * model.COMPONENTS
+    lengths = np.array([0.1, 0.1, 0.1])
+    goals = model.forward(rng.uniform(-4, 16, (40, n)), lengths)[..., :model.DIMS]
+    if case == "pose":
+        goals = planar.forward(rng.uniform(-4, 16, (40, n)), lengths)
+        goals[::3] += 0.05  # some out of reach
+    lo, hi = -4.0, 16.0
+    if case == "boxes":  # each goal in its own box, reachable inside it
+        lo = rng.uniform(-4, 4, (40, 1, n))
+        hi = lo + rng.uniform(2, 12, (40, 1, n))
+        goals = planar.tip((lo + (hi - lo) * rng.random((40, 1, n)))[:, 0], lengths)
+    starts = lo + (hi - lo) * rng.random((40, 12, n))
+    fast = kinematics.refine(goals[:, None, :], starts, lengths, lo, hi, model=model)
+    reference = _refine_every_start_every_time(goals[:, None, :], starts, lengths, lo, hi, model=model)
+    every = kinematics.refine(goals[:, None, :], starts, lengths, lo, hi, model=model, skip_done=False)
+    for a, b, c in zip(fast, reference, every):
+        assert a.shape == b.shape == c.shape and np.array_equal(a, b) and np.array_equal(c, b)
+    assert np.mean(reference[1] < 1e-12) > 0.5  # most starts converge: the skipping is exercised

@@ -52,29 +52,56 @@ def inverse(goal, lengths, kappa_min: float, kappa_max: float, *, starts: int = 
     return (found, float(residual)) if not batch else (found, residual)
 
 
-def refine(goals: np.ndarray, kappa: np.ndarray, lengths, kappa_min: float, kappa_max: float,
-           iterations: int = 60, model=planar) -> tuple[np.ndarray, np.ndarray]:
+_MAX_DAMPING = 1e3  # the damping's ceiling (and 1e-9 its floor)
+
+
+def refine(goals: np.ndarray, kappa: np.ndarray, lengths, kappa_min, kappa_max,
+           iterations: int = 60, model=planar, skip_done: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """`inverse`'s solver on given starting points: goals (G, 1, 2 or 3), kappa (G, S, N) into
-    every start refined independently and its squared residual (G, S) in m^2."""
+    every start refined independently and its squared residual (G, S) in m^2.  ``kappa_min``,
+    ``kappa_max``: scalars, or arrays broadcasting to kappa's shape (a box per goal, say).
+
+    Each iteration tries the damped step at every start and keeps it where the residual falls
+    (then the damping falls 0.3×; else it rises 10×).  Work goes only where something can still
+    change, with the same numbers as trying every start every time: the Jacobian is evaluated
+    again only at the starts that moved, and a start whose step was refused at the ceiling of
+    the damping is done (its next step would be the same, refused again).  Past its first
+    iterations most starts are done (a refused step at the ceiling comes about a dozen refusals
+    after convergence).  ``skip_done`` False steps every start at every iteration and evaluates
+    every Jacobian again, as the solver first did: the same numbers, slower
+    (`scripts/bench_teacher.py` measures both)."""
     kappa = np.array(kappa, dtype=np.float64)
-    n, dims = kappa.shape[-1], goals.shape[-1]
-    damping = np.full(kappa.shape[:2], 1e-3)
+    shape, n, dims = kappa.shape[:2], kappa.shape[-1], goals.shape[-1]
+    flat = (-1, n)
+    kappa = kappa.reshape(flat)
+    goals = np.broadcast_to(goals, shape + (dims,)).reshape(-1, dims)
+    lo, hi = (np.broadcast_to(np.asarray(b, dtype=np.float64), shape + (n,)).reshape(flat)
+              for b in (kappa_min, kappa_max))
+    damping = np.full(len(kappa), 1e-3)
     err = model.goal_error(goals, kappa, lengths)
     cost = np.einsum("...i,...i->...", err, err)
+    jac = model.goal_jacobian(kappa, lengths, dims)  # (G S, dims, N), kept at kappa
     eye = np.eye(n)
+    live, moved = np.arange(len(kappa)), np.arange(0)  # starts not done; starts whose jac is stale
     for _ in range(iterations):
-        jac = model.goal_jacobian(kappa, lengths, dims)  # (G, S, dims, N)
-        step = _damped_step(jac, err, damping, eye)
+        if moved.size:
+            jac[moved] = model.goal_jacobian(kappa[moved], lengths, dims)
+        if not live.size:
+            break
+        k, e, d, j = kappa[live], err[live], damping[live], jac[live]
+        step = _damped_step(j, e, d, eye)
         # Curvatures on a limit that the step pushes outward are held; the rest solve again.
-        held = ((kappa <= kappa_min) & (step < 0)) | ((kappa >= kappa_max) & (step > 0))
+        held = ((k <= lo[live]) & (step < 0)) | ((k >= hi[live]) & (step > 0))
         if held.any():
-            step = np.where(held, 0.0, _damped_step(jac * ~held[..., None, :], err, damping, eye))
-        trial = np.clip(kappa + step, kappa_min, kappa_max)
-        trial_err = model.goal_error(goals, trial, lengths)
+            step = np.where(held, 0.0, _damped_step(j * ~held[..., None, :], e, d, eye))
+        trial = np.clip(k + step, lo[live], hi[live])
+        trial_err = model.goal_error(goals[live], trial, lengths)
         trial_cost = np.einsum("...i,...i->...", trial_err, trial_err)
-        better = trial_cost < cost
-        kappa = np.where(better[..., None], trial, kappa)
-        err = np.where(better[..., None], trial_err, err)
-        cost = np.where(better, trial_cost, cost)
-        damping = np.clip(np.where(better, damping * 0.3, damping * 10.0), 1e-9, 1e3)
-    return kappa, cost
+        better = trial_cost < cost[live]
+        kept = live[better]
+        kappa[kept], err[kept], cost[kept] = trial[better], trial_err[better], trial_cost[better]
+        damping[live] = np.clip(np.where(better, d * 0.3, d * 10.0), 1e-9, _MAX_DAMPING)
+        moved = kept if skip_done else live
+        if skip_done:  # refused at the ceiling: done
+            live = live[better | (d < _MAX_DAMPING)]
+    return kappa.reshape(shape + (n,)), cost.reshape(shape)

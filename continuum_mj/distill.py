@@ -46,7 +46,9 @@ More of the teacher's episodes help the student more than more rounds do: the `h
 teacher plans each batch of episodes at once, so a round of 2048 episodes costs about what a
 round of 512 did before, and six such rounds with 2 epochs each (the gradient steps of
 512 episodes and 8 epochs) reached 84.6, 84.6 and 81.8 % on `realistic` (seeds 0-2), in
-13.3 min each, where twelve rounds of 512 episodes reached 82.0 % (seed 0).
+13.3 min each, where twelve rounds of 512 episodes reached 82.0 % (seed 0).  Twice that again,
+six rounds of 4096 episodes with 1 epoch, reached 86.2 % [85.6, 86.8] (seeds 0-5) in 21.5 min
+each, and pairs of those students as one (`continuum_mj.ensemble`) 87.9 % [87.6, 88.2].
 A recurrent student (``--algo ppo_lstm``: an LSTM before the layers) learns whole episodes, from
 a fresh memory at their first step as every command runs it, in batches of about
 ``batch_size`` steps (``batch_size // 200`` episodes).  Measured, the memory did not help: the

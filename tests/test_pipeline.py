@@ -240,10 +240,10 @@ def test_the_shipped_robust_policy_brings_its_history_and_meets_the_realistic_ru
 
 
 def test_the_shipped_robust_pair_is_two_students_acting_as_one_and_meets_the_realistic_rung():
-    """ppo_robust_pair (`continuum-mj ensemble` of two students of the seventh round's DAgger, 2048
+    """ppo_robust_pair (`continuum-mj ensemble` of two students of the eighth round's DAgger, 4096
     episodes a round, seeds 0 and 1): it loads by name as an ensemble of its two copied members,
     with their observation and history, and acts as their mean (measured on 500 held-out
-    episodes: 94.0 % kinematic and 85.4 % on `realistic`; on these 50 and 40: 98 % and 82.5 %)."""
+    episodes: 94.0 % kinematic and 88.0 % on `realistic`; on these 50 and 40: 98 % and 85 %)."""
     from continuum_mj.ensemble import Ensemble
 
     pair = load_policy("shipped:ppo_robust_pair")

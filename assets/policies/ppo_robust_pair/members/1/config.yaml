@@ -4,7 +4,7 @@ seed: 1
 env_id: ContinuumReach-v0
 backend: kinematic
 mujoco_preset: null
-total_timesteps: 2457600
+total_timesteps: 4915200
 eval_freq: 25000
 eval_episodes: 200
 checkpoint_freq: 25000
@@ -48,8 +48,8 @@ hyperparams:
   learning_rate_schedule: linear
   distill:
     rounds: 6
-    episodes: 2048
-    epochs: 2
+    episodes: 4096
+    epochs: 1
     teacher: hysteresis
     loss: saturated
 init: null

@@ -101,15 +101,14 @@ def table_conditions(table: dict[str, Any]) -> dict[str, Any]:
 def check_addable(existing: dict[str, Any], recorded: dict[str, Any], where: str) -> None:
     """One ValueError line naming the first condition under which the table ``where`` was made
     that differs from ``recorded`` (`conditions`): its rows and the new ones would not compare."""
-    made = table_conditions(existing)
-    for key in ("protocol", "rungs", "physics", "sensing"):
-        if key == "protocol":
-            differ = [f"{k} {made[key].get(k)!r}, not {v!r}" for k, v in recorded[key].items() if made[key].get(k) != v]
-        else:
-            differ = [] if made[key] == recorded[key] else [f"{key} {made[key]!r}, not {recorded[key]!r}"]
-        if differ:
-            raise ValueError(f"--add: {where} was made with {differ[0]}; a method is added to a table only under "
-                             "the protocol, rungs and overrides it was made with")
+    def flat(made: dict[str, Any]) -> dict[str, Any]:  # each protocol field, then rungs, physics, sensing
+        return {**made["protocol"], **{key: made[key] for key in ("rungs", "physics", "sensing")}}
+
+    made = flat(table_conditions(existing))
+    for key, value in flat(recorded).items():
+        if made.get(key) != value:
+            raise ValueError(f"--add: {where} was made with {key} {made.get(key)!r}, not {value!r}; a method is added "
+                             "to a table only under the protocol, rungs and overrides it was made with")
 
 
 def add_methods(existing: dict[str, Any], table: dict[str, Any]) -> dict[str, Any]:

@@ -101,7 +101,8 @@ def refine(goals: np.ndarray, kappa: np.ndarray, lengths, kappa_min, kappa_max,
         kept = live[better]
         kappa[kept], err[kept], cost[kept] = trial[better], trial_err[better], trial_cost[better]
         damping[live] = np.clip(np.where(better, d * 0.3, d * 10.0), 1e-9, _MAX_DAMPING)
-        moved = kept if skip_done else live
-        if skip_done:  # refused at the ceiling: done
-            live = live[better | (d < _MAX_DAMPING)]
+        if skip_done:  # stale Jacobians where it moved; refused at the ceiling: done
+            moved, live = kept, live[better | (d < _MAX_DAMPING)]
+        else:
+            moved = live
     return kappa.reshape(shape + (n,)), cost.reshape(shape)

@@ -30,6 +30,10 @@ def _register() -> None:
             vector_entry_point="continuum_mj.vector_env:ContinuumVectorEnv",
             max_episode_steps=200,
             kwargs={"task": task},
+            # Gymnasium's passive checker marks the first reset as checked before it runs, so a
+            # refused first reset (a bad option) left every later step failing inside it; the
+            # envs pass Gymnasium's and SB3's full check_env instead (tests/test_env.py, test_tasks.py).
+            disable_env_checker=True,
         )
 
 

@@ -2,23 +2,25 @@
 
     continuum-mj info
     continuum-mj train --algo ddpg --preset fast --seed 0 [--steps N] [--set key=value ...] [--resume RUN]
-    continuum-mj train --init RUN --backend mujoco --mujoco-preset realistic [--steps N]   (fine-tune)
-    continuum-mj evaluate MODEL_OR_RUN --backend kinematic|mujoco [--preset P] [--episodes N]
-    continuum-mj gap MODEL_OR_RUN [MODEL_OR_RUN ...] [--presets ideal default ... realistic]
-    continuum-mj sweep MODEL_OR_RUN [...] --param tip_mass --values 0 0.01 0.02 [--preset realistic]
+    continuum-mj train --init RUN --backend mujoco --rung realistic [--steps N]   (fine-tune)
+    continuum-mj evaluate MODEL_OR_RUN --backend kinematic|mujoco [--rung R] [--episodes N]
+    continuum-mj gap MODEL_OR_RUN [MODEL_OR_RUN ...] [--rungs ideal default ... realistic]
+    continuum-mj sweep MODEL_OR_RUN [...] --param tip_mass --values 0 0.01 0.02 [--rung realistic]
     continuum-mj methods --method NAME=RUN,RUN,RUN [--method ...] [--add]   (methods x ladder rungs, over seeds)
     continuum-mj ensemble RUN RUN [RUN ...] --out DIR   (several policies as one: their mean action)
-    continuum-mj benchmark [--algos ddpg td3 sac ppo] [--seeds 5] [--presets default realistic] [--address ADDR]
+    continuum-mj benchmark [--algos ddpg td3 sac ppo] [--seeds 5] [--rungs default realistic] [--address ADDR]
     continuum-mj render MODEL_OR_RUN --backend kinematic|mujoco [--episodes N] [--side-by-side]
-    continuum-mj figures RUN             (training curve and task space from a run directory)
+    continuum-mj figures MODEL_OR_RUN    (training curve and task space of a run or a shipped policy)
     continuum-mj export-mjcf [--spatial] [--out PATH]
     continuum-mj main                    (train -> evaluate on both -> gap report -> video)
 
 MODEL_OR_RUN is a run directory, a model .zip, an ensemble directory, ``shipped`` (the pretrained
-ddpg_fast) or ``shipped:NAME`` (a policy in assets/policies, e.g. shipped:td3_precise).
-evaluate, gap, sweep, render and main take ``--physics key=value`` (MujocoConfig fields or
-``material=NAME``; every MuJoCo rung) and ``--sensing key=value`` (tip_noise in mm, latency in
-control steps, curvature=measured|commanded), each repeatable; ``continuum-mj info`` lists them.
+ddpg_fast) or ``shipped:NAME`` (a policy in assets/policies, e.g. shipped:ppo_fast; ``continuum-mj
+info`` lists them).  A rung is a model of the gap ladder (``continuum-mj info``); ``--preset`` is
+always a hyperparameter preset.  Every command writes into ``--out`` (``train``: the folder its
+run directories go in).  evaluate, gap, sweep, render and main take ``--physics key=value``
+(MujocoConfig fields or ``material=NAME``; every MuJoCo rung) and ``--sensing key=value``
+(tip_noise in mm, latency in control steps, curvature=measured|commanded), each repeatable.
 """
 
 from __future__ import annotations
@@ -35,6 +37,28 @@ from continuum_mj.validation import parse_pairs, parse_value
 
 def _say(message: str) -> None:
     print(f"[continuum-mj] {message}", flush=True)
+
+
+def _warn_once(shown: set):
+    """``warnings.showwarning`` for the command line: each warning one line on stderr, once."""
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = str(message).strip().splitlines()[0] if str(message).strip() else category.__name__
+        if text not in shown:
+            shown.add(text)
+            print(f"[continuum-mj] warning: {text}", file=sys.stderr, flush=True)
+    return show
+
+
+def _positive(args: argparse.Namespace, *names: str) -> None:
+    """Each named option a whole number >= 1, or one ValueError line naming it."""
+    for name in names:
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            flag = "--" + _FLAGS.get(name, name).replace("_", "-")
+            raise ValueError(f"{flag} must be a whole number >= 1, got {value}")
+
+
+_FLAGS = {"episodes_to_render": "episodes", "frames_per_step": "frames_per_step"}
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
@@ -56,9 +80,13 @@ def _cmd_info(args: argparse.Namespace) -> int:
             versions[name] = getattr(module, "__version__", "installed")
         except ImportError:
             versions[name] = "not installed"
+    from continuum_mj.policies import shipped_names
+
     envs = sorted(env_id for env_id in gymnasium.registry if env_id in continuum_mj.ENV_IDS)
     info = {"versions": versions, "robot_spec": robot.to_dict(), "env_ids": envs,
-            "mujoco_presets": PRESET_DOCS, "materials": MATERIAL_DOCS,
+            "shipped_policies": shipped_names(), "rungs": PRESET_DOCS,
+            "mujoco_presets": PRESET_DOCS,  # the old name of "rungs", kept for one version
+            "materials": MATERIAL_DOCS,
             "physics_keys": list(MujocoConfig.field_names()) + ["material"],
             "sensing_keys": list(SensingConfig().to_dict()),
             "default_mujoco_substeps": preset_config("default").substeps(robot)}
@@ -69,7 +97,8 @@ def _cmd_info(args: argparse.Namespace) -> int:
     print("versions:   " + ", ".join(f"{k} {v}" for k, v in versions.items() if k != "continuum_mj"))
     print("robot spec: " + ", ".join(f"{k}={v}" for k, v in robot.to_dict().items()))
     print("env ids:    " + ", ".join(envs))
-    print("MuJoCo presets (the gap ladder, easiest first):")
+    print("shipped policies (shipped:NAME): " + ", ".join(info["shipped_policies"]))
+    print("rungs (the gap ladder of MuJoCo models, easiest first; --rung NAME):")
     for name, doc in PRESET_DOCS.items():
         print(f"  {name:10s} {doc}")
     print("materials (--physics material=NAME):")
@@ -85,9 +114,19 @@ def _cmd_export_mjcf(args: argparse.Namespace) -> int:
 
     from continuum_mj.spec import RobotSpec
 
-    out = Path(args.out) if args.out else default_mjcf_path(args.spatial)
-    atomic_write_text(out, export_mjcf(preset=args.preset, links_per_section=args.links,
-                                       robot=RobotSpec(spatial=args.spatial)))
+    from continuum_mj.assets_io import assets_dir
+
+    out = Path(args.out) if args.out else Path(default_mjcf_path(args.spatial).name)  # the current folder
+    text = export_mjcf(preset=args.rung, links_per_section=args.links, robot=RobotSpec(spatial=args.spatial))
+    import continuum_mj
+
+    for package in (Path(continuum_mj.__file__).resolve().parent, Path(assets_dir()).resolve()):
+        if out.resolve().is_relative_to(package):
+            raise ValueError(f"--out {out} is inside the installed package ({package}); export-mjcf never writes "
+                             "there: choose a path outside it")
+    if out.is_file() and out.read_text() != text and not args.force:
+        raise ValueError(f"{out} exists and differs from this model; pass --force to replace it")
+    atomic_write_text(out, text)
     print(f"wrote {out}")
     return 0
 
@@ -102,7 +141,7 @@ def _train_config(args: argparse.Namespace):
 
         SensingConfig.from_fields(sensing)  # checked before the run directory exists
         overrides["env_kwargs"] = {**dict(overrides.get("env_kwargs") or {}), "sensing": sensing}
-    fields = dict(seed=args.seed, backend=args.backend, mujoco_preset=args.mujoco_preset,
+    fields = dict(seed=args.seed, backend=args.backend, mujoco_preset=args.rung,
                   **({"env_id": args.env} if args.env else {}),
                   total_timesteps=args.steps, eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
                   checkpoint_freq=args.checkpoint_freq, torch_threads=args.torch_threads)
@@ -117,14 +156,17 @@ def _train_config(args: argparse.Namespace):
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    from continuum_mj.training import train
+    from continuum_mj.training import rollout_steps, train
 
     config = None if args.resume else _train_config(args)
     if args.resume and (Path(args.resume) / "model.zip").is_file():
         _say(f"{args.resume} is finished already (it has its model.zip); nothing to resume")
         return 0
+    if config is not None and args.steps is not None and config.total_timesteps != args.steps:
+        _say(f"--steps {args.steps:,} rounded up to {config.total_timesteps:,}: {config.algo} collects whole "
+             f"rollouts of {rollout_steps(config.algo, config.hyperparams):,} steps")
     start = time.time()
-    run_dir = train(config, args.runs_dir, resume=args.resume, progress=not args.no_progress,
+    run_dir = train(config, args.out, resume=args.resume, progress=not args.no_progress,
                     command=["continuum-mj"] + sys.argv[1:])
     _say(f"trained in {time.time() - start:.0f} s; run directory {run_dir}")
     return 0
@@ -151,31 +193,39 @@ def _protocol(args: argparse.Namespace):
     return EvalProtocol(episodes=args.episodes, horizon=args.horizon, tolerance=args.tolerance, seed=args.eval_seed)
 
 
-def _out_dir(args: argparse.Namespace, policy, what: str) -> Path:
-    from continuum_mj.policies import POLICY_FILES
+def _out_dir(args: argparse.Namespace, policies, what: str) -> Path:
+    """``--out``, or the first policy's default folder for ``what`` (`continuum_mj.outputs`),
+    checked to hold no other policies' results."""
+    from continuum_mj.outputs import check_owner, default_out
 
-    if args.out:
-        return Path(args.out)
-    in_run = policy.path.name in POLICY_FILES and "assets" not in policy.path.parts
-    base = policy.path.parent if in_run else Path("results")
-    return base / what
+    out = Path(args.out) if args.out else default_out(policies[0], what)
+    check_owner(out, policies)
+    return out
+
+
+def _owned(out: Path, policies) -> None:
+    from continuum_mj.outputs import record_owner
+
+    record_owner(out, policies, " ".join(["continuum-mj"] + sys.argv[1:]))
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from continuum_mj.evaluation import evaluate_policy, format_summary_table, with_overrides
     from continuum_mj.policies import load_policy
 
-    if args.backend == "kinematic" and (args.preset or args.physics):
-        raise ValueError("--preset and --physics apply to the MuJoCo backend (use --backend mujoco)")
-    physics, sensing = _overrides(args, [args.preset or "default"] if args.backend == "mujoco" else [])
+    if args.backend == "kinematic" and (args.rung or args.physics):
+        raise ValueError("--rung and --physics apply to the MuJoCo backend (use --backend mujoco)")
+    physics, sensing = _overrides(args, [args.rung or "default"] if args.backend == "mujoco" else [])
     policy = load_policy(args.model, trust_pickle=args.trust_pickle)
+    out = _out_dir(args, [policy], "evaluation")
     protocol = _protocol(args)
     start = time.time()
-    result = evaluate_policy(policy.model, protocol, backend=args.backend, preset=args.preset,
+    result = evaluate_policy(policy.model, protocol, backend=args.backend, preset=args.rung,
                              reachability=args.backend == "mujoco" and not args.no_reachability,
                              **with_overrides(policy.env_kwargs, args.backend, physics, sensing))
     elapsed = time.time() - start
-    paths = result.save(_out_dir(args, policy, "evaluation"))
+    paths = result.save(out)
+    _owned(out, [policy])
     print(format_summary_table([result.summary()]))
     _say(f"{protocol.episodes} episodes in {elapsed:.1f} s; wrote {paths['json']} and {paths['csv']}")
     return 0
@@ -185,13 +235,14 @@ def _cmd_gap(args: argparse.Namespace) -> int:
     from continuum_mj.gap import run_gap, write_gap_report
     from continuum_mj.policies import load_policy
 
-    physics, sensing = _overrides(args, args.presets)
+    physics, sensing = _overrides(args, args.rungs)
     protocol = _protocol(args)
     policies = [load_policy(m, trust_pickle=args.trust_pickle) for m in args.models]
-    per_run = [run_gap(p.model, args.presets, protocol, p.env_kwargs, progress=_say, bars=True, physics=physics,
+    out = _out_dir(args, policies, "gap")
+    per_run = [run_gap(p.model, args.rungs, protocol, p.env_kwargs, progress=_say, bars=True, physics=physics,
                        sensing=sensing, reachability=not args.no_reachability) for p in policies]
-    out = Path(args.out) if args.out else _out_dir(args, policies[0], "gap")
     paths = write_gap_report(per_run, out, [p.name for p in policies])
+    _owned(out, policies)
     print(paths["md"].read_text())
     _say(f"wrote {paths['md']}, {paths['json']} and figures in {out / 'figures'}")
     return 0
@@ -203,7 +254,7 @@ def _cmd_methods(args: argparse.Namespace) -> int:
     methods = dict(parse_method(m) for m in args.method)
     if len(methods) != len(args.method):
         raise ValueError("--method names must differ")
-    physics, sensing = _overrides(args, args.presets)
+    physics, sensing = _overrides(args, args.rungs)
     protocol = _protocol(args)
     existing = None
     if args.add:  # checked before anything is evaluated
@@ -211,8 +262,8 @@ def _cmd_methods(args: argparse.Namespace) -> int:
         if not index.is_file():
             raise ValueError(f"--add: no table at {index} to add to")
         existing = json.loads(index.read_text())
-        check_addable(existing, conditions(args.presets, protocol, physics, sensing), str(index))
-    table = run_methods(methods, args.presets, protocol, progress=_say, cache=Path(args.out) / "runs",
+        check_addable(existing, conditions(args.rungs, protocol, physics, sensing), str(index))
+    table = run_methods(methods, args.rungs, protocol, progress=_say, cache=Path(args.out) / "runs",
                         physics=physics, sensing=sensing)
     paths = write_methods(add_methods(existing, table) if existing else table, args.out)
     print(paths["md"].read_text())
@@ -236,12 +287,12 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
     from continuum_mj.leaderboard import aggregate, plan_trials, run_benchmark, write_leaderboard
     from continuum_mj.training import parse_overrides
 
-    physics, sensing = _overrides(args, args.presets)
+    physics, sensing = _overrides(args, args.rungs)
     trials = plan_trials(args.algos, args.seeds, args.train_preset, args.steps,
                          () if args.no_baselines else args.baselines, parse_overrides(args.set), env_id=args.env)
     protocol = _protocol(args)
     start = time.time()
-    records = run_benchmark(trials, args.presets, protocol, args.out, address=args.address, workers=args.workers,
+    records = run_benchmark(trials, args.rungs, protocol, args.out, address=args.address, workers=args.workers,
                             physics=physics, sensing=sensing, progress=_say)
     command = " ".join(["continuum-mj"] + sys.argv[1:]) if sys.argv[1:2] == ["benchmark"] else "continuum-mj benchmark"
     paths = write_leaderboard(aggregate(records), args.out, header=f"Made by `{command}`.\n\n")
@@ -254,15 +305,21 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
 def _cmd_render(args: argparse.Namespace) -> int:
     from continuum_mj.policies import load_policy
 
-    if args.backend == "kinematic" and not args.side_by_side and (args.preset or args.physics):
-        raise ValueError("--preset and --physics apply to the MuJoCo backend (use --backend mujoco or --side-by-side)")
+    if args.backend == "kinematic" and not args.side_by_side and (args.rung or args.physics):
+        raise ValueError("--rung and --physics apply to the MuJoCo backend (use --backend mujoco or --side-by-side)")
+    _positive(args, "episodes_to_render", "frames_per_step", "width", "height")
+    if args.episodes_to_render > args.episodes:
+        raise ValueError(f"--episodes {args.episodes_to_render}: the held-out set has {args.episodes} episodes "
+                         "(--protocol-episodes)")
     mujoco_used = args.backend == "mujoco" or args.side_by_side
-    physics, sensing = _overrides(args, [args.preset or "default"] if mujoco_used else [])
+    physics, sensing = _overrides(args, [args.rung or "default"] if mujoco_used else [])
     policy = load_policy(args.model, trust_pickle=args.trust_pickle)
-    written = render_videos(policy, args.backend, args.preset, _protocol(args), args.episodes_to_render,
-                            _out_dir(args, policy, "videos"), args.format, args.side_by_side,
+    out = _out_dir(args, [policy], "videos")
+    written = render_videos(policy, args.backend, args.rung, _protocol(args), args.episodes_to_render,
+                            out, args.format, args.side_by_side,
                             args.frames_per_step, args.width, args.height, progress=not args.no_progress,
                             camera=args.camera, physics=physics, sensing=sensing)
+    _owned(out, [policy])
     for path in written:
         _say(f"wrote {path}")
     return 0
@@ -307,6 +364,7 @@ def render_videos(policy, backend, preset, protocol, count, out_dir: Path, fmt="
             else:
                 frames = episode_frames(policy.model, renderer, starts[episode], goals[episode], backend=backend,
                                         preset=preset if backend == "mujoco" else None,
+                                        label=f"mujoco:{preset}" if backend == "mujoco" else None,
                                         env_kwargs=mujoco_env if backend == "mujoco" else kinematic_env, **common)
                 name = f"episode{episode:04d}_{backend}" + (f"_{preset}" if backend == "mujoco" else "")
             fps = frames_per_step / robot.dt
@@ -321,18 +379,19 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from continuum_mj.sweep import resolve_sweep, run_sweep, write_sweep
 
     values = [parse_value(v) for v in args.values]
-    kind = resolve_sweep(args.param, values, args.backend, args.preset)  # every value checked before running
-    physics, sensing = _overrides(args, [args.preset] if args.backend == "mujoco" else [])
+    kind = resolve_sweep(args.param, values, args.backend, args.rung)  # every value checked before running
+    physics, sensing = _overrides(args, [args.rung] if args.backend == "mujoco" else [])
     if kind == "physics" and args.param in physics or kind == "sensing" and args.param in sensing:
         raise ValueError(f"--{kind} sets {args.param}, the swept parameter; leave it out")
     protocol = _protocol(args)
     policies = [load_policy(m, trust_pickle=args.trust_pickle) for m in args.models]
-    out = Path(args.out) if args.out else _out_dir(args, policies[0], f"sweep_{args.param}")
-    runs = {p.name: run_sweep(p.model, args.param, values, protocol, backend=args.backend, preset=args.preset,
+    out = _out_dir(args, policies, f"sweep_{args.param}")
+    runs = {p.name: run_sweep(p.model, args.param, values, protocol, backend=args.backend, preset=args.rung,
                               env_kwargs=p.env_kwargs, physics=physics, sensing=sensing,
                               reachability=not args.no_reachability, progress=_say) for p in policies}
-    paths = write_sweep(runs, args.param, values, out, meta={"backend": args.backend, "preset": args.preset,
+    paths = write_sweep(runs, args.param, values, out, meta={"backend": args.backend, "preset": args.rung,
                                                      "physics": physics, "sensing": sensing})
+    _owned(out, policies)
     print(paths["md"].read_text())
     _say(f"wrote {paths['json']}, {paths['csv']} and {paths['figure']}")
     return 0
@@ -340,11 +399,21 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def _cmd_figures(args: argparse.Namespace) -> int:
     from continuum_mj import plots
+    from continuum_mj.envs import robot_from
+    from continuum_mj.outputs import RunFiles
+    from continuum_mj.policies import load_policy
 
-    run = Path(args.run)
-    out = Path(args.out) if args.out else run / "figures"
-    written = plots.training_curve(run / "monitor.csv", out / "training_curve")
-    written += plots.task_space(out / "task_space")
+    source = Path(args.run)
+    if source.is_dir() and not (source / "model.zip").is_file():  # a run still training: its logs so far
+        policy = RunFiles.of(source)
+    else:
+        policy = load_policy(args.run)
+    out = _out_dir(args, [policy], "figures")
+    folder = Path(policy.path).parent
+    written = plots.training_curve(folder / "monitor.csv", out / "training_curve",
+                                   validation_csv=folder / "evaluations.csv")
+    written += plots.task_space(out / "task_space", robot_from(None, policy.env_kwargs["task"]))
+    _owned(out, [policy])
     for path in written:
         _say(f"wrote {path}")
     return 0
@@ -357,8 +426,11 @@ def _cmd_main(args: argparse.Namespace) -> int:
     from continuum_mj.policies import load_policy
     from continuum_mj.training import TrainConfig, train
 
-    physics, sensing = _overrides(args, args.presets)
+    physics, sensing = _overrides(args, args.rungs)
     out = Path(args.out)
+    if (out / "gap.json").is_file():
+        _say(f"{out} holds an earlier main job's report: this one replaces it (its training runs stay in "
+             f"{out / 'runs'}; pass --out to keep both)")
     out.mkdir(parents=True, exist_ok=True)
     if args.use_shipped:
         model = "shipped"
@@ -370,11 +442,12 @@ def _cmd_main(args: argparse.Namespace) -> int:
         model = train(config, out / "runs", progress=not args.no_progress,
                       command=["continuum-mj"] + sys.argv[1:])
         _say(f"trained in {time.time() - start:.0f} s: {model}")
-        plots.training_curve(Path(model) / "monitor.csv", out / "figures" / "training_curve")
+        plots.training_curve(Path(model) / "monitor.csv", out / "figures" / "training_curve",
+                             validation_csv=Path(model) / "evaluations.csv")
     policy = load_policy(model)
     protocol = _protocol(args)
-    _say(f"2/4 evaluating on the kinematic model and the MuJoCo presets {', '.join(args.presets)}")
-    results = run_gap(policy.model, args.presets, protocol, policy.env_kwargs, progress=_say,
+    _say(f"2/4 evaluating on the kinematic model and the MuJoCo rungs {', '.join(args.rungs)}")
+    results = run_gap(policy.model, args.rungs, protocol, policy.env_kwargs, progress=_say,
                       bars=not args.no_progress, physics=physics, sensing=sensing)
     _say("3/4 writing the gap report")
     paths = write_gap_report([results], out, [policy.name])
@@ -386,11 +459,62 @@ def _cmd_main(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_protocol_args(p: argparse.ArgumentParser, out_default: str | None = None, loads_files: bool = True) -> None:
-    p.add_argument("--episodes", type=int, default=1000, help="held-out episodes (default %(default)s)")
-    p.add_argument("--horizon", type=int, default=200, help="control steps per episode (default %(default)s)")
-    p.add_argument("--tolerance", type=float, default=0.01, help="success tolerance in m (default %(default)s)")
-    p.add_argument("--eval-seed", type=int, default=20240901, help="seed of the held-out episode set")
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors as one line (the usage is one ``--help`` away)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+class _Renamed(argparse.Action):
+    """An old spelling of an option, kept for one version: it sets the new option and says so."""
+
+    def __init__(self, option_strings, dest, new: str = "", **kwargs):
+        self.new = new
+        super().__init__(option_strings, dest, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"{parser.prog}: {option_string} is deprecated and goes in the next version: use {self.new}",
+              file=sys.stderr)
+        setattr(namespace, self.dest, values)
+
+
+def _option(p: argparse.ArgumentParser, new: str, *old: str, **kwargs) -> None:
+    """``new`` with ``kwargs``, and each ``old`` spelling as a deprecated alias of it."""
+    action = p.add_argument(new, **kwargs)
+    for spelling in old:
+        p.add_argument(spelling, dest=action.dest, action=_Renamed, new=new, help=argparse.SUPPRESS,
+                       **{k: v for k, v in kwargs.items() if k in ("type", "nargs", "choices", "metavar")})
+
+
+def _add_rung(p: argparse.ArgumentParser, default=None, old: str = "--preset") -> None:
+    from continuum_mj.backends.mujoco_model import PRESETS as RUNGS
+
+    _option(p, "--rung", old, default=default, choices=list(RUNGS),
+            help="the MuJoCo model, a rung of the gap ladder (`continuum-mj info` lists them; "
+                 + ("default %(default)s)" if default else "default: default)"))
+
+
+def _add_rungs(p: argparse.ArgumentParser, default) -> None:
+    from continuum_mj.backends.mujoco_model import PRESETS as RUNGS
+
+    _option(p, "--rungs", "--presets", nargs="+", default=list(default), choices=list(RUNGS),
+            help="MuJoCo rungs of the gap ladder (default: %(default)s; reported in ladder order)")
+
+
+def _add_protocol_args(p: argparse.ArgumentParser, out_default: str | None = None, loads_files: bool = True,
+                       episodes_flag: str = "--episodes") -> None:
+    """The evaluation protocol's options, their defaults `EvalProtocol`'s (one place)."""
+    from continuum_mj.evaluation import EvalProtocol
+
+    protocol = EvalProtocol()
+    p.add_argument(episodes_flag, dest="episodes", type=int, default=protocol.episodes,
+                   help="held-out episodes (default %(default)s)")
+    p.add_argument("--horizon", type=int, default=protocol.horizon,
+                   help="control steps per episode (default %(default)s)")
+    p.add_argument("--tolerance", type=float, default=protocol.tolerance,
+                   help="success tolerance in m (default %(default)s, 1 cm)")
+    p.add_argument("--eval-seed", type=int, default=protocol.seed, help="seed of the held-out episode set")
     p.add_argument("--out", default=out_default, help="output folder" + (" (default %(default)s)" if out_default else ""))
     if loads_files:
         p.add_argument("--trust-pickle", action="store_true",
@@ -405,13 +529,11 @@ def _add_protocol_args(p: argparse.ArgumentParser, out_default: str | None = Non
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from continuum_mj.backends.mujoco_model import PRESETS as MJ_PRESETS
     from continuum_mj.gap import GAP_PRESETS
     from continuum_mj import ENV_IDS
     from continuum_mj.training import ALGOS, PRESETS
 
-    parser = argparse.ArgumentParser(prog="continuum-mj", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = _Parser(prog="continuum-mj", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("info", help="versions, the robot spec and the registered env ids")
@@ -419,11 +541,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_info)
 
     p = sub.add_parser("export-mjcf", help="regenerate the MJCF model file")
-    p.add_argument("--out", help="output path (default: the shipped assets/continuum_planar_3x10.xml)")
-    p.add_argument("--preset", default="default", choices=list(MJ_PRESETS), help="MuJoCo fidelity preset")
+    p.add_argument("--out", help="output path (default: continuum_planar_3x10.xml, or continuum_spatial_3x10.xml "
+                                 "with --spatial, in the current folder; never the installed package)")
+    _add_rung(p, default="default")
     p.add_argument("--links", type=int, default=10, help="links per section")
-    p.add_argument("--spatial", action="store_true",
-                   help="the spatial robot (default output: the shipped assets/continuum_spatial_3x10.xml)")
+    p.add_argument("--spatial", action="store_true", help="the spatial robot")
+    p.add_argument("--force", action="store_true", help="replace an existing file that differs")
     p.set_defaults(func=_cmd_export_mjcf)
 
     p = sub.add_parser("train", help="train a policy (stable-baselines3)")
@@ -438,12 +561,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=None, help="environment steps (default: the preset's)")
     p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
-    p.add_argument("--mujoco-preset", default=None, choices=list(MJ_PRESETS))
+    _add_rung(p, old="--mujoco-preset")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a hyperparameter (repeatable)")
     p.add_argument("--sensing", action="append", metavar="KEY=VALUE",
                    help="train with a sensor model, e.g. latency=1 (repeatable; kept in the run's env_kwargs, "
                         "so evaluation shows the policy the same sensor)")
-    p.add_argument("--runs-dir", default="runs")
+    _option(p, "--out", "--runs-dir", default="runs",
+            help="the folder the run directory is made in (default %(default)s)")
     p.add_argument("--resume", metavar="RUN_DIR", help="continue an interrupted run from its last checkpoint")
     p.add_argument("--eval-freq", type=int, default=25_000)
     p.add_argument("--eval-episodes", type=int, default=200)
@@ -455,7 +579,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("evaluate", help="the evaluation protocol on one backend")
     p.add_argument("model", help="run directory, model .zip, or 'shipped'")
     p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
-    p.add_argument("--preset", default=None, choices=list(MJ_PRESETS), help="MuJoCo preset (default: default)")
+    _add_rung(p)
     p.add_argument("--no-reachability", action="store_true",
                    help="skip the search for which goals the MuJoCo model can reach")
     _add_protocol_args(p)
@@ -463,8 +587,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("gap", help="sim-to-sim gap report: kinematic vs every MuJoCo preset")
     p.add_argument("models", nargs="+", help="run directories / model files / 'shipped' (several: seeds)")
-    p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=list(MJ_PRESETS),
-                   help="MuJoCo rungs (default: the whole ladder; reported in ladder order)")
+    _add_rungs(p, GAP_PRESETS)
     p.add_argument("--no-reachability", action="store_true",
                    help="skip the search for which goals each MuJoCo rung can reach")
     _add_protocol_args(p)
@@ -473,8 +596,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("methods", help="the methods table: training methods (several runs each) on every rung")
     p.add_argument("--method", action="append", required=True, metavar="NAME=RUN[,RUN...]",
                    help="a method and its runs, one per seed (repeatable)")
-    p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=list(MJ_PRESETS),
-                   help="MuJoCo rungs (default: the whole ladder)")
+    _add_rungs(p, GAP_PRESETS)
     p.add_argument("--add", action="store_true",
                    help="keep the rows of the table already in --out and add these methods to it (one of the same "
                         "name is replaced); the protocol, rungs and overrides must be the table's")
@@ -492,10 +614,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--algos", nargs="+", default=list(DEFAULT_ALGOS), choices=ALGOS,
                    help="algorithms trained (default: %(default)s)")
     p.add_argument("--seeds", type=int, default=5, help="seeds per algorithm, 0 ... N-1 (default %(default)s; 0: the baselines only)")
-    p.add_argument("--train-preset", default="fast", choices=PRESETS, help="hyperparameter preset (default fast)")
+    _option(p, "--preset", "--train-preset", dest="train_preset", default="fast", choices=PRESETS,
+            help="hyperparameter preset (default fast)")
     p.add_argument("--steps", type=int, default=None, help="training steps per trial (default: the preset's)")
-    p.add_argument("--presets", nargs="+", default=list(DEFAULT_PRESETS), choices=list(MJ_PRESETS),
-                   help="MuJoCo rungs evaluated besides the kinematic model (default: %(default)s)")
+    _add_rungs(p, DEFAULT_PRESETS)
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a hyperparameter of every trained algorithm (repeatable)")
     p.add_argument("--baselines", nargs="+", default=None, choices=BASELINE_ROWS,
@@ -515,8 +637,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--param", required=True, help="a physics key (e.g. tip_mass) or a sensing key (e.g. latency)")
     p.add_argument("--values", nargs="+", required=True, help="the parameter's values")
     p.add_argument("--backend", default="mujoco", choices=("kinematic", "mujoco"))
-    p.add_argument("--preset", default="default", choices=list(MJ_PRESETS),
-                   help="the rung the parameter varies on (default %(default)s)")
+    _add_rung(p, default="default")
     p.add_argument("--no-reachability", action="store_true", help="skip the reachability search per value")
     _add_protocol_args(p)
     p.set_defaults(func=_cmd_sweep)
@@ -524,9 +645,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", help="videos of held-out test episodes (headless)")
     p.add_argument("model", help="run directory, model .zip, or 'shipped'")
     p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
-    p.add_argument("--preset", default=None, choices=list(MJ_PRESETS))
-    p.add_argument("--render-episodes", dest="episodes_to_render", type=int, default=1,
-                   help="how many held-out episodes to render (default %(default)s)")
+    _add_rung(p)
+    _option(p, "--episodes", "--render-episodes", dest="episodes_to_render", type=int, default=1,
+            help="how many videos: held-out episodes 0 ... N-1 (default %(default)s)")
     p.add_argument("--format", default="mp4", choices=("mp4", "gif"))
     p.add_argument("--side-by-side", action="store_true", help="kinematic | MuJoCo in one frame")
     p.add_argument("--frames-per-step", type=int, default=4, help="frames per control step (smooth motion)")
@@ -534,20 +655,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--width", type=int, default=640)
     p.add_argument("--height", type=int, default=480)
     p.add_argument("--no-progress", action="store_true")
-    _add_protocol_args(p)
+    _add_protocol_args(p, episodes_flag="--protocol-episodes")
     p.set_defaults(func=_cmd_render)
 
-    p = sub.add_parser("figures", help="training curve and task space of a run")
-    p.add_argument("run", help="run directory")
-    p.add_argument("--out", help="output folder (default RUN/figures)")
+    p = sub.add_parser("figures", help="training curve and task space of a run or a shipped policy")
+    p.add_argument("run", metavar="MODEL_OR_RUN", help="run directory, 'shipped' or 'shipped:NAME'")
+    p.add_argument("--out", help="output folder (default RUN/figures, results/NAME/figures for a shipped policy)")
     p.set_defaults(func=_cmd_figures)
 
     p = sub.add_parser("main", help="the whole job: train -> evaluate on both -> gap report -> video")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=None, help="training steps (default: the fast preset's)")
     p.add_argument("--use-shipped", action="store_true", help="skip training; use the shipped policy")
-    p.add_argument("--presets", nargs="+", default=list(GAP_PRESETS), choices=list(MJ_PRESETS),
-                   help="MuJoCo rungs (default: the whole ladder)")
+    _add_rungs(p, GAP_PRESETS)
     p.add_argument("--no-progress", action="store_true")
     _add_protocol_args(p, out_default="results/main")
     p.set_defaults(func=_cmd_main)
@@ -561,14 +681,26 @@ def main(argv: list[str] | None = None) -> int:
         print(f"continuum-mj: error: {error}", file=sys.stderr)
         return 2
     args = parser.parse_args(argv)
+    import warnings
+
+    warnings.showwarning = _warn_once(set())
     try:
         return args.func(args)
     except (ValueError, OSError, RuntimeError) as error:  # OSError: missing, existing or unwritable paths
         print(f"continuum-mj {args.command}: error: {error}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"continuum-mj {args.command}: interrupted (a training run resumes with --resume RUN_DIR)",
-              file=sys.stderr)
+    except KeyboardInterrupt as interrupt:
+        from continuum_mj.training import TrainingInterrupted
+
+        if isinstance(interrupt, TrainingInterrupted):
+            how = (f"continue it with: continuum-mj train --resume {interrupt.run_dir}" if interrupt.resumable else
+                   "it has no checkpoint yet to resume from (the first comes at --checkpoint-freq steps): "
+                   "start it again")
+            print(f"continuum-mj {args.command}: interrupted; the training run is {interrupt.run_dir}: {how}",
+                  file=sys.stderr)
+        else:
+            print(f"continuum-mj {args.command}: interrupted; every file written so far is complete, the rest was "
+                  "not written", file=sys.stderr)
         return 130
 
 

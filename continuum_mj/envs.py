@@ -20,6 +20,7 @@ from continuum_mj.randomization import Randomization, draw, uniforms_per_episode
 from continuum_mj.sensing import Sensor, SensingConfig, noise_seed, resolve_sensing
 from continuum_mj.spec import RobotSpec
 from continuum_mj.tasks import Task, make_task
+from continuum_mj.validation import check_kind, given
 
 ENV_ID = "ContinuumReach-v0"
 DEFAULT_MAX_EPISODE_STEPS = 200
@@ -31,11 +32,41 @@ def robot_from(robot: RobotSpec | Mapping[str, Any] | None, task: str = "reach")
     from continuum_mj.tasks import TASKS, task_name
 
     default = TASKS[task_name(task)].default_robot()
+    check_kind("robot", robot, (RobotSpec, Mapping, type(None)), "a RobotSpec, a dict of its fields or None")
     if robot is None:
         return default
     if isinstance(robot, RobotSpec):
         return robot
     return RobotSpec.from_dict({**default.to_dict(), **dict(robot)})
+
+
+# The env arguments that take a mapping of fields (or None), and what each is.
+MAPPING_ARGUMENTS = {"task_options": "the task's own fields", "mujoco_options": "MujocoConfig fields",
+                     "sensing": "SensingConfig fields", "randomize": "ranges of randomised effects",
+                     "history": "history lengths"}
+
+
+def check_arguments(**arguments: Any) -> None:
+    """The env arguments' types, checked before anything is built (both envs): each wrong one
+    is one ValueError line naming the argument, what it takes and the value given.  Their
+    values are checked where they are used (the task, the backend, the sensor)."""
+    from continuum_mj.sensing import SensingConfig
+
+    for name, value in arguments.items():
+        if name in MAPPING_ARGUMENTS:
+            kinds = (Mapping, type(None), SensingConfig) if name == "sensing" else (Mapping, type(None))
+            check_kind(name, value, kinds, f"a dict of {MAPPING_ARGUMENTS[name]} or None")
+        elif name in ("observation", "reward", "camera", "task"):
+            check_kind(name, value, str, "a string")
+        elif name == "preset":
+            check_kind(name, value, (str, type(None)), "the name of a rung of the ladder or None")
+        elif name == "terminate_on_success":
+            check_kind(name, value, (bool, np.bool_), "True or False")
+        elif name in ("width", "height"):
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
+                raise ValueError(f"{name} must be a whole number of pixels >= 1, got {given(value)}")
+        elif name == "tolerance":
+            check_kind(name, value, (int, float, np.integer, np.floating), "a number of metres (1 cm is 0.01)")
 
 
 def check_reset_options(options: Mapping[str, Any], task: Task, extra: tuple[str, ...] = ()) -> str | None:
@@ -71,7 +102,10 @@ def task_readouts(task: Task, backend) -> dict[str, Any]:
 def option_rows(name: str, value: Any, width: int, num: int, indices: np.ndarray | None = None) -> np.ndarray:
     """A reset option as rows (len(indices), width): one row for every robot, or one per robot of
     ``num`` (then those of ``indices``); a wrong shape is one ValueError line."""
-    arr = np.asarray(value, dtype=np.float64)
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"reset option {name!r} must be numbers, got {given(value)}") from None
     indices = np.arange(num) if indices is None else indices
     if arr.shape == (width,):
         return np.broadcast_to(arr, (len(indices), width))
@@ -87,23 +121,35 @@ def drawn_episode(task: Task, unit: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return task.episode(unit[..., :n], unit[..., n:n + task.goal_uniforms])
 
 
-def episode_from(task: Task, unit: np.ndarray, options: Mapping[str, Any], goal_option: str | None, num: int,
-                 indices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(start shapes, goal rows) of the robots ``indices`` from their draws ``unit`` (rows of
-    N + goal_uniforms uniforms, start first) and the reset options, which replace either."""
+def given_episode(task: Task, options: Mapping[str, Any], goal_option: str | None, num: int,
+                  indices: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """(start shapes, goal rows) of the robots ``indices`` that the reset options give (None
+    where they give none), checked: a bad option is one ValueError line.  They take no random
+    draws, so the envs check them before their state changes (a refused reset leaves the env
+    as it was)."""
     n = task.spec.n_curvatures
-    if options.get("kappa") is not None and goal_option is not None:
+    kappa = goal = None
+    if options.get("kappa") is not None:
+        rows = option_rows("kappa", options["kappa"], n, num, indices)
+        kappa = np.array([task.spec.check_kappa(k, "reset option 'kappa'") for k in rows])
+    if goal_option is not None:
+        rows = option_rows(goal_option, options[goal_option], task.goal_options[goal_option], num, indices)
+        goal = np.asarray(task.goals_from_option(goal_option, np.array(rows)))
+    return kappa, goal
+
+
+def episode_from(task: Task, unit: np.ndarray, given: tuple[np.ndarray | None, np.ndarray | None]
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """(start shapes, goal rows) from the episodes' draws ``unit`` (rows of N + goal_uniforms
+    uniforms, start first) where `given_episode` gave none."""
+    kappa, goal = given
+    if kappa is not None and goal is not None:
         # Both given (the evaluation protocol's episodes): the draws, already taken, stay unused
         # rather than made into episodes that are thrown away (an obstacle layout costs ~30 ms).
-        kappa, goal = np.empty(unit.shape[:-1] + (n,)), np.empty(unit.shape[:-1] + (task.goal_size,))
-    else:
-        kappa, goal = drawn_episode(task, unit)
-    if options.get("kappa") is not None:
-        given = option_rows("kappa", options["kappa"], n, num, indices)
-        kappa = np.array([task.spec.check_kappa(k, "reset option 'kappa'") for k in given]).reshape(kappa.shape)
-    if goal_option is not None:
-        given = option_rows(goal_option, options[goal_option], task.goal_options[goal_option], num, indices)
-        goal = task.goals_from_option(goal_option, np.array(given)).reshape(goal.shape)
+        return kappa.reshape(unit.shape[:-1] + kappa.shape[-1:]), goal.reshape(unit.shape[:-1] + goal.shape[-1:])
+    drawn_kappa, drawn_goal = drawn_episode(task, unit)
+    kappa = drawn_kappa if kappa is None else kappa.reshape(drawn_kappa.shape)
+    goal = drawn_goal if goal is None else goal.reshape(drawn_goal.shape)
     return kappa, goal
 
 
@@ -293,6 +339,10 @@ class ContinuumEnv(gym.Env):
                  terminate_on_success: bool = False, randomize: Mapping[str, Any] | None = None,
                  history: Mapping[str, int] | None = None,
                  render_mode: str | None = None, width: int = 640, height: int = 480, camera: str = "overview"):
+        check_arguments(task=task, task_options=task_options, preset=preset, mujoco_options=mujoco_options,
+                        sensing=sensing, observation=observation, reward=reward, tolerance=tolerance,
+                        terminate_on_success=terminate_on_success, randomize=randomize, history=history,
+                        width=width, height=height, camera=camera)
         spec = robot_from(robot, task) if isinstance(backend, str) else backend.spec
         self.task = make_task(task, spec, task_options=task_options, observation=observation, reward=reward,
                               tolerance=tolerance)
@@ -319,14 +369,16 @@ class ContinuumEnv(gym.Env):
         self._rate_scale = self.robot.kappa_rate_max
         self._goal = np.zeros(self.task.goal_size)
         self._elapsed = 0
+        self._started = False  # a step before the first reset is refused
         # (frames, callback): called `frames` times within each control step (video recording).
         self.frame_hook = None
 
     # -- gymnasium API ---------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
-        super().reset(seed=seed)
         options = dict(options or {})
         goal_option = check_reset_options(options, self.task)
+        given = given_episode(self.task, options, goal_option, 1, np.arange(1))  # checked before any change
+        super().reset(seed=seed)
         # Always draw both, so the random stream does not depend on which options are given.
         n = self.robot.n_curvatures
         unit = np.concatenate([self.np_random.random(n), self.np_random.random(self.task.goal_uniforms)])
@@ -338,9 +390,10 @@ class ContinuumEnv(gym.Env):
             draws = self.np_random.random(uniforms_per_episode(*sizes))
             params = draw(self.randomization, draws[None], *sizes)
             self.backend.set_next_parameters(params)
-        kappa, goal = episode_from(self.task, unit, options, goal_option, 1, np.arange(1))
+        kappa, goal = episode_from(self.task, unit, given)
         self._goal = np.array(goal, dtype=np.float64)  # our own copy: the caller may reuse theirs
         self._elapsed = 0
+        self._started = True
         centres = self.task.obstacle_centres(self._goal)
         if centres is not None:
             self.backend.set_obstacles(centres)
@@ -357,6 +410,8 @@ class ContinuumEnv(gym.Env):
         return obs, info
 
     def step(self, action):
+        if not self._started:
+            raise gym.error.ResetNeeded("call reset() before step(): the env has no episode yet")
         rate = action_to_rate(action, self.action_space.shape, self._rate_scale)
         if self.frame_hook is None:
             self.backend.step(rate)

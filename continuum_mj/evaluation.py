@@ -32,12 +32,14 @@ import dataclasses
 import functools
 import io
 import json
+import warnings
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 
 from continuum_mj.io import atomic_write_json
+from continuum_mj.validation import is_number, unit_warnings
 from continuum_mj.policies import EpisodeActions
 from continuum_mj.spec import RobotSpec
 from continuum_mj.tasks import Task, make_task, own_fields
@@ -58,8 +60,14 @@ class EvalProtocol:
     seed: int = 20240901
 
     def __post_init__(self) -> None:
-        if self.episodes < 1 or self.horizon < 1:
-            raise ValueError(f"episodes and horizon must be positive, got {self.episodes}, {self.horizon}")
+        # (the command line's flags in brackets: --episodes, --horizon, --tolerance, --eval-seed)
+        for name, flag, low in (("episodes", "episodes", 1), ("horizon", "horizon", 1), ("seed", "eval-seed", 0)):
+            value = getattr(self, name)
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < low:
+                raise ValueError(f"the protocol's {name} (--{flag}) must be a whole number >= {low}, got {value!r}")
+        if not is_number(self.tolerance) or not self.tolerance > 0:
+            raise ValueError(f"the protocol's tolerance (--tolerance) must be a positive number of metres "
+                             f"(1 cm is 0.01), got {self.tolerance!r}")
 
     @property
     def tolerances(self) -> tuple[float, ...]:
@@ -88,6 +96,8 @@ class EvalProtocol:
 
 @functools.lru_cache(maxsize=16)
 def _drawn(protocol: EvalProtocol, task: Task) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    for line in unit_warnings(task.spec, horizon=protocol.horizon):
+        warnings.warn(line, stacklevel=3)
     rng = np.random.default_rng(protocol.seed)
     start_unit = rng.random((protocol.episodes, task.spec.n_curvatures))
     goal_unit = rng.random((protocol.episodes, task.goal_uniforms))

@@ -22,7 +22,8 @@ from continuum_mj.io import atomic_write_bytes  # noqa: E402
 from continuum_mj.spec import RobotSpec  # noqa: E402
 from continuum_mj.tasks import reach_task  # noqa: E402
 
-BACKEND_COLOURS = {"kinematic": "black", "mujoco:ideal": "tab:green", "mujoco:default": "tab:blue",
+# The kinematic model in a mid grey, not black: a black bar hides its black confidence whisker.
+BACKEND_COLOURS = {"kinematic": "0.55", "mujoco:ideal": "tab:green", "mujoco:default": "tab:blue",
                    "mujoco:gravity": "tab:orange", "mujoco:payload": "tab:red", "mujoco:open_loop": "tab:brown",
                    "mujoco:friction": "tab:pink", "mujoco:realistic": "tab:purple"}
 RUN_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:gray")
@@ -79,33 +80,75 @@ def _draw_shape(ax, kappa, robot: RobotSpec, colour, linestyle="-", label=None) 
     ax.plot(pts[:, 0], pts[:, 1], color=colour, lw=3, ls=linestyle, label=label, solid_capstyle="round", zorder=1)
 
 
-def training_curve(monitor_csv: str | Path, out: str | Path, window: int = 250) -> list[Path]:
-    """Paper Fig. 8: episode reward with the 250-episode moving average, and success rate."""
-    path = Path(monitor_csv)
+def _read_monitor(path: Path):
+    """The finished training episodes of a monitor log (None when there is no log)."""
     if not path.is_file():
-        raise FileNotFoundError(f"no monitor log at {path}")
+        return None
     try:
         data = np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True, skip_header=1))
         if data.size == 0:
             raise ValueError(f"{path} has no finished episodes yet")
-        rewards = data["r"]
-        lengths = data["l"]
+        data["r"], data["l"]
     except (ValueError, KeyError, IndexError, TypeError) as error:
         first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
         raise ValueError(f"{path} is not a complete monitor log ({first})") from None
-    steps = np.cumsum(lengths)
-    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
-    axes[0].plot(steps, rewards, color="0.75", lw=0.5, label="episode")
-    w = min(window, len(rewards))
-    moving = np.convolve(rewards, np.ones(w) / w, mode="valid")
-    axes[0].plot(steps[w - 1:], moving, color="tab:blue", lw=2, label=f"{w}-episode moving average")
-    axes[0].set(ylabel="episode reward")
-    axes[0].legend()
-    if "is_success" in data.dtype.names:
-        success = np.convolve(data["is_success"], np.ones(w) / w, mode="valid")
-        axes[1].plot(steps[w - 1:], 100 * success, color="tab:green", lw=2)
-    axes[1].set(xlabel="environment steps", ylabel=f"success (%), {w}-episode avg.", ylim=(0, 100))
-    for ax in axes:
+    return data
+
+
+def _read_validation(path: Path | None):
+    """(steps, success %) of a run's validation log ``evaluations.csv`` (None when there is none)."""
+    if path is None or not Path(path).is_file():
+        return None
+    try:
+        data = np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True))
+        return (np.asarray(data["timesteps"], float), 100 * np.asarray(data["success_final"], float)) if data.size \
+            else None
+    except (ValueError, KeyError, IndexError, TypeError):
+        raise ValueError(f"{path} is not a validation log (timesteps, success_final, ...)") from None
+
+
+def training_curve(monitor_csv: str | Path, out: str | Path, window: int = 250,
+                   validation_csv: str | Path | None = None) -> list[Path]:
+    """Paper Fig. 8: the training episodes' reward with its moving average, and success: the
+    training episodes' moving average and the validation episodes' (the run's ``evaluations.csv``,
+    given as ``validation_csv``).  Only what there is gets drawn: a panel without data is left
+    out (a shipped policy has its validation log, not its monitor log), a moving average needs
+    two episodes, and the legend names only lines that are drawn."""
+    path = Path(monitor_csv)
+    data = _read_monitor(path)
+    validation = _read_validation(validation_csv)
+    if data is None and validation is None:
+        raise FileNotFoundError(f"no monitor log at {path}" + (" and no validation log" if validation_csv else ""))
+    has_success = validation is not None or (data is not None and "is_success" in data.dtype.names
+                                             and len(data) >= 2)
+    panels = (["reward"] if data is not None else []) + (["success"] if has_success else [])
+    fig, axes = plt.subplots(len(panels), 1, figsize=(7, 2.6 * len(panels) + 0.4), sharex=True, squeeze=False)
+    ax_of = dict(zip(panels, axes[:, 0]))
+    if data is not None:
+        steps = np.cumsum(data["l"])
+        rewards = data["r"]
+        w = min(window, len(rewards))
+        ax = ax_of["reward"]
+        ax.plot(steps, rewards, color="0.6", lw=0.5, marker="." if len(rewards) < 50 else None,
+                label=f"training episode ({len(rewards)})")
+        if w >= 2:
+            moving = np.convolve(rewards, np.ones(w) / w, mode="valid")
+            ax.plot(steps[w - 1:], moving, color="tab:blue", lw=2, label=f"{w}-episode moving average")
+        ax.set(ylabel="episode reward")
+        ax.legend(fontsize=8)
+    if has_success:
+        ax = ax_of["success"]
+        if data is not None and "is_success" in data.dtype.names and len(data) >= 2:
+            w = min(window, len(data))
+            success = np.convolve(data["is_success"], np.ones(w) / w, mode="valid")
+            ax.plot(np.cumsum(data["l"])[w - 1:], 100 * success, color="tab:green", lw=2,
+                    label=f"training episodes, {w}-episode moving average")
+        if validation is not None:
+            ax.plot(*validation, "o-", color="tab:red", lw=1.5, ms=4, label="validation episodes (final step)")
+        ax.set(ylabel="success (%)", ylim=(0, 102))
+        ax.legend(fontsize=8, loc="lower right")
+    axes[-1, 0].set(xlabel="environment steps")
+    for ax in axes[:, 0]:
         ax.grid(alpha=0.3)
     return save_figure(fig, out)
 
@@ -209,11 +252,15 @@ def gap_bars(results: Sequence[EvaluationResult], out: str | Path) -> list[Path]
     values = np.array([s["success_final"]["value"] for s in summaries]) * 100
     ci = np.array([s["success_final"]["ci95"] for s in summaries]) * 100
     axes[0].bar(labels, values, color=[_colour(l) for l in labels],
-                yerr=np.clip([values - ci[:, 0], ci[:, 1] - values], 0, None), capsize=4)
-    axes[0].set(ylabel="success at final step (%)", ylim=(0, 100))
+                yerr=np.clip([values - ci[:, 0], ci[:, 1] - values], 0, None), capsize=4,
+                error_kw={"ecolor": "black", "elinewidth": 1.2}, label="success, 95 % Wilson interval")
+    axes[0].set(ylabel="success at final step (%), 95 % interval", ylim=(0, 100))
     axes[1].boxplot([r.final_distance * 1000 for r in results], tick_labels=labels, showfliers=False)
-    axes[1].axhline(results[0].protocol.tolerance * 1000, color="tab:red", ls="--", lw=1)
-    axes[1].set(ylabel="final distance (mm)", yscale="log")
+    tolerance = results[0].protocol.tolerance
+    axes[1].axhline(tolerance * 1000, color="tab:red", ls="--", lw=1,
+                    label=f"tolerance {tolerance * 1000:g} mm: success below")
+    axes[1].legend(fontsize=8, loc="upper left")
+    axes[1].set(ylabel="final distance (mm): median, quartiles, 1.5 IQR", yscale="log")
     for ax in axes:
         ax.tick_params(axis="x", rotation=30)
         ax.grid(alpha=0.3, axis="y")

@@ -35,7 +35,9 @@ from continuum_mj.spec import RobotSpec  # noqa: E402
 
 GOAL_RGBA = (0.85, 0.1, 0.1, 1.0)
 TOLERANCE_RGBA = (0.85, 0.1, 0.1, 0.25)
-GHOST_RGBA = (0.55, 0.2, 0.85, 0.3)
+# The commanded shape is a thin line, not a body: on the physical rungs, where it parts from
+# the robot, it must not stand out more than the robot itself.
+GHOST_RGBA = (0.45, 0.2, 0.75, 0.75)
 TRAIL_RGBA = (0.1, 0.1, 0.1, 0.8)
 PATH_RGBA = (0.85, 0.1, 0.1, 0.6)
 TIP_ARROW_RGBA = (0.1, 0.1, 0.1, 0.9)
@@ -55,6 +57,9 @@ class SceneRenderer:
         if camera not in CAMERAS:
             raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
         self.camera = camera
+        for name, value in (("width", width), ("height", height)):
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
+                raise ValueError(f"{name} must be a whole number of pixels >= 1, got {value!r}")
         self.width, self.height = int(width), int(height)
         self._links = links_per_section
         self.model = self._build_scene()
@@ -136,7 +141,25 @@ class SceneRenderer:
         image = renderer.render().copy()
         if text:
             image = _overlay_text(image, text)
-        return image
+        return _overlay_legend(image, self.legend(ghost=ghost_kappa is not None))
+
+    def legend(self, ghost: bool) -> list[tuple[tuple[float, ...], str]]:
+        """(colour, words) of each overlay drawn in the frame, for the key at its foot."""
+        cm = self.model.geom("goal_tolerance").size[0] * 100
+        items = [(GOAL_RGBA, f"goal, {cm:g} cm tolerance {'ball' if self.robot.spatial else 'disc'}")]
+        if self.trail:
+            items.append((TRAIL_RGBA, "tip trail"))
+        if ghost:
+            items.append((GHOST_RGBA, "commanded shape (constant curvature)"))
+        if self.path is not None:
+            items.append((PATH_RGBA, "target path"))
+        if len(self.discs):
+            from continuum_mj.backends.mujoco_model import OBSTACLE_RGBA
+
+            items.append((OBSTACLE_RGBA, "obstacles"))
+        if self.goal_angle is not None:
+            items.append((TIP_ARROW_RGBA, "tip and goal directions"))
+        return items
 
     def _add_segment(self, scene, a, b, width, rgba, kind=mujoco.mjtGeom.mjGEOM_CAPSULE) -> None:
         """A capsule (``width`` = radius, m) or a line (``width`` in pixels) from a to b."""
@@ -188,12 +211,12 @@ class SceneRenderer:
         self._add_segment(scene, start, start + length * direction, 0.003, rgba, kind=mujoco.mjtGeom.mjGEOM_ARROW)
 
     def _add_ghost(self, scene, kappa: np.ndarray) -> None:
-        # Under the robot and wider than it: a halo where the shapes agree, the whole
-        # ghost where the physics has moved the robot away from constant curvature.
+        # A thin line above the robot's plane: on the robot where the shapes agree, beside it
+        # where the physics has moved the robot away from constant curvature.
         pts = kinematics.model_of(self.robot).backbone(kappa, self.robot.lengths_array, GHOST_POINTS_PER_SECTION)
-        pts3 = pts if self.robot.spatial else np.concatenate([pts, np.full((len(pts), 1), -0.004)], axis=1)
+        pts3 = pts if self.robot.spatial else np.concatenate([pts, np.full((len(pts), 1), 0.006)], axis=1)
         for a, b in zip(pts3[:-1], pts3[1:]):
-            self._add_segment(scene, a, b, 0.0075, GHOST_RGBA)
+            self._add_segment(scene, a, b, 2.5, GHOST_RGBA, kind=mujoco.mjtGeom.mjGEOM_LINE)
 
     def frame(self, env, record_trail: bool = False, label: str | None = None) -> np.ndarray:
         """The current frame of a `ContinuumEnv` (its ``render()``); ``label`` heads the caption."""
@@ -238,21 +261,49 @@ def _in_space(point) -> np.ndarray:
 
 
 def _overlay_text(image: np.ndarray, lines: Sequence[str]) -> np.ndarray:
-    from PIL import Image, ImageDraw, ImageFont
+    from PIL import Image, ImageDraw
 
     pil = Image.fromarray(image)
     draw = ImageDraw.Draw(pil)
     size = max(12, image.shape[0] // 30)
-    try:
-        font = ImageFont.load_default(size=size)
-    except TypeError:  # Pillow < 10.1 has one fixed-size default font
-        font = ImageFont.load_default()
+    font = _font(size)
     y = 6
     for line in lines:
         if line:
             draw.text((8, y), line, fill=(20, 20, 20), font=font)
         y += size + 4
     return np.asarray(pil)
+
+
+def _overlay_legend(image: np.ndarray, items: Sequence[tuple[Sequence[float], str]]) -> np.ndarray:
+    """A key along the frame's foot: a swatch in each overlay's colour and its name."""
+    from PIL import Image, ImageDraw
+
+    if not items:
+        return image
+    pil = Image.fromarray(image)
+    draw = ImageDraw.Draw(pil)
+    font = _font(max(10, image.shape[0] // 40))
+    size = font.size if hasattr(font, "size") else 10
+    x, y = 8, image.shape[0] - size - 8
+    for rgba, words in items:
+        colour = tuple(int(255 * c) for c in rgba[:3])
+        draw.rectangle([x, y + size // 4, x + size, y + size // 4 + size // 2], fill=colour)
+        x += size + 4
+        draw.text((x, y), words, fill=(20, 20, 20), font=font)
+        x += int(draw.textlength(words, font=font)) + 14
+        if x > image.shape[1] - 40:  # next row, above
+            x, y = 8, y - size - 4
+    return np.asarray(pil)
+
+
+def _font(size: int):
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1 has one fixed-size default font
+        return ImageFont.load_default()
 
 
 def write_video(path: str | Path, frames: Sequence[np.ndarray], fps: float) -> Path:
@@ -267,13 +318,33 @@ def write_video(path: str | Path, frames: Sequence[np.ndarray], fps: float) -> P
         raise ValueError(f"video format must be .mp4 or .gif, got {path.name!r}")
     if not len(frames):
         raise ValueError("no frames to write")
+    shape = np.shape(frames[0])
+    if len(shape) != 3 or shape[0] < 1 or shape[1] < 1:
+        raise ValueError(f"video frames must be height x width x 3 images, got shape {shape}")
     with atomic_output(path) as tmp:
         if suffix == ".mp4":
             imageio.mimwrite(tmp, list(frames), fps=fps, codec="libx264", quality=7, macro_block_size=8,
                              ffmpeg_log_level="error")
         else:
             imageio.mimwrite(tmp, list(frames), duration=1000.0 / fps, loop=0)
+        check_video(tmp)  # only a video that plays back replaces the target
     return path
+
+
+def check_video(path: str | Path) -> tuple[int, ...]:
+    """The shape of a written video's first frame, read back; a RuntimeError line if the file is
+    empty or does not decode."""
+    import imageio.v2 as imageio
+
+    path = Path(path)
+    if not path.stat().st_size:
+        raise RuntimeError(f"the video written for {path.name} is empty")
+    try:
+        with imageio.get_reader(path) as reader:
+            frame = reader.get_data(0)
+    except Exception as error:  # the decoders raise several kinds
+        raise RuntimeError(f"the video written for {path.name} does not decode ({type(error).__name__})") from None
+    return frame.shape
 
 
 def episode_frames(policy, renderer: SceneRenderer, start: np.ndarray, goal: np.ndarray, *,

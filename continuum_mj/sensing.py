@@ -23,11 +23,12 @@ vectorised sub-env sees exactly the noise of a single env seeded alike.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from typing import Any, Literal, Mapping
 
 import numpy as np
 
-from continuum_mj.validation import check_field
+from continuum_mj.validation import check_field, unit_warnings
 
 _FIELDS = {
     "tip_noise": ("float", 0.0, True, 1000.0, "mm, standard deviation per axis"),
@@ -50,6 +51,8 @@ class SensingConfig:
     def __post_init__(self) -> None:
         for name, rule in _FIELDS.items():
             object.__setattr__(self, name, check_field("SensingConfig", name, getattr(self, name), rule))
+        for line in unit_warnings(tip_noise=self.tip_noise):
+            warnings.warn(line, stacklevel=3)
 
     @classmethod
     def from_fields(cls, fields: Mapping[str, Any] | "SensingConfig" | None) -> "SensingConfig":

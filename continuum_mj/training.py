@@ -21,7 +21,7 @@ import sys
 import time
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 import torch
@@ -293,6 +293,9 @@ class TrainConfig:
             else:
                 hyper[key] = value
         check_hyperparams(algo, hyper, fields.get("env_id", ENV_ID))
+        seed = fields.get("seed", 0)
+        if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2 ** 32:
+            raise ValueError(f"--seed must be a whole number from 0 to 2**32 - 1, got {seed!r}")
         config = cls(algo=algo, preset=preset, hyperparams=hyper, **fields)
         if hyper.get("randomize") and config.backend != "kinematic":
             raise ValueError("hyperparameter.randomize applies to the kinematic backend; on MuJoCo the ladder's "
@@ -305,6 +308,8 @@ class TrainConfig:
             config.total_timesteps = int(hyper["n_timesteps"])
         if config.total_timesteps < 1:
             raise ValueError(f"--steps must be positive, got {config.total_timesteps}")
+        if hyper.get("distill") is None:  # (distillation's rounds count their own steps first)
+            config.total_timesteps = whole_rollouts(algo, hyper, config.total_timesteps)
         return config
 
     def env_kwargs(self) -> dict[str, Any]:
@@ -325,6 +330,20 @@ class TrainConfig:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "TrainConfig":
         return cls(**data)
+
+
+def rollout_steps(algo: str, hyper: Mapping[str, Any]) -> int:
+    """The environment steps an algorithm collects between two looks at its step budget: one
+    rollout of every env (PPO: n_envs x n_steps), or n_envs x train_freq steps (off-policy)."""
+    per_env = hyper.get("n_steps", 2048) if algo in ON_POLICY else hyper.get("train_freq", 1)
+    return int(hyper.get("n_envs", 1)) * int(per_env)
+
+
+def whole_rollouts(algo: str, hyper: Mapping[str, Any], steps: int) -> int:
+    """``steps`` rounded up to whole rollouts (`rollout_steps`): what stable-baselines3 trains for
+    a budget of ``steps``, so the run's config records what it does."""
+    chunk = rollout_steps(algo, hyper)
+    return -(-int(steps) // chunk) * chunk
 
 
 def new_run_dir(runs_dir: Path, name: str) -> Path:
@@ -611,6 +630,29 @@ def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: 
         if resume is None:  # a new run that could not start leaves no directory behind
             shutil.rmtree(run_dir, ignore_errors=True)
         raise ValueError(f"training could not start: {type(error).__name__}: {error}") from None
+    try:
+        _learn(model, config, run_dir, state, callbacks, progress)
+    except KeyboardInterrupt:
+        env.close()
+        raise TrainingInterrupted(run_dir, checkpoints.latest(run_dir) is not None) from None
+    with atomic_output(run_dir / "model.zip") as tmp:
+        model.save(tmp)
+    env.close()
+    return run_dir
+
+
+class TrainingInterrupted(KeyboardInterrupt):
+    """Ctrl-C during training: ``run_dir`` is the interrupted run, ``resumable`` whether it has a
+    complete checkpoint to continue from (``continuum-mj train --resume RUN_DIR``)."""
+
+    def __init__(self, run_dir: Path, resumable: bool):
+        super().__init__(str(run_dir))
+        self.run_dir, self.resumable = Path(run_dir), resumable
+
+
+def _learn(model, config: TrainConfig, run_dir: Path, state, callbacks, progress: bool) -> None:
+    """The training itself, after set-up: distillation rounds (if any), then the algorithm
+    from wherever the run stands, its validation and checkpoints as callbacks."""
     evaluation = PeriodicEvaluation(config, run_dir)
     if state is None and config.hyperparams.get("distill") is not None:
         _distill_first(model, config, evaluation)
@@ -629,8 +671,4 @@ def train(config: TrainConfig | None, runs_dir: str | Path = "runs", *, resume: 
         model.learn(remaining, callback=everything, reset_num_timesteps=False, tb_log_name="tb",
                     progress_bar=False)
         evaluation.evaluate_now()  # the final model is a candidate for best_model.zip too
-    with atomic_output(run_dir / "model.zip") as tmp:
-        model.save(tmp)
-    env.close()
-    return run_dir
 

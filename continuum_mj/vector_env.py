@@ -28,8 +28,8 @@ from gymnasium.vector.utils import batch_space
 
 from continuum_mj.backends import make_backend
 from continuum_mj.io import generator_from_state, generator_state
-from continuum_mj.envs import (DEFAULT_MAX_EPISODE_STEPS, action_to_rate, check_reset_options, drawn_episode,
-                               episode_from, make_randomization, make_sensor, model_options, observation_layout,
+from continuum_mj.envs import (DEFAULT_MAX_EPISODE_STEPS, action_to_rate, check_arguments, check_reset_options,
+                               drawn_episode, episode_from, given_episode, make_randomization, make_sensor, model_options, observation_layout,
                                robot_from, sensor_parameters, task_readouts)
 from continuum_mj.randomization import draw, uniforms_per_episode
 from continuum_mj.sensing import noise_seed
@@ -203,6 +203,9 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
                  threads: int | None = None, render_mode: str | None = None):
         if render_mode is not None:
             raise ValueError("the vectorised env does not render; use the single env with render_mode='rgb_array'")
+        check_arguments(task=task, task_options=task_options, preset=preset, mujoco_options=mujoco_options,
+                        sensing=sensing, observation=observation, reward=reward, tolerance=tolerance,
+                        terminate_on_success=terminate_on_success, randomize=randomize, history=history)
         if int(num_envs) < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
         if int(max_episode_steps) < 1:
@@ -242,6 +245,7 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         self._goal_cols = np.zeros((self.task.goal_size, self.num_envs))
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._ended = np.zeros(self.num_envs, dtype=bool)
+        self._started = False  # a step before the first reset is refused
         self._everyone = np.ones(self.num_envs, dtype=bool)  # the info masks: every sub-env has every key
         self._everyone.flags.writeable = False
 
@@ -258,17 +262,18 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         if self._ahead is not None:
             self._ahead.discard(np.flatnonzero([s is not None for s in seeds]))
 
-    def _reset_envs(self, indices: np.ndarray, options: Mapping[str, Any], goal_option: str | None = None) -> None:
+    def _reset_envs(self, indices: np.ndarray, given=(None, None)) -> None:
         # The same draws, in the same order, as ContinuumEnv.reset (start shape, then the goal),
-        # the task's episodes made for all sub-envs at once.
+        # the task's episodes made for all sub-envs at once; ``given``: what the reset options
+        # set (`given_episode`, checked).
         first = self._n_episode
         draws = self._draws.take(indices)
-        if self._ahead is not None and options.get("kappa") is None and goal_option is None:
+        if self._ahead is not None and given[0] is None and given[1] is None:
             kappa, goal = self._ahead.episodes(indices, draws[:, :first])
         else:
             if self._ahead is not None:
                 self._ahead.discard(indices)
-            kappa, goal = episode_from(self.task, draws[:, :first], options, goal_option, self.num_envs, indices)
+            kappa, goal = episode_from(self.task, draws[:, :first], given)
         self._goal_cols[:, indices] = np.asarray(goal).T
         centres = self.task.obstacle_centres(np.asarray(goal))
         if centres is not None:
@@ -289,10 +294,12 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
     def reset(self, *, seed=None, options: Mapping[str, Any] | None = None):
         options = dict(options or {})
         goal_option = check_reset_options(options, self.task, ("reset_mask",))
-        self._seed(seed)
         mask = options.get("reset_mask")
         indices = np.arange(self.num_envs) if mask is None else np.flatnonzero(np.asarray(mask, dtype=bool))
-        self._reset_envs(indices, options, goal_option)
+        given = given_episode(self.task, options, goal_option, self.num_envs, indices)  # before any change
+        self._seed(seed)  # (a wrong number of seeds is refused before any is set)
+        self._reset_envs(indices, given)
+        self._started = True
         obs, _, info = self._readout()
         if self._history is not None:
             self._history.reset(indices, obs[indices])
@@ -301,6 +308,8 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
 
     # -- step ------------------------------------------------------------
     def step(self, actions):
+        if not self._started:
+            raise gym.error.ResetNeeded("call reset() before step(): the vectorised env has no episodes yet")
         rate = action_to_rate(actions, self.action_space.shape, self.robot.kappa_rate_max, "actions")
         restarting = np.flatnonzero(self._ended) if self.autoreset_mode == AutoresetMode.NEXT_STEP else ()
         if len(restarting):
@@ -308,7 +317,7 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         self.backend.step(rate)
         self._elapsed += 1
         if len(restarting):
-            self._reset_envs(restarting, {})
+            self._reset_envs(restarting)
         obs, reward, info = self._readout()
         if self._history is not None:
             going_on = np.ones(self.num_envs, dtype=bool)
@@ -334,7 +343,7 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
             info["final_obs"] = np.where(ended[:, None], obs, 0.0).astype(np.float32)
             info["_final_obs"] = ended.copy()
             info["final_info"] = {k: v for k, v in info.items() if not k.startswith("final")}
-            self._reset_envs(done, {})
+            self._reset_envs(done)
             fresh, _, _ = self._readout(sense_rows=done)
             if self._history is not None:
                 self._history.reset(done, fresh[done])
@@ -380,6 +389,7 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
             raise ValueError("this env state is from an env with other arguments (number of envs, sections or "
                              "sensing)")
         self._goal_cols[...] = state["goal"]
+        self._started = True
         self._elapsed[...] = state["elapsed"]
         self._ended[...] = state["ended"]
         self._draws.set_state(state["draws"])

@@ -7,6 +7,7 @@ FileNotFoundError; every command exits 2 with one line on stderr and leaves no `
 
 import os
 import shutil
+from pathlib import Path
 import subprocess
 import sys
 
@@ -14,12 +15,15 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+import continuum_mj
 from continuum_mj import RobotSpec
 from continuum_mj.backends.mujoco_model import MujocoConfig, preset_config
-from continuum_mj.evaluation import EvaluationResult
+from continuum_mj.evaluation import EvalProtocol, EvaluationResult
 from continuum_mj.ensemble import make_ensemble
 from continuum_mj.envs import ContinuumReachEnv
-from continuum_mj.policies import shipped_policy_dir
+from continuum_mj.outputs import record_owner
+from continuum_mj.policies import load_policy, shipped_policy_dir
+from continuum_mj.training import TrainConfig
 from continuum_mj.vector_env import ContinuumReachVectorEnv
 
 
@@ -59,6 +63,7 @@ API = [
     ("reset goal unreachable", lambda: reset({"goal": [1.0, 1.0]}), "outside the reachable task space"),
     ("reset goal NaN", lambda: reset({"goal": [float("nan"), 0.1]}), "goal must be finite"),
     ("reset goal shape", lambda: reset({"goal": [0.1, 0.1, 0.1]}), "reset option 'goal' must have shape (2,)"),
+    ("reset goal as text", lambda: reset({"goal": "0.1,0.2"}), "reset option 'goal' must be numbers, got '0.1,0.2'"),
     ("reset option name", lambda: reset({"wobble": 1}), "unknown reset option(s) ['wobble']"),
     ("goal twice", lambda: reset({"goal": [0, 0.3], "goal_kappa": [0, 0, 0]}), "both give the goal"),
     ("goal_kappa limits", lambda: reset({"goal_kappa": [0, 0, 30]}), "goal_kappa"),
@@ -76,12 +81,34 @@ API = [
     ("vector seeds", lambda: ContinuumReachVectorEnv(2).reset(seed=[1, 2, 3]), "seed must be an int or 2 seeds"),
     ("vector goal shape", lambda: ContinuumReachVectorEnv(2).reset(options={"goal": np.zeros((3, 2))}),
      "reset option 'goal' must have shape"),
+    # A newcomer's mistakes (issue 35): the argument, what it takes and the value given.
+    ("robot as a number", lambda: make(robot=5), "robot must be a RobotSpec, a dict of its fields or None, got 5 (int)"),
+    ("robot as a name", lambda: make(robot="something"), "got 'something' (str)"),
+    ("tolerance as text", lambda: make(tolerance="1cm"), "tolerance must be a number of metres (1 cm is 0.01), "
+                                                          "got '1cm' (str)"),
+    ("tolerance in cm", lambda: make(tolerance=1), "tolerance 1 m is not below the robot's length 0.3 m"),
+    ("tolerance zero", lambda: make(tolerance=0.0), "tolerance must be a positive number of metres"),
+    ("physics as a list", lambda: make(backend="mujoco", mujoco_options=[("tip_mass", 0.01)]),
+     "mujoco_options must be a dict of MujocoConfig fields or None, got [('tip_mass', 0.01)] (list)"),
+    ("sensing as a number", lambda: make(sensing=1.0), "sensing must be a dict of SensingConfig fields"),
+    ("terminate flag as text", lambda: make(terminate_on_success="yes"), "terminate_on_success must be True or False"),
+    ("render width zero", lambda: make(render_mode="rgb_array", width=0), "width must be a whole number of pixels"),
+    ("observation as a number", lambda: make(observation=3), "observation must be a string, got 3 (int)"),
+    ("rung as a number", lambda: make(backend="mujoco", preset=7), "preset must be the name of a rung"),
+    ("vector robot", lambda: ContinuumReachVectorEnv(2, robot=5), "robot must be a RobotSpec"),
+    ("step before reset", lambda: ContinuumReachEnv().step(np.zeros(3)), "call reset() before step()"),
+    ("vector step before reset", lambda: gym.make_vec("ContinuumReach-v0", num_envs=2,
+                                                      vectorization_mode="vector_entry_point").step(np.zeros((2, 3))),
+     "call reset() before step()"),
+    ("protocol seed", lambda: EvalProtocol(seed=-1), "the protocol's seed (--eval-seed) must be a whole number >= 0"),
+    ("protocol horizon", lambda: EvalProtocol(horizon=0), "the protocol's horizon (--horizon) must be"),
+    ("train seed", lambda: TrainConfig.resolve("ddpg", "fast", seed=-3), "--seed must be a whole number from 0"),
 ]
 
 
 @pytest.mark.parametrize("call, message", [c[1:] for c in API], ids=[c[0] for c in API])
 def test_api_bad_input_is_one_clear_line(call, message):
-    with pytest.raises((ValueError, FileNotFoundError)) as caught:
+    with pytest.raises((ValueError, FileNotFoundError, gym.error.ResetNeeded)) as caught:
         call()
     text = str(caught.value)
     assert message in text and "\n" not in text, text
@@ -114,6 +141,8 @@ def files(tmp_path_factory):
     (root / "cut_monitor").mkdir()
     (root / "cut_monitor" / "monitor.csv").write_text('#{"t_start": 0}\nr,l,t,is_success\n1.0,200')
     (root / "cut.npz").write_bytes(b"PK\x03\x04 cut short")
+    (root / "owned").mkdir()  # a results folder of the shipped ddpg_fast
+    record_owner(root / "owned", [load_policy("shipped")], "continuum-mj evaluate shipped")
     return root
 
 
@@ -149,7 +178,7 @@ CLI = [
     ("benchmark seeds", ["benchmark", "--seeds", "-1"], "--seeds must be a number of seeds"),
     ("benchmark nothing", ["benchmark", "--seeds", "0", "--no-baselines"], "nothing to run: --seeds 0"),
     ("benchmark steps", ["benchmark", "--steps", "-5"], "--steps must be a positive"),
-    ("benchmark preset", ["benchmark", "--algos", "ppo", "--train-preset", "paper"],
+    ("benchmark preset", ["benchmark", "--algos", "ppo", "--preset", "paper"],
      "unknown training preset 'paper' for ppo"),
     ("benchmark override", ["benchmark", "--algos", "ppo", "--set", "learning_starts=10"],
      "unknown hyperparameter 'learning_starts' for ppo"),
@@ -197,28 +226,162 @@ CLI = [
     ("figures no monitor", ["figures", "{root}/no_monitor"], "no monitor log"),
     ("figures cut monitor", ["figures", "{root}/cut_monitor"], "not a complete monitor log"),
     ("export-mjcf links", ["export-mjcf", "--links", "99"], "links_per_section must be an integer"),
+    # A newcomer's mistakes (issue 35).
+    ("render width zero", ["render", "shipped", "--width", "0", "--horizon", "10"],
+     "--width must be a whole number >= 1, got 0"),
+    ("render width zero, gif", ["render", "shipped", "--width", "0", "--format", "gif"], "--width must be"),
+    ("render width negative", ["render", "shipped", "--width", "-5"], "--width must be a whole number >= 1, got -5"),
+    ("render height zero", ["render", "shipped", "--height", "0"], "--height must be"),
+    ("render frames per step", ["render", "shipped", "--frames-per-step", "0"], "--frames-per-step must be"),
+    ("render more videos than episodes", ["render", "shipped", "--episodes", "5", "--protocol-episodes", "3"],
+     "the held-out set has 3 episodes"),
+    ("evaluate tolerance in cm", ["evaluate", "shipped", "--tolerance", "1"], "is not below the robot's length 0.3 m"),
+    ("evaluate tolerance zero", ["evaluate", "shipped", "--tolerance", "0"], "(--tolerance) must be a positive number"),
+    ("evaluate seed negative", ["evaluate", "shipped", "--eval-seed", "-1"], "(--eval-seed) must be a whole number"),
+    ("evaluate episodes zero", ["evaluate", "shipped", "--episodes", "0"], "(--episodes) must be a whole number >= 1"),
+    ("evaluate another policy's out", ["evaluate", "shipped:ppo_fast", "--out", "{root}/owned"],
+     "holds the results of ddpg_fast; results of ppo_fast would replace them"),
+    ("gap another policy's out", ["gap", "shipped:ppo_fast", "--out", "{root}/owned"], "holds the results of"),
+    ("render another policy's out", ["render", "shipped:ppo_fast", "--out", "{root}/owned"], "holds the results of"),
+    ("export-mjcf into the package", ["export-mjcf", "--out", "{package}/model.xml"], "inside the installed package"),
+    ("export-mjcf over another file", ["export-mjcf", "--out", "{root}/a_file"], "exists and differs"),
+    ("figures of nothing", ["figures", "{root}/nothing_here"], "no policy at"),
+    ("train seed negative", ["train", "--seed", "-3"], "--seed must be a whole number from 0"),
+    ("an argparse error", ["gap", "shipped", "--rungs", "wobble"], "invalid choice: 'wobble'"),
+    ("a missing argument", ["evaluate"], "the following arguments are required: model"),
+    ("a misspelt backend", ["evaluate", "shipped", "--backend", "MuJoCo"], "invalid choice: 'MuJoCo'"),
 ]
 
 
 @pytest.mark.parametrize("args, message, env", [(c[1], c[2], c[3] if len(c) > 3 else None) for c in CLI],
                          ids=[c[0] for c in CLI])
 def test_cli_bad_input_exits_2_with_one_line_and_writes_nothing(files, tmp_path, args, message, env):
-    args = [a.format(root=files, shipped=shipped_policy_dir()) for a in args]
+    package = Path(continuum_mj.__file__).parent
+    args = [a.format(root=files, shipped=shipped_policy_dir(), package=package) for a in args]
     out = tmp_path / "out"
     if "--out" not in args and args[0] in ("evaluate", "gap", "sweep", "render", "main", "figures", "export-mjcf",
                                            "methods", "benchmark"):
         args += ["--out", str(out / "model.xml" if args[0] == "export-mjcf" else out)]
     if args[0] == "train":
-        args += ["--runs-dir", str(out)]
+        args += ["--out", str(out)]
     before = sorted(p.name for p in files.iterdir())
+    owned = sorted(p.name for p in (files / "owned").iterdir())
+    package_files = sorted(p.name for p in package.iterdir())
     result = run_cli(args, env)
     lines = result.stderr.strip().splitlines()
     assert result.returncode == 2 and len(lines) == 1 and message in lines[0], result.stderr
     assert not out.exists()
     assert sorted(p.name for p in files.iterdir()) == before  # nothing written beside the inputs
+    assert sorted(p.name for p in (files / "owned").iterdir()) == owned
+    assert sorted(p.name for p in package.iterdir()) == package_files
 
 
 def test_a_cut_result_file_is_one_clear_line(files):
     with pytest.raises(ValueError, match="not a continuum_mj evaluation file") as caught:
         EvaluationResult.load(files / "cut.npz")
     assert "\n" not in str(caught.value)
+
+
+# -- A newcomer's first hour (issue 35): what a refused call leaves behind, and what a user is told.
+
+def _rollout(env, steps=3):
+    return [env.step(np.full(3, 0.5, np.float32))[0] for _ in range(steps)]
+
+
+def test_a_refused_reset_leaves_the_env_as_it_was():
+    """The first reset refused: the env (through gym.make) still resets and steps as a fresh one;
+    a reset refused mid-episode leaves that episode and the random stream untouched."""
+    fresh, twin = gym.make("ContinuumReach-v0"), gym.make("ContinuumReach-v0")
+    with pytest.raises(ValueError, match="outside the reachable task space"):
+        fresh.reset(options={"goal": [10, 10]})
+    np.testing.assert_array_equal(fresh.reset(seed=0)[0], twin.reset(seed=0)[0])
+    np.testing.assert_array_equal(_rollout(fresh), _rollout(twin))
+    with pytest.raises(ValueError, match="outside the curvature limits"):
+        fresh.reset(seed=5, options={"kappa": [99, 0, 0]})
+    np.testing.assert_array_equal(_rollout(fresh), _rollout(twin))  # the same episode goes on
+    np.testing.assert_array_equal(fresh.reset()[0], twin.reset()[0])  # and the same stream
+
+
+def test_a_refused_vector_reset_leaves_the_env_as_it_was():
+    def make_vec():
+        return gym.make_vec("ContinuumReach-v0", num_envs=3, vectorization_mode="vector_entry_point")
+
+    env, twin = make_vec(), make_vec()
+    np.testing.assert_array_equal(env.reset(seed=1)[0], twin.reset(seed=1)[0])
+    with pytest.raises(ValueError, match="outside the reachable task space"):
+        env.reset(seed=9, options={"goal": [10, 10]})
+    with pytest.raises(ValueError, match="seed must be an int or 3 seeds"):
+        env.reset(seed=[1, 2], options={"goal_kappa": [1.0, 1.0, 1.0]})
+    action = np.full((3, 3), 0.5, np.float32)
+    for _ in range(3):
+        np.testing.assert_array_equal(env.step(action)[0], twin.step(action)[0])
+    np.testing.assert_array_equal(env.reset()[0], twin.reset()[0])
+
+
+def test_plausible_unit_mistakes_are_warned_in_one_line():
+    with pytest.warns(UserWarning, match=r"tolerance 0.05 m is 17 % of the robot's length 0.3 m") as caught:
+        make(tolerance=0.05)
+    with pytest.warns(UserWarning, match=r"tip_mass 1 kg is \d+ times the robot's own mass"):
+        make(backend="mujoco", mujoco_options={"tip_mass": 1.0})
+    with pytest.warns(UserWarning, match=r"tip_noise 0.001 mm is 1 micrometres"):
+        make(sensing={"tip_noise": 0.001})
+    assert all("\n" not in str(w.message) for w in caught)
+    result = run_cli(["evaluate", "shipped", "--episodes", "3", "--horizon", "2", "--out", "/dev/null/x"])
+    assert "[continuum-mj] warning: horizon 2 control steps (0.2 s) lets a curvature move 0.2 1/m" in result.stderr
+
+
+def test_an_interrupted_command_says_what_to_do_next(monkeypatch, capsys, tmp_path):
+    from continuum_mj import cli
+    from continuum_mj.training import TrainingInterrupted
+
+    def interrupted(resumable):
+        def command(args):
+            raise TrainingInterrupted(tmp_path / "runs" / "r1", resumable)
+        return command
+
+    for resumable, words in ((True, f"continue it with: continuum-mj train --resume {tmp_path}/runs/r1"),
+                             (False, "it has no checkpoint yet to resume from")):
+        monkeypatch.setattr(cli, "_cmd_train", interrupted(resumable))
+        assert cli.main(["train"]) == 130
+        assert words in capsys.readouterr().err
+
+    def evaluate(args):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(cli, "_cmd_evaluate", evaluate)
+    assert cli.main(["evaluate", "shipped"]) == 130
+    text = capsys.readouterr().err
+    assert "--resume" not in text and "every file written so far is complete" in text
+
+
+def test_training_interrupted_names_its_run(tmp_path):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from continuum_mj.training import TrainingInterrupted, train
+
+    class CtrlC(BaseCallback):
+        def _on_step(self):
+            raise KeyboardInterrupt
+
+    config = TrainConfig.resolve("ddpg", "fast", {"n_envs": 2, "learning_starts": 4, "net_arch": [8]},
+                                 total_timesteps=40, eval_freq=10_000, eval_episodes=2)
+    with pytest.raises(TrainingInterrupted) as caught:
+        train(config, tmp_path, progress=False, callbacks=[CtrlC()])
+    assert caught.value.run_dir.parent == tmp_path and (caught.value.run_dir / "config.yaml").is_file()
+    assert not caught.value.resumable  # stopped before its first checkpoint
+
+
+def test_names_agree_across_commands():
+    """The help names only shipped policies that exist; old spellings work with one line saying
+    so; a training budget is rounded to whole rollouts in the config and on screen."""
+    import re
+
+    from continuum_mj.cli import build_parser
+    from continuum_mj.policies import shipped_names
+
+    text = build_parser().format_help()
+    assert set(re.findall(r"shipped:([a-z0-9_]+)", text)) <= set(shipped_names())
+    result = run_cli(["evaluate", "shipped", "--backend", "mujoco", "--preset", "default", "--episodes", "2",
+                      "--horizon", "20", "--no-reachability", "--out", "/dev/null/x"])
+    assert "--preset is deprecated and goes in the next version: use --rung" in result.stderr
+    assert TrainConfig.resolve("ppo", "fast", total_timesteps=3000).total_timesteps == 4096
+    assert TrainConfig.resolve("ddpg", "fast", total_timesteps=3000).total_timesteps == 3008  # 16 envs

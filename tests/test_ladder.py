@@ -213,7 +213,7 @@ def test_cli_bad_physics_and_sensing_exit_2_with_one_line_and_write_nothing(tmp_
 
 def test_cli_sweep_writes_table_figure_and_pairs_values(tmp_path):
     result = cli("sweep", "shipped", "shipped:ddpg_precise", "--param", "latency", "--values", "0", "3",
-                 "--preset", "default", "--episodes", "4", "--horizon", "20", "--out", str(tmp_path))
+                 "--rung", "default", "--episodes", "4", "--horizon", "20", "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
     document = json.loads((tmp_path / "sweep.json").read_text())
     assert document["values"] == [0, 3] and len(document["rows"]) == 4  # two runs overlaid

@@ -23,7 +23,7 @@ TINY = ["--set", "learning_starts=300", "--set", "gradient_steps=1", "--set", "n
 
 def _benchmark(out, *extra, **popen):
     command = [sys.executable, "-m", "continuum_mj.cli", "benchmark", "--algos", "ddpg", "--out", str(out),
-               "--episodes", "20", "--presets", "default", "--workers", "2", *TINY, *extra]
+               "--episodes", "20", "--rungs", "default", "--workers", "2", *TINY, *extra]
     return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **popen)
 
 

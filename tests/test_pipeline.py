@@ -13,7 +13,7 @@ from continuum_mj import RobotSpec
 from continuum_mj.baselines import JacobianController
 from continuum_mj.evaluation import EvalProtocol, EvaluationResult, evaluate_policy
 from continuum_mj.gap import run_gap, write_gap_report
-from continuum_mj.policies import load_policy
+from continuum_mj.policies import load_policy, shipped_policy_dir
 from continuum_mj.training import TrainConfig, latest_checkpoint, train
 
 TINY = {"n_envs": 4, "learning_starts": 100, "net_arch": [32, 32], "buffer_size": 5000, "batch_size": 32,
@@ -122,8 +122,46 @@ def test_gap_report_and_figures(run_dir, tmp_path):
 def test_training_curve_figure(run_dir, tmp_path):
     from continuum_mj import plots
 
-    written = plots.training_curve(run_dir / "monitor.csv", tmp_path / "curve")
+    written = plots.training_curve(run_dir / "monitor.csv", tmp_path / "curve",
+                                   validation_csv=run_dir / "evaluations.csv")
+    assert [p.suffix for p in written] == [".png", ".pdf"]
     assert all(p.stat().st_size > 5000 for p in written)
+
+
+def _drawn(monkeypatch, draw):
+    """The matplotlib figure ``draw`` makes, kept instead of saved."""
+    from continuum_mj import plots
+
+    figures = []
+    monkeypatch.setattr(plots, "save_figure", lambda fig, out: figures.append(fig) or [])
+    draw(plots)
+    return figures[0]
+
+
+def test_a_short_run_draws_no_empty_panel_and_no_legend_for_an_undrawn_line(monkeypatch, tmp_path):
+    """One finished episode: a reward panel with the episode and no moving average; a shipped
+    policy (validation log, no monitor log): its validation curve alone."""
+    (tmp_path / "monitor.csv").write_text('#{"t_start": 0}\nr,l,t\n-3.5,200,1.0\n')
+    fig = _drawn(monkeypatch, lambda plots: plots.training_curve(tmp_path / "monitor.csv", tmp_path / "c"))
+    (axis,) = fig.axes
+    labels = [line.get_label() for line in axis.get_lines()]
+    assert labels == ["training episode (1)"] and [t.get_text() for t in axis.get_legend().get_texts()] == labels
+    shipped = shipped_policy_dir()
+    fig = _drawn(monkeypatch, lambda plots: plots.training_curve(
+        shipped / "monitor.csv", tmp_path / "s", validation_csv=shipped / "evaluations.csv"))
+    (axis,) = fig.axes
+    assert [line.get_label() for line in axis.get_lines()] == ["validation episodes (final step)"]
+    assert len(axis.get_lines()[0].get_xdata()) >= 2
+
+
+def test_gap_figure_whiskers_show_and_the_tolerance_is_named(monkeypatch):
+    from matplotlib.colors import to_rgb
+
+    result = evaluate_policy(load_policy("shipped").model, EvalProtocol(episodes=20, horizon=50))
+    fig = _drawn(monkeypatch, lambda plots: plots.gap_bars([result], "unused"))
+    bar = fig.axes[0].patches[0]
+    assert max(to_rgb(bar.get_facecolor())) > 0.3  # not black: the black whisker shows on it
+    assert any("tolerance 10 mm" in t.get_text() for t in fig.axes[1].get_legend().get_texts())
 
 
 def test_mismatched_policy_is_a_clear_error(tmp_path):
@@ -163,11 +201,11 @@ def test_cli_train_evaluate_gap(tmp_path):
         return out.stdout
 
     cli("train", "--steps", "300", "--set", "n_envs=4", "--set", "learning_starts=100", "--set", "net_arch=[16]",
-        "--runs-dir", "runs", "--no-progress", "--eval-episodes", "2")
+        "--out", "runs", "--no-progress", "--eval-episodes", "2")
     (run,) = (tmp_path / "runs").iterdir()
     text = cli("evaluate", str(run), "--backend", "kinematic", "--episodes", "3", "--horizon", "5")
     assert "| kinematic | 3 |" in text
-    text = cli("gap", str(run), "--presets", "default", "--episodes", "3", "--horizon", "5")
+    text = cli("gap", str(run), "--rungs", "default", "--episodes", "3", "--horizon", "5")
     assert "mujoco:default" in text and (run / "gap" / "gap.md").is_file()
 
 
@@ -267,7 +305,7 @@ def test_the_shipped_robust_pair_is_two_students_acting_as_one_and_meets_the_rea
 ])
 def test_train_overrides_are_checked_before_a_run_directory_exists(tmp_path, override, message):
     result = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "train", "--set", override,
-                             "--runs-dir", str(tmp_path / "runs")], capture_output=True, text=True)
+                             "--out", str(tmp_path / "runs")], capture_output=True, text=True)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], result.stderr
@@ -433,7 +471,7 @@ def test_init_refuses_what_does_not_fit(run_dir, tmp_path):
     with pytest.raises(ValueError, match="net_arch width"):
         TrainConfig.resolve_from(run_dir, {"net_arch": [0]})
     out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "train", "--init", str(run_dir), "--algo", "td3",
-                          "--runs-dir", str(tmp_path)], capture_output=True, text=True)
+                          "--out", str(tmp_path)], capture_output=True, text=True)
     assert out.returncode == 2 and "--init takes the algorithm" in out.stderr and not list(tmp_path.glob("Cont*"))
 
 
@@ -491,7 +529,7 @@ def test_methods_are_added_to_a_table_only_under_its_protocol_rungs_and_override
 
     out = tmp_path / "table"
     write_methods(first, out)
-    cli = [sys.executable, "-m", "continuum_mj.cli", "methods", "--method", f"c={run_dir}", "--presets", "default",
+    cli = [sys.executable, "-m", "continuum_mj.cli", "methods", "--method", f"c={run_dir}", "--rungs", "default",
            "--episodes", "4", "--horizon", "10", "--out", str(out), "--add"]
     refused = subprocess.run(cli + ["--physics", "tip_mass=0.5"], capture_output=True, text=True)
     assert refused.returncode == 2 and "--add:" in refused.stderr and "physics" in refused.stderr

@@ -13,8 +13,10 @@ GOAL = np.array([-0.12, 0.22])
 
 
 def colour_pixels(image, rgba, tolerance=40):
+    """Pixels of ``rgba``'s colour in the scene (the legend strip at the frame's foot left out)."""
+    scene = image[: int(image.shape[0] * 0.88)]
     target = np.array(rgba[:3]) * 255
-    return int((np.abs(image.astype(int) - target).max(axis=-1) < tolerance).sum())
+    return int((np.abs(scene.astype(int) - target).max(axis=-1) < tolerance).sum())
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +37,7 @@ def test_episode_video_frames_size_motion_and_colours(renderer, backend, tmp_pat
     assert colour_pixels(last, GOAL_RGBA) > 5
     ghost = colour_pixels(last, GHOST_RGBA, tolerance=45)
     if backend == "mujoco":
-        assert ghost > 20  # the analytic shape of the commanded curvatures
+        assert ghost > 10  # the analytic shape of the commanded curvatures, a thin line
     path = write_video(tmp_path / f"{backend}.mp4", frames, fps=30)
     video = iio.imread(path)
     assert video.shape[0] == len(frames) and video.shape[1:3] == (240, 320)
@@ -48,7 +50,7 @@ def test_ghost_only_on_mujoco(renderer):
                                frames_per_step=1)[-1]
     mujoco_frame = episode_frames(JacobianController(), renderer, START, GOAL, backend="mujoco", horizon=1,
                                   frames_per_step=1)[-1]
-    assert colour_pixels(mujoco_frame, GHOST_RGBA, 45) > colour_pixels(kinematic, GHOST_RGBA, 45) + 20
+    assert colour_pixels(mujoco_frame, GHOST_RGBA, 45) > colour_pixels(kinematic, GHOST_RGBA, 45) + 10
 
 
 @pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
@@ -109,3 +111,58 @@ def test_no_gl_is_one_clear_message():
         pytest.skip("this machine has OSMesa, so there is no failure to report")
     assert "apt-get install" in out.stdout and "libOSMesa was not found" in out.stdout
     assert "Traceback" not in out.stderr
+
+
+def test_every_overlay_has_its_key_and_the_ghost_is_slighter_than_the_robot(renderer):
+    """The frame's key names what is drawn (goal and tolerance, trail, commanded shape) and only
+    that; the commanded shape is a line, far fewer pixels than the robot's body."""
+    kinematic = episode_frames(JacobianController(), renderer, START, GOAL, backend="kinematic", horizon=2,
+                               frames_per_step=1)[-1]
+    keys = [words for _, words in renderer.legend(ghost=False)]
+    assert keys == ["goal, 1 cm tolerance disc", "tip trail"]
+    assert [w for _, w in renderer.legend(ghost=True)][-1] == "commanded shape (constant curvature)"
+    foot = kinematic[int(kinematic.shape[0] * 0.88):]
+    assert (foot < 100).any()  # the key's words are there
+    # A bent robot with the ghost of another shape: the pixels the ghost changes are far fewer
+    # than those the robot's body covers.
+    renderer.reset()
+    angles = renderer.layout.joint_angles(np.array([8.0, 4.0, 2.0]))
+    plain = renderer.draw(angles, GOAL)[:200]
+    with_ghost = renderer.draw(angles, GOAL, ghost_kappa=np.array([0.0, 0.0, 0.0]))[:200]
+    robot = int((plain.min(axis=-1) < 200).sum())
+    ghost = int((np.abs(with_ghost.astype(int) - plain).max(axis=-1) > 30).sum())
+    assert 0 < ghost < robot / 2, (ghost, robot)
+
+
+def test_a_video_is_checked_after_it_is_written(tmp_path):
+    from continuum_mj.rendering import check_video
+
+    frames = [np.full((48, 64, 3), v, np.uint8) for v in (0, 128, 255)]
+    for suffix in (".mp4", ".gif"):
+        path = write_video(tmp_path / f"ok{suffix}", frames, fps=10)
+        assert check_video(path)[:2] == (48, 64)
+    (tmp_path / "empty.mp4").write_bytes(b"")
+    with pytest.raises(RuntimeError, match="is empty"):
+        check_video(tmp_path / "empty.mp4")
+    (tmp_path / "junk.gif").write_bytes(b"GIF89a not really")
+    with pytest.raises(RuntimeError, match="does not decode"):
+        check_video(tmp_path / "junk.gif")
+    with pytest.raises(ValueError, match="frames must be height x width x 3"):
+        write_video(tmp_path / "flat.mp4", [np.zeros((0, 64, 3), np.uint8)], fps=10)
+    assert not (tmp_path / "flat.mp4").exists()
+
+
+def test_cli_render_writes_the_videos_it_names(tmp_path):
+    """Exit 0 means every named file is there and decodes; --episodes is the number of videos."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "render", "shipped", "--episodes", "2",
+                          "--horizon", "3", "--frames-per-step", "1", "--width", "96", "--height", "64",
+                          "--format", "gif", "--no-progress", "--out", str(tmp_path / "v")],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    named = [line.split("wrote ")[1] for line in out.stdout.splitlines() if "wrote " in line]
+    assert [p.rsplit("/", 1)[1] for p in named] == ["episode0000_kinematic.gif", "episode0001_kinematic.gif"]
+    for path in named:
+        assert iio.imread(path).shape[1:3] == (64, 96)

@@ -202,8 +202,8 @@ def _check_file(path):
 def test_a_killed_command_leaves_its_outputs_absent_or_complete(tmp_path, command):
     out = tmp_path / "out"
     args = {"evaluate": ["evaluate", "shipped", "--backend", "mujoco", "--episodes", "100"],
-            "gap": ["gap", "shipped", "--presets", "default", "--episodes", "30"],
-            "render": ["render", "shipped", "--render-episodes", "4", "--width", "160", "--height", "120",
+            "gap": ["gap", "shipped", "--rungs", "default", "--episodes", "30"],
+            "render": ["render", "shipped", "--episodes", "4", "--width", "160", "--height", "120",
                        "--frames-per-step", "1", "--no-progress"]}[command] + ["--out", str(out)]
     delays = np.random.default_rng(14).uniform(2.5, 7.0, 3)
     killed = 0
@@ -224,7 +224,7 @@ def test_a_killed_command_leaves_its_outputs_absent_or_complete(tmp_path, comman
 def test_a_training_killed_again_and_again_resumes_to_the_uninterrupted_run(tmp_path):
     from continuum_mj.io import read_state
 
-    assert subprocess.run(CLI + TRAIN + ["--runs-dir", str(tmp_path / "whole")], capture_output=True).returncode == 0
+    assert subprocess.run(CLI + TRAIN + ["--out", str(tmp_path / "whole")], capture_output=True).returncode == 0
     (whole,) = (tmp_path / "whole").iterdir()
     runs = tmp_path / "cut"
     kills, resumed_from = 0, []
@@ -232,7 +232,7 @@ def test_a_training_killed_again_and_again_resumes_to_the_uninterrupted_run(tmp_
         started = sorted(runs.iterdir()) if runs.exists() else []
         if started and latest_checkpoint(started[0]) is not None:
             resumed_from.append(int(latest_checkpoint(started[0]).stem.split("_")[1]))
-        args = TRAIN + ["--runs-dir", str(runs)] + (["--resume", str(started[0])] if started else [])
+        args = TRAIN + ["--out", str(runs)] + (["--resume", str(started[0])] if started else [])
         kills += _kill_after(args, float(delay))
         for run in (sorted(runs.iterdir()) if runs.exists() else []):
             for path in _visible(run):
@@ -242,7 +242,7 @@ def test_a_training_killed_again_and_again_resumes_to_the_uninterrupted_run(tmp_
                 read_state(state)
     assert kills >= 2 and resumed_from  # killed mid-training, resumed from a checkpoint at least once
     (cut,) = runs.iterdir()  # killed before its directory existed, a run leaves none
-    assert subprocess.run(CLI + TRAIN + ["--runs-dir", str(runs), "--resume", str(cut)],
+    assert subprocess.run(CLI + TRAIN + ["--out", str(runs), "--resume", str(cut)],
                           capture_output=True).returncode == 0
     _same_run(whole, cut)
     for path in _visible(cut):

@@ -358,7 +358,7 @@ PPO_TINY = ["--algo", "ppo", "--set", "n_envs=4", "--set", "n_steps=64", "--set"
 
 @pytest.mark.parametrize("env_id", ["ContinuumPose-v0", "ContinuumTrack-v0", "ContinuumReach3D-v0"])
 def test_train_evaluate_gap_and_render_run_per_task_id(env_id, tmp_path):
-    _cli(tmp_path, "train", "--env", env_id, "--steps", "256", *PPO_TINY, "--runs-dir", "runs", "--no-progress",
+    _cli(tmp_path, "train", "--env", env_id, "--steps", "256", *PPO_TINY, "--out", "runs", "--no-progress",
          "--eval-episodes", "2", "--eval-freq", "256")
     (run,) = (tmp_path / "runs").iterdir()
     assert run.name.startswith(env_id)
@@ -369,7 +369,7 @@ def test_train_evaluate_gap_and_render_run_per_task_id(env_id, tmp_path):
                    "ContinuumReach3D-v0": "final dist. mean mm"}[env_id]
     text = _cli(tmp_path, "evaluate", str(run), "--episodes", "3", "--horizon", "5")
     assert "| kinematic | 3 |" in text and task_column in text
-    text = _cli(tmp_path, "gap", str(run), "--presets", "default", "--episodes", "3", "--horizon", "5")
+    text = _cli(tmp_path, "gap", str(run), "--rungs", "default", "--episodes", "3", "--horizon", "5")
     assert "mujoco:default" in text and task_column in text
     _cli(tmp_path, "render", str(run), "--side-by-side", "--episodes", "1", "--horizon", "3", "--frames-per-step", "1",
          "--format", "gif", "--width", "160", "--height", "120", "--no-progress")
@@ -378,7 +378,7 @@ def test_train_evaluate_gap_and_render_run_per_task_id(env_id, tmp_path):
 
 def test_the_benchmark_runs_on_another_task(tmp_path):
     text = _cli(tmp_path, "benchmark", "--env", "ContinuumTrack-v0", "--algos", "ppo", "--seeds", "1", "--steps", "256",
-                *PPO_TINY[2:], "--episodes", "5", "--presets", "default", "--workers", "2", "--out", "bench",
+                *PPO_TINY[2:], "--episodes", "5", "--rungs", "default", "--workers", "2", "--out", "bench",
                 timeout=900)
     assert "| jacobian |" in text and "| dls_nullspace |" in text and "tracking error mean mm" in text
     import json

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 from continuum_mj.backends.base import Backend, CommandIntegrator, check_kappa_rate
 from continuum_mj.backends.kinematic import KinematicBackend
 from continuum_mj.spec import RobotSpec
+from continuum_mj.validation import unit_warnings
 
 BACKENDS = ("kinematic", "mujoco")
 
@@ -44,6 +46,9 @@ def make_backend(name: str | Backend, spec: RobotSpec | None = None, preset: Any
         from continuum_mj.backends.mujoco_model import config_from
 
         config = config_from(preset, **mujoco_overrides)
+        for line in unit_warnings(spec, tip_mass=config.tip_mass,
+                                  robot_mass=config.total_mass(spec) - config.tip_mass):
+            warnings.warn(line, stacklevel=2)
         if batch is None:
             from continuum_mj.backends.mujoco_backend import MujocoBackend
 

@@ -37,12 +37,14 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import warnings
 from typing import Any, ClassVar
 
 import numpy as np
 
 from continuum_mj import kinematics
 from continuum_mj.spec import RobotSpec
+from continuum_mj.validation import check_tolerance, unit_warnings
 
 # Reward modes every point-target task shares ("paper" is the reach task's alone).
 REWARDS = ("distance", "bonus", "precise", "precise_bonus")
@@ -131,8 +133,9 @@ class Task:
             raise ValueError(f"observation must be one of {list(self.observations)}, got {self.observation!r}")
         if self.reward not in self.rewards:
             raise ValueError(f"reward must be one of {list(self.rewards)}, got {self.reward!r}")
-        if not (np.isfinite(self.tolerance) and self.tolerance > 0):
-            raise ValueError(f"tolerance must be a positive number of metres, got {self.tolerance!r}")
+        check_tolerance(self.tolerance, self.spec)
+        for line in unit_warnings(self.spec, tolerance=self.tolerance):
+            warnings.warn(line, stacklevel=2)
 
     @functools.cached_property
     def point(self):

@@ -119,7 +119,7 @@ class ReachTask(Task):
         spec = self.spec
         for goal in goals[np.linalg.norm(goals, axis=1) > spec.total_length]:
             raise ValueError(f"goal {goal.tolist()} is outside the reachable task space "
-                             f"(farther than the robot's length {spec.total_length} m from the base)")
+                             f"(farther than the robot's length {spec.total_length:g} m from the base)")
         residual = self.closest_residual(goals)
         unreachable = residual > REACHABLE_WITHIN
         for goal, miss in zip(goals[unreachable], residual[unreachable]):

@@ -58,3 +58,26 @@ def test_readme_result_tables_are_generated_from_the_result_files():
     script = Path(__file__).resolve().parent.parent / "scripts" / "update_readme.py"
     out = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_cli_export_mjcf_writes_into_the_current_folder_never_the_package(tmp_path):
+    before = default_mjcf_path().read_text()
+    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "export-mjcf", "--links", "4"], cwd=tmp_path,
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert mujoco.MjModel.from_xml_path(str(tmp_path / "continuum_planar_3x10.xml")).nq == 3 * 5
+    assert default_mjcf_path().read_text() == before
+    again = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "export-mjcf"], cwd=tmp_path,
+                           capture_output=True, text=True)
+    assert again.returncode == 2 and "exists and differs" in again.stderr  # the 4-link file is kept
+    forced = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "export-mjcf", "--force"], cwd=tmp_path,
+                            capture_output=True, text=True)
+    assert forced.returncode == 0 and (tmp_path / "continuum_planar_3x10.xml").read_text() == before
+
+
+def test_cli_figures_of_a_shipped_policy_go_under_results(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "figures", "shipped:ppo_fast"], cwd=tmp_path,
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    for name in ("training_curve.png", "task_space.png", "policies.json"):
+        assert (tmp_path / "results" / "ppo_fast" / "figures" / name).stat().st_size > 0

@@ -683,9 +683,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     import warnings
 
-    warnings.showwarning = _warn_once(set())
     try:
-        return args.func(args)
+        with warnings.catch_warnings():  # (restored after the command: main() may run in a caller's process)
+            warnings.showwarning = _warn_once(set())
+            return args.func(args)
     except (ValueError, OSError, RuntimeError) as error:  # OSError: missing, existing or unwritable paths
         print(f"continuum-mj {args.command}: error: {error}", file=sys.stderr)
         return 2

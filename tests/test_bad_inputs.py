@@ -151,6 +151,20 @@ def run_cli(args, env=None):
                           env={**os.environ, **(env or {})})
 
 
+def run_cli_here(args, capsys):
+    """The command run in this process (``cli.main``, as the console script runs it): the same
+    exit status and stderr as `run_cli` without paying for a new interpreter's imports."""
+    from continuum_mj import cli
+
+    capsys.readouterr()
+    try:
+        code = cli.main(list(args))
+    except SystemExit as stop:  # argparse's errors
+        code = stop.code
+    captured = capsys.readouterr()
+    return subprocess.CompletedProcess(args, code, captured.out, captured.err)
+
+
 CLI = [
     ("train unknown key", ["train", "--set", "foo=1"], "unknown hyperparameter 'foo'"),
     ("train gamma", ["train", "--set", "gamma=2"], "gamma must be a number > 0 and <= 1"),
@@ -255,7 +269,7 @@ CLI = [
 
 @pytest.mark.parametrize("args, message, env", [(c[1], c[2], c[3] if len(c) > 3 else None) for c in CLI],
                          ids=[c[0] for c in CLI])
-def test_cli_bad_input_exits_2_with_one_line_and_writes_nothing(files, tmp_path, args, message, env):
+def test_cli_bad_input_exits_2_with_one_line_and_writes_nothing(files, tmp_path, capsys, args, message, env):
     package = Path(continuum_mj.__file__).parent
     args = [a.format(root=files, shipped=shipped_policy_dir(), package=package) for a in args]
     out = tmp_path / "out"
@@ -267,7 +281,8 @@ def test_cli_bad_input_exits_2_with_one_line_and_writes_nothing(files, tmp_path,
     before = sorted(p.name for p in files.iterdir())
     owned = sorted(p.name for p in (files / "owned").iterdir())
     package_files = sorted(p.name for p in package.iterdir())
-    result = run_cli(args, env)
+    # In this process, save where the environment differs or a command starts services (Ray).
+    result = run_cli(args, env) if env or args[0] == "benchmark" else run_cli_here(args, capsys)
     lines = result.stderr.strip().splitlines()
     assert result.returncode == 2 and len(lines) == 1 and message in lines[0], result.stderr
     assert not out.exists()

@@ -1,9 +1,13 @@
-"""continuum_mj: planar multi-section continuum robots, an exact constant-curvature
-model and a MuJoCo model behind one Gymnasium interface, and a suite of tasks on them
-(reach, pose, tracking: `continuum_mj.tasks`)."""
+"""continuum_mj: multi-section continuum robots, planar and spatial, as an exact
+constant-curvature model and a MuJoCo model behind one Gymnasium interface, a suite of tasks on
+them (`continuum_mj.tasks`) and a ladder of physical fidelity (`continuum_mj.ladder`).
+
+Importing the package registers the env ids (`ENV_IDS`); the layout of its folders, lowest
+layer first, is in docs/pages/architecture.md and kept by ``tests/test_architecture.py``."""
 
 from __future__ import annotations
 
+from continuum_mj.defaults import HORIZON
 from continuum_mj.gl import configure_headless_gl
 
 configure_headless_gl()  # before anything imports mujoco, which reads MUJOCO_GL once
@@ -26,9 +30,9 @@ def _register() -> None:
             continue
         gym.register(
             id=env_id,
-            entry_point="continuum_mj.envs:ContinuumEnv",
-            vector_entry_point="continuum_mj.vector_env:ContinuumVectorEnv",
-            max_episode_steps=200,
+            entry_point="continuum_mj.envs.env:ContinuumEnv",
+            vector_entry_point="continuum_mj.envs.vector:ContinuumVectorEnv",
+            max_episode_steps=HORIZON,
             kwargs={"task": task},
             # Gymnasium's passive checker marks the first reset as checked before it runs, so a
             # refused first reset (a bad option) left every later step failing inside it; the

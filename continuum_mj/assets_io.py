@@ -5,7 +5,7 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-from continuum_mj.backends.mujoco_model import build_model_spec, preset_config
+from continuum_mj.backends.mujoco_model import build_model_spec, rung_config
 from continuum_mj.spec import RobotSpec
 
 DEFAULT_MJCF = "continuum_planar_3x10.xml"
@@ -21,7 +21,7 @@ def default_mjcf_path(spatial: bool = False) -> Path:
     return assets_dir() / (SPATIAL_MJCF if spatial else DEFAULT_MJCF)
 
 
-def export_mjcf(preset: str = "default", links_per_section: int = 10, robot: RobotSpec | None = None) -> str:
+def export_mjcf(rung: str = "default", links_per_section: int = 10, robot: RobotSpec | None = None) -> str:
     """MJCF text of the model; the defaults give the shipped file."""
-    config = preset_config(preset, links_per_section=links_per_section)
+    config = rung_config(rung, links_per_section=links_per_section)
     return build_model_spec(robot or RobotSpec(), config).to_xml()

@@ -29,9 +29,69 @@ import argparse
 import json
 import sys
 import time
+import warnings
 from pathlib import Path
 
+import gymnasium
+import mujoco
+import numpy as np
+
+import continuum_mj
+from continuum_mj import ENV_IDS
+from continuum_mj.assets_io import assets_dir, default_mjcf_path, export_mjcf
+from continuum_mj.backends.materials import MATERIAL_DOCS
+from continuum_mj.backends.mujoco_model import MujocoConfig, rung_config
+from continuum_mj.envs.env import robot_from
+from continuum_mj.envs.sensing import SensingConfig, resolve_sensing
+from continuum_mj.evaluation.protocol import (
+    EvalProtocol,
+    evaluate_policy,
+    format_summary_table,
+    with_overrides,
+)
 from continuum_mj.io import atomic_write_text
+from continuum_mj.ladder import DOCS as RUNG_DOCS
+from continuum_mj.ladder import NAMES as RUNG_NAMES
+from continuum_mj.ladder import rung
+from continuum_mj.learning.algorithms import ALGOS
+from continuum_mj.learning.config import (
+    PRESETS,
+    TrainConfig,
+    parse_overrides,
+    rollout_steps,
+)
+from continuum_mj.learning.training import TrainingInterrupted, train
+from continuum_mj.policies.ensemble import make_ensemble
+from continuum_mj.policies.files import shipped_names, training_cost
+from continuum_mj.policies.loading import load_policy
+from continuum_mj.render.episodes import render_videos
+from continuum_mj.reports import plots
+from continuum_mj.reports.gap import GAP_RUNGS, run_gap, write_gap_report
+from continuum_mj.reports.leaderboard import (
+    BASELINE_ROWS,
+    DEFAULT_ALGOS,
+    DEFAULT_RUNGS,
+    aggregate,
+    plan_trials,
+    run_benchmark,
+    write_leaderboard,
+)
+from continuum_mj.reports.methods import (
+    add_methods,
+    check_addable,
+    conditions,
+    parse_method,
+    run_methods,
+    write_methods,
+)
+from continuum_mj.reports.outputs import (
+    RunFiles,
+    check_owner,
+    default_out,
+    record_owner,
+)
+from continuum_mj.reports.sweep import resolve_sweep, run_sweep, write_sweep
+from continuum_mj.spec import RobotSpec
 from continuum_mj.validation import parse_pairs, parse_value
 
 
@@ -62,34 +122,24 @@ _FLAGS = {"episodes_to_render": "episodes", "frames_per_step": "frames_per_step"
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
-    import gymnasium
-    import mujoco
-    import numpy
-
-    import continuum_mj
-    from continuum_mj.backends.materials import MATERIAL_DOCS
-    from continuum_mj.backends.mujoco_model import PRESET_DOCS, MujocoConfig, preset_config
-    from continuum_mj.sensing import SensingConfig
-
     robot = continuum_mj.RobotSpec()
     versions = {"continuum_mj": continuum_mj.__version__, "mujoco": mujoco.__version__,
-                "gymnasium": gymnasium.__version__, "numpy": numpy.__version__}
+                "gymnasium": gymnasium.__version__, "numpy": np.__version__}
     for name in ("stable_baselines3", "torch", "dm_control"):
         try:
             module = __import__(name)
             versions[name] = getattr(module, "__version__", "installed")
         except ImportError:
             versions[name] = "not installed"
-    from continuum_mj.policies import shipped_names
 
     envs = sorted(env_id for env_id in gymnasium.registry if env_id in continuum_mj.ENV_IDS)
     info = {"versions": versions, "robot_spec": robot.to_dict(), "env_ids": envs,
-            "shipped_policies": shipped_names(), "rungs": PRESET_DOCS,
-            "mujoco_presets": PRESET_DOCS,  # the old name of "rungs", kept for one version
+            "shipped_policies": shipped_names(), "rungs": RUNG_DOCS,
+            "mujoco_presets": RUNG_DOCS,  # the old name of "rungs", kept for one version
             "materials": MATERIAL_DOCS,
             "physics_keys": list(MujocoConfig.field_names()) + ["material"],
             "sensing_keys": list(SensingConfig().to_dict()),
-            "default_mujoco_substeps": preset_config("default").substeps(robot)}
+            "default_mujoco_substeps": rung_config("default").substeps(robot)}
     if args.json:
         print(json.dumps(info, indent=2))
         return 0
@@ -99,7 +149,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
     print("env ids:    " + ", ".join(envs))
     print("shipped policies (shipped:NAME): " + ", ".join(info["shipped_policies"]))
     print("rungs (the gap ladder of MuJoCo models, easiest first; --rung NAME):")
-    for name, doc in PRESET_DOCS.items():
+    for name, doc in RUNG_DOCS.items():
         print(f"  {name:10s} {doc}")
     print("materials (--physics material=NAME):")
     for name, doc in MATERIAL_DOCS.items():
@@ -110,16 +160,8 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
 
 def _cmd_export_mjcf(args: argparse.Namespace) -> int:
-    from continuum_mj.assets_io import default_mjcf_path, export_mjcf
-
-    from continuum_mj.spec import RobotSpec
-
-    from continuum_mj.assets_io import assets_dir
-
     out = Path(args.out) if args.out else Path(default_mjcf_path(args.spatial).name)  # the current folder
-    text = export_mjcf(preset=args.rung, links_per_section=args.links, robot=RobotSpec(spatial=args.spatial))
-    import continuum_mj
-
+    text = export_mjcf(rung=args.rung, links_per_section=args.links, robot=RobotSpec(spatial=args.spatial))
     for package in (Path(continuum_mj.__file__).resolve().parent, Path(assets_dir()).resolve()):
         if out.resolve().is_relative_to(package):
             raise ValueError(f"--out {out} is inside the installed package ({package}); export-mjcf never writes "
@@ -132,16 +174,13 @@ def _cmd_export_mjcf(args: argparse.Namespace) -> int:
 
 
 def _train_config(args: argparse.Namespace):
-    from continuum_mj.training import TrainConfig, parse_overrides
-
     overrides = parse_overrides(args.set)
     sensing = parse_pairs(args.sensing, "--sensing")
     if sensing:
-        from continuum_mj.sensing import SensingConfig
 
         SensingConfig.from_fields(sensing)  # checked before the run directory exists
         overrides["env_kwargs"] = {**dict(overrides.get("env_kwargs") or {}), "sensing": sensing}
-    fields = dict(seed=args.seed, backend=args.backend, mujoco_preset=args.rung,
+    fields = dict(seed=args.seed, backend=args.backend, rung=args.rung,
                   **({"env_id": args.env} if args.env else {}),
                   total_timesteps=args.steps, eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
                   checkpoint_freq=args.checkpoint_freq, torch_threads=args.torch_threads)
@@ -156,8 +195,6 @@ def _train_config(args: argparse.Namespace):
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    from continuum_mj.training import rollout_steps, train
-
     config = None if args.resume else _train_config(args)
     if args.resume and (Path(args.resume) / "model.zip").is_file():
         _say(f"{args.resume} is finished already (it has its model.zip); nothing to resume")
@@ -172,31 +209,25 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _overrides(args: argparse.Namespace, presets) -> tuple[dict, dict]:
+def _overrides(args: argparse.Namespace, rungs) -> tuple[dict, dict]:
     """(physics, sensing) overrides, checked against every rung they will be used with,
-    before anything runs or is written."""
-    from continuum_mj.backends.mujoco_model import preset_config
-    from continuum_mj.sensing import resolve_sensing
-
+    before anything runs or is written (the evaluation resolves each rung again, for its env)."""
     physics = parse_pairs(args.physics, "--physics")
     sensing = parse_pairs(args.sensing, "--sensing")
-    for preset in presets:
-        preset_config(preset, **physics)
-        resolve_sensing(preset, sensing)
+    for name in rungs:
+        rung_config(name, **physics)
+        resolve_sensing(rung(name), sensing)
     resolve_sensing(None, sensing)
     return physics, sensing
 
 
 def _protocol(args: argparse.Namespace):
-    from continuum_mj.evaluation import EvalProtocol
-
     return EvalProtocol(episodes=args.episodes, horizon=args.horizon, tolerance=args.tolerance, seed=args.eval_seed)
 
 
 def _out_dir(args: argparse.Namespace, policies, what: str) -> Path:
-    """``--out``, or the first policy's default folder for ``what`` (`continuum_mj.outputs`),
+    """``--out``, or the first policy's default folder for ``what`` (`continuum_mj.reports.outputs`),
     checked to hold no other policies' results."""
-    from continuum_mj.outputs import check_owner, default_out
 
     out = Path(args.out) if args.out else default_out(policies[0], what)
     check_owner(out, policies)
@@ -204,15 +235,10 @@ def _out_dir(args: argparse.Namespace, policies, what: str) -> Path:
 
 
 def _owned(out: Path, policies) -> None:
-    from continuum_mj.outputs import record_owner
-
     record_owner(out, policies, " ".join(["continuum-mj"] + sys.argv[1:]))
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    from continuum_mj.evaluation import evaluate_policy, format_summary_table, with_overrides
-    from continuum_mj.policies import load_policy
-
     if args.backend == "kinematic" and (args.rung or args.physics):
         raise ValueError("--rung and --physics apply to the MuJoCo backend (use --backend mujoco)")
     physics, sensing = _overrides(args, [args.rung or "default"] if args.backend == "mujoco" else [])
@@ -220,7 +246,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     out = _out_dir(args, [policy], "evaluation")
     protocol = _protocol(args)
     start = time.time()
-    result = evaluate_policy(policy.model, protocol, backend=args.backend, preset=args.rung,
+    result = evaluate_policy(policy.model, protocol, backend=args.backend, rung=args.rung,
                              reachability=args.backend == "mujoco" and not args.no_reachability,
                              **with_overrides(policy.env_kwargs, args.backend, physics, sensing))
     elapsed = time.time() - start
@@ -232,9 +258,6 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def _cmd_gap(args: argparse.Namespace) -> int:
-    from continuum_mj.gap import run_gap, write_gap_report
-    from continuum_mj.policies import load_policy
-
     physics, sensing = _overrides(args, args.rungs)
     protocol = _protocol(args)
     policies = [load_policy(m, trust_pickle=args.trust_pickle) for m in args.models]
@@ -249,8 +272,6 @@ def _cmd_gap(args: argparse.Namespace) -> int:
 
 
 def _cmd_methods(args: argparse.Namespace) -> int:
-    from continuum_mj.methods import add_methods, check_addable, conditions, parse_method, run_methods, write_methods
-
     methods = dict(parse_method(m) for m in args.method)
     if len(methods) != len(args.method):
         raise ValueError("--method names must differ")
@@ -272,9 +293,6 @@ def _cmd_methods(args: argparse.Namespace) -> int:
 
 
 def _cmd_ensemble(args: argparse.Namespace) -> int:
-    from continuum_mj.ensemble import make_ensemble
-    from continuum_mj.methods import training_cost
-
     written = make_ensemble(args.models, args.out)
     cost = training_cost(written.parent)
     _say(f"wrote {written}: {len(args.models)} members; training cost {cost['wall_s'] / 60:.1f} min on "
@@ -284,9 +302,6 @@ def _cmd_ensemble(args: argparse.Namespace) -> int:
 
 
 def _cmd_benchmark(args: argparse.Namespace) -> int:
-    from continuum_mj.leaderboard import aggregate, plan_trials, run_benchmark, write_leaderboard
-    from continuum_mj.training import parse_overrides
-
     physics, sensing = _overrides(args, args.rungs)
     trials = plan_trials(args.algos, args.seeds, args.train_preset, args.steps,
                          () if args.no_baselines else args.baselines, parse_overrides(args.set), env_id=args.env)
@@ -303,8 +318,6 @@ def _cmd_benchmark(args: argparse.Namespace) -> int:
 
 
 def _cmd_render(args: argparse.Namespace) -> int:
-    from continuum_mj.policies import load_policy
-
     if args.backend == "kinematic" and not args.side_by_side and (args.rung or args.physics):
         raise ValueError("--rung and --physics apply to the MuJoCo backend (use --backend mujoco or --side-by-side)")
     _positive(args, "episodes_to_render", "frames_per_step", "width", "height")
@@ -325,59 +338,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
-def render_videos(policy, backend, preset, protocol, count, out_dir: Path, fmt="mp4", side_by_side=False,
-                  frames_per_step=4, width=640, height=480, progress=True, camera="overview",
-                  physics=None, sensing=None) -> list[Path]:
-    """One video per held-out episode (episode i of the evaluation protocol = row i of its CSV,
-    with the same sensor noise).  ``physics`` applies to the MuJoCo side, ``sensing`` to both."""
-    import numpy as np
-
-    from continuum_mj.evaluation import with_overrides
-    from continuum_mj.progress import progress_bar
-    from continuum_mj.rendering import SceneRenderer, episode_frames, write_video
-    from continuum_mj.envs import robot_from
-    from continuum_mj.evaluation import protocol_task
-
-    robot = robot_from(None, policy.env_kwargs.get("task", "reach"))
-    task, task_kwargs = protocol_task(protocol, policy.env_kwargs, robot)
-    starts, goals = protocol.episodes_for(robot, task)
-    count = min(count, protocol.episodes)
-    renderer = SceneRenderer(robot, width=width, height=height, camera=camera)
-    preset = preset or ("default" if backend == "mujoco" or side_by_side else None)
-    written = []
-    try:
-        kinematic_env = with_overrides(task_kwargs, "kinematic", physics, sensing)
-        mujoco_env = with_overrides(task_kwargs, "mujoco", physics, sensing)
-        for episode in progress_bar(range(count), desc="render", unit="episode", disable=not progress):
-            common = dict(horizon=protocol.horizon, frames_per_step=frames_per_step, tolerance=protocol.tolerance,
-                          seed=protocol.seed + episode)
-            if side_by_side:
-                left = episode_frames(policy.model, renderer, starts[episode], goals[episode], backend="kinematic",
-                                      label="kinematic", env_kwargs=kinematic_env, **common)
-                right = episode_frames(policy.model, renderer, starts[episode], goals[episode], backend="mujoco",
-                                       preset=preset, label=f"mujoco:{preset}", env_kwargs=mujoco_env, **common)
-                n = max(len(left), len(right))
-                left += [left[-1]] * (n - len(left))
-                right += [right[-1]] * (n - len(right))
-                frames = [np.concatenate([a, b], axis=1) for a, b in zip(left, right)]
-                name = f"episode{episode:04d}_side_by_side_{preset}"
-            else:
-                frames = episode_frames(policy.model, renderer, starts[episode], goals[episode], backend=backend,
-                                        preset=preset if backend == "mujoco" else None,
-                                        label=f"mujoco:{preset}" if backend == "mujoco" else None,
-                                        env_kwargs=mujoco_env if backend == "mujoco" else kinematic_env, **common)
-                name = f"episode{episode:04d}_{backend}" + (f"_{preset}" if backend == "mujoco" else "")
-            fps = frames_per_step / robot.dt
-            written.append(write_video(out_dir / f"{name}.{fmt}", frames, fps))
-    finally:
-        renderer.close()
-    return written
-
-
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from continuum_mj.policies import load_policy
-    from continuum_mj.sweep import resolve_sweep, run_sweep, write_sweep
-
     values = [parse_value(v) for v in args.values]
     kind = resolve_sweep(args.param, values, args.backend, args.rung)  # every value checked before running
     physics, sensing = _overrides(args, [args.rung] if args.backend == "mujoco" else [])
@@ -386,10 +347,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     protocol = _protocol(args)
     policies = [load_policy(m, trust_pickle=args.trust_pickle) for m in args.models]
     out = _out_dir(args, policies, f"sweep_{args.param}")
-    runs = {p.name: run_sweep(p.model, args.param, values, protocol, backend=args.backend, preset=args.rung,
+    runs = {p.name: run_sweep(p.model, args.param, values, protocol, backend=args.backend, rung=args.rung,
                               env_kwargs=p.env_kwargs, physics=physics, sensing=sensing,
                               reachability=not args.no_reachability, progress=_say) for p in policies}
-    paths = write_sweep(runs, args.param, values, out, meta={"backend": args.backend, "preset": args.rung,
+    paths = write_sweep(runs, args.param, values, out, meta={"backend": args.backend, "rung": args.rung,
                                                      "physics": physics, "sensing": sensing})
     _owned(out, policies)
     print(paths["md"].read_text())
@@ -398,11 +359,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_figures(args: argparse.Namespace) -> int:
-    from continuum_mj import plots
-    from continuum_mj.envs import robot_from
-    from continuum_mj.outputs import RunFiles
-    from continuum_mj.policies import load_policy
-
     source = Path(args.run)
     if source.is_dir() and not (source / "model.zip").is_file():  # a run still training: its logs so far
         policy = RunFiles.of(source)
@@ -421,10 +377,6 @@ def _cmd_figures(args: argparse.Namespace) -> int:
 
 def _cmd_main(args: argparse.Namespace) -> int:
     """Train (or use the shipped policy) -> evaluate on kinematic and MuJoCo -> gap report -> a video."""
-    from continuum_mj import plots
-    from continuum_mj.gap import run_gap, write_gap_report
-    from continuum_mj.policies import load_policy
-    from continuum_mj.training import TrainConfig, train
 
     physics, sensing = _overrides(args, args.rungs)
     out = Path(args.out)
@@ -488,24 +440,19 @@ def _option(p: argparse.ArgumentParser, new: str, *old: str, **kwargs) -> None:
 
 
 def _add_rung(p: argparse.ArgumentParser, default=None, old: str = "--preset") -> None:
-    from continuum_mj.backends.mujoco_model import PRESETS as RUNGS
-
-    _option(p, "--rung", old, default=default, choices=list(RUNGS),
+    _option(p, "--rung", old, default=default, choices=list(RUNG_NAMES),
             help="the MuJoCo model, a rung of the gap ladder (`continuum-mj info` lists them; "
                  + ("default %(default)s)" if default else "default: default)"))
 
 
 def _add_rungs(p: argparse.ArgumentParser, default) -> None:
-    from continuum_mj.backends.mujoco_model import PRESETS as RUNGS
-
-    _option(p, "--rungs", "--presets", nargs="+", default=list(default), choices=list(RUNGS),
+    _option(p, "--rungs", "--presets", nargs="+", default=list(default), choices=list(RUNG_NAMES),
             help="MuJoCo rungs of the gap ladder (default: %(default)s; reported in ladder order)")
 
 
 def _add_protocol_args(p: argparse.ArgumentParser, out_default: str | None = None, loads_files: bool = True,
                        episodes_flag: str = "--episodes") -> None:
     """The evaluation protocol's options, their defaults `EvalProtocol`'s (one place)."""
-    from continuum_mj.evaluation import EvalProtocol
 
     protocol = EvalProtocol()
     p.add_argument(episodes_flag, dest="episodes", type=int, default=protocol.episodes,
@@ -529,10 +476,6 @@ def _add_protocol_args(p: argparse.ArgumentParser, out_default: str | None = Non
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from continuum_mj.gap import GAP_PRESETS
-    from continuum_mj import ENV_IDS
-    from continuum_mj.training import ALGOS, PRESETS
-
     parser = _Parser(prog="continuum-mj", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -585,9 +528,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_protocol_args(p)
     p.set_defaults(func=_cmd_evaluate)
 
-    p = sub.add_parser("gap", help="sim-to-sim gap report: kinematic vs every MuJoCo preset")
+    p = sub.add_parser("gap", help="sim-to-sim gap report: kinematic vs every MuJoCo rung")
     p.add_argument("models", nargs="+", help="run directories / model files / 'shipped' (several: seeds)")
-    _add_rungs(p, GAP_PRESETS)
+    _add_rungs(p, GAP_RUNGS)
     p.add_argument("--no-reachability", action="store_true",
                    help="skip the search for which goals each MuJoCo rung can reach")
     _add_protocol_args(p)
@@ -596,7 +539,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("methods", help="the methods table: training methods (several runs each) on every rung")
     p.add_argument("--method", action="append", required=True, metavar="NAME=RUN[,RUN...]",
                    help="a method and its runs, one per seed (repeatable)")
-    _add_rungs(p, GAP_PRESETS)
+    _add_rungs(p, GAP_RUNGS)
     p.add_argument("--add", action="store_true",
                    help="keep the rows of the table already in --out and add these methods to it (one of the same "
                         "name is replaced); the protocol, rungs and overrides must be the table's")
@@ -608,8 +551,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="the ensemble's directory (new; every command loads it)")
     p.set_defaults(func=_cmd_ensemble)
 
-    from continuum_mj.leaderboard import BASELINE_ROWS, DEFAULT_ALGOS, DEFAULT_PRESETS
-
     p = sub.add_parser("benchmark", help="the leaderboard: algorithms x seeds x rungs, with baselines, on Ray")
     p.add_argument("--algos", nargs="+", default=list(DEFAULT_ALGOS), choices=ALGOS,
                    help="algorithms trained (default: %(default)s)")
@@ -617,7 +558,7 @@ def build_parser() -> argparse.ArgumentParser:
     _option(p, "--preset", "--train-preset", dest="train_preset", default="fast", choices=PRESETS,
             help="hyperparameter preset (default fast)")
     p.add_argument("--steps", type=int, default=None, help="training steps per trial (default: the preset's)")
-    _add_rungs(p, DEFAULT_PRESETS)
+    _add_rungs(p, DEFAULT_RUNGS)
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a hyperparameter of every trained algorithm (repeatable)")
     p.add_argument("--baselines", nargs="+", default=None, choices=BASELINE_ROWS,
@@ -667,7 +608,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=None, help="training steps (default: the fast preset's)")
     p.add_argument("--use-shipped", action="store_true", help="skip training; use the shipped policy")
-    _add_rungs(p, GAP_PRESETS)
+    _add_rungs(p, GAP_RUNGS)
     p.add_argument("--no-progress", action="store_true")
     _add_protocol_args(p, out_default="results/main")
     p.set_defaults(func=_cmd_main)
@@ -681,8 +622,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"continuum-mj: error: {error}", file=sys.stderr)
         return 2
     args = parser.parse_args(argv)
-    import warnings
-
     try:
         with warnings.catch_warnings():  # (restored after the command: main() may run in a caller's process)
             warnings.showwarning = _warn_once(set())
@@ -691,7 +630,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"continuum-mj {args.command}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as interrupt:
-        from continuum_mj.training import TrainingInterrupted
 
         if isinstance(interrupt, TrainingInterrupted):
             how = (f"continue it with: continuum-mj train --resume {interrupt.run_dir}" if interrupt.resumable else

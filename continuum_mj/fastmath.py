@@ -23,7 +23,7 @@ _torch = None
 def _lib():
     global _torch
     if _torch is None:
-        import torch
+        import torch  # here, not at the top: the kinematic model imports this module, torch costs seconds
 
         _torch = torch
     return _torch

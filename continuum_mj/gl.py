@@ -8,7 +8,8 @@ anything imports mujoco:
 * the user's ``MUJOCO_GL`` is kept when its library is there;
 * without a display the default is ``egl`` (Mesa works with no display and no
   GPU), then ``osmesa``;
-* when the chosen library is missing, rendering is switched off
+* when the chosen library is missing, or ``MUJOCO_GL`` names no backend MuJoCo knows
+  (``glfw``, ``egl``, ``osmesa``, ``disable``), rendering is switched off
   (``MUJOCO_GL=disable``) so that everything else still works, and rendering
   fails with `RenderingUnavailable` and one message naming the system packages
   to install.
@@ -25,6 +26,7 @@ INSTALL_HINT = (
     "then try again. Underlying problem: {error}"
 )
 _LIBRARIES = {"egl": "EGL", "osmesa": "OSMesa"}
+_KNOWN = ("glfw", "egl", "osmesa", "disable")
 
 # Why rendering is unavailable, or None.
 GL_PROBLEM: str | None = None
@@ -54,6 +56,9 @@ def configure_headless_gl() -> str:
             chosen = "disable"
     elif chosen in _LIBRARIES and not _has_library(chosen):
         GL_PROBLEM = f"MUJOCO_GL={chosen} but lib{_LIBRARIES[chosen]} was not found"
+        chosen = "disable"
+    elif chosen and chosen not in _KNOWN:
+        GL_PROBLEM = f"MUJOCO_GL={chosen} is not one of {', '.join(_KNOWN)}"
         chosen = "disable"
     if chosen:
         os.environ["MUJOCO_GL"] = chosen

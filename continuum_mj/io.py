@@ -13,6 +13,7 @@ index exists only once everything it describes does.
 
 from __future__ import annotations
 
+import base64
 import contextlib
 import fcntl
 import json
@@ -22,6 +23,8 @@ import shutil
 import tempfile
 from pathlib import Path
 from typing import Any, Iterator
+
+import numpy as np
 
 
 def current_umask() -> int:
@@ -128,10 +131,6 @@ def atomic_write_json(path: str | os.PathLike, obj: Any) -> Path:
 
 # -- state files: nested dicts of arrays and plain values, as JSON, no pickle ----------------
 def _to_plain(value: Any) -> Any:
-    import base64
-
-    import numpy as np
-
     if isinstance(value, np.ndarray):
         if value.dtype.hasobject:
             raise TypeError("a state file holds numeric and string arrays only, not object arrays")
@@ -150,10 +149,6 @@ def _to_plain(value: Any) -> Any:
 
 
 def _from_plain(value: Any) -> Any:
-    import base64
-
-    import numpy as np
-
     if isinstance(value, dict):
         if "__ndarray__" in value:
             dtype = np.dtype(value["dtype"])
@@ -193,8 +188,6 @@ def generator_state(rng) -> dict[str, Any] | None:
 
 def generator_from_state(state: dict[str, Any] | None):
     """The Generator `generator_state` described, continuing exactly where it was."""
-    import numpy as np
-
     if state is None:
         return None
     name = state.get("bit_generator")

@@ -1,9 +1,12 @@
-"""The gap ladder: the MuJoCo fidelity presets, in order of realism.
+"""The gap ladder: the rungs of MuJoCo physics, in order of realism.
 
-A rung is a named set of `MujocoConfig` fields (the physics) plus sensing
-options (`continuum_mj.sensing.SensingConfig` fields: what the policy is
+A rung (`Rung`) is a named set of `MujocoConfig` fields (the physics) plus sensing
+options (`continuum_mj.envs.sensing.SensingConfig` fields: what the policy is
 shown).  The gap report, the robustness sweeps and every command that takes
-``--preset`` iterate over these names; ``LADDER`` is their order, easiest first.
+``--rung`` iterate over these names; ``LADDER`` is their order, easiest first.
+Everywhere the API takes ``rung=`` it takes a name, a `Rung` (your own, built the
+same way) or None (``default``); `as_rung` turns any of them into the one object
+the env, its backend and its sensor share.
 Each rung adds realism to the one before, so a policy should do no better on a
 rung than on the rung before it (within noise).  The numbers and their sources
 are in ``assets/README.md``.
@@ -12,11 +15,17 @@ are in ``assets/README.md``.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from typing import Any, Mapping
 
 
 @dataclasses.dataclass(frozen=True)
 class Rung:
+    """One rung: ``physics`` (MujocoConfig fields, ``material=`` allowed) and ``sensing``
+    (SensingConfig fields), with its ``name`` (what reports and result files call it) and a
+    one-line ``doc``.  ``Rung("stiff", "default, twice as stiff", {"bending_stiffness": 0.02})``
+    is a custom rung: pass it as ``rung=`` to any env, evaluation or report."""
+
     name: str
     doc: str
     physics: Mapping[str, Any]
@@ -50,7 +59,7 @@ LADDER: tuple[Rung, ...] = (
 
 RUNGS: dict[str, Rung] = {rung.name: rung for rung in LADDER}
 
-# The `realistic` rung's effects as ranges of the kinematic plant (`continuum_mj.randomization`),
+# The `realistic` rung's effects as ranges of the kinematic plant (`continuum_mj.backends.randomization`),
 # each pinned to the rung's value: its 0.1 s lag, its 6 1/m friction band (half-width 3, measured
 # 6.5-6.7 1/m on MuJoCo: assets/README.md), its sensing.  `scripts/plant_surrogate.py` checks
 # how well this stands in for MuJoCo.
@@ -59,10 +68,43 @@ REALISTIC_PLANT = {"actuator_lag": [0.1, 0.1], "backlash": [3.0, 3.0], "tip_nois
 NAMES: tuple[str, ...] = tuple(RUNGS)
 
 
+DEFAULT_RUNG = RUNGS["default"]
+DOCS: dict[str, str] = {r.name: r.doc for r in LADDER}
+
+
 def rung(name: str) -> Rung:
+    """The ladder's rung of that name; an unknown name is one ValueError line listing the rungs."""
     if name not in RUNGS:
-        raise ValueError(f"unknown MuJoCo preset {name!r}; choose one of {list(NAMES)}")
+        raise ValueError(f"unknown rung {name!r}; choose one of {list(NAMES)}")
     return RUNGS[name]
+
+
+def as_rung(value: Rung | str | Mapping[str, Any] | None) -> Rung:
+    """A `Rung` from what ``rung=`` takes: None (``default``), a ladder name, a `Rung`, or physics
+    fields (a mapping, or a config with ``to_dict()``: a rung named ``custom`` with no sensing)."""
+    if value is None:
+        return DEFAULT_RUNG
+    if isinstance(value, Rung):
+        return value
+    if isinstance(value, str):
+        return rung(value)
+    if hasattr(value, "to_dict"):
+        value = value.to_dict()
+    if isinstance(value, Mapping):
+        return Rung("custom", "custom physics", dict(value))
+    raise ValueError(f"rung must be a rung's name {list(NAMES)}, a Rung or None, got {type(value).__name__} {value!r}")
+
+
+def rung_argument(rung: Any = None, preset: Any = None, *, stacklevel: int = 3) -> Any:
+    """``rung=`` of an API that took ``preset=`` until this version: the old keyword still works, with a
+    one-line DeprecationWarning, for one version; giving both is refused."""
+    if preset is None:
+        return rung
+    if rung is not None:
+        raise ValueError("preset= is the old name of rung=: give rung= only")
+    warnings.warn("preset= is now rung= (the physics rung; preset means hyperparameters only); "
+                  "preset= goes in the next version", DeprecationWarning, stacklevel=stacklevel)
+    return preset
 
 
 def in_ladder_order(names) -> list[str]:

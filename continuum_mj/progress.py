@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import sys
 
+from tqdm import tqdm
+
 LOG_INTERVAL = 30.0  # s between lines in a log
 
 
@@ -30,8 +32,6 @@ class _LineWriter:
 
 def progress_bar(iterable=None, **kwargs):
     """``tqdm(iterable, **kwargs)``, in line mode when stderr is not a terminal."""
-    from tqdm import tqdm
-
     stream = kwargs.pop("file", sys.stderr)
     if not (hasattr(stream, "isatty") and stream.isatty()):
         kwargs.update(file=_LineWriter(stream), mininterval=LOG_INTERVAL, maxinterval=LOG_INTERVAL,

@@ -13,7 +13,7 @@ max(y, kappa_max - b)] and nothing else, whatever the path.  Printed:
    protocol's goals that some curvatures in that box reach exactly, and within the success
    tolerance — a ceiling on the rung's success for any controller on the plant (the
    episode's time limit aside) — and the success of the privileged teacher of
-   `continuum_mj.distill` there (it sees the shape and the band).
+   `continuum_mj.learning.distill` there (it sees the shape and the band).
 """
 
 from __future__ import annotations
@@ -21,27 +21,27 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from benchmarking import machine_line, print_table
 
-from continuum_mj.benchmarking import machine_line, print_table
-from continuum_mj.distill import teacher_on_protocol
-from continuum_mj.evaluation import EvalProtocol
+from continuum_mj.envs.vector import ContinuumVectorEnv
+from continuum_mj.evaluation.protocol import EvalProtocol
 from continuum_mj.ladder import REALISTIC_PLANT
-from continuum_mj.vector_env import ContinuumVectorEnv
+from continuum_mj.learning.distill import teacher_on_protocol
 
 HALF_BAND = REALISTIC_PLANT["backlash"][1]  # 1/m: the friction and realistic rungs' band of 6 1/m
 
 
-def mujoco_limits(presets=("open_loop", "friction", "realistic"), start=5.0, steps=200) -> list[list[str]]:
+def mujoco_limits(rungs=("open_loop", "friction", "realistic"), start=5.0, steps=200) -> list[list[str]]:
     rows = []
-    for preset in presets:
-        env = ContinuumVectorEnv(2, "mujoco", preset=preset, autoreset_mode="disabled", max_episode_steps=steps)
+    for rung in rungs:
+        env = ContinuumVectorEnv(2, "mujoco", rung=rung, autoreset_mode="disabled", max_episode_steps=steps)
         n = env.task.spec.n_curvatures
         env.reset(seed=0, options={"kappa": np.full((2, n), start)})
         up_down = np.array([np.ones(n), -np.ones(n)], np.float32)
         for _ in range(steps):
             _, _, _, _, info = env.step(up_down)
         env.close()
-        rows.append([preset, *(" ".join(f"{k:.2f}" for k in info[key][i]) for i in (0, 1)
+        rows.append([rung, *(" ".join(f"{k:.2f}" for k in info[key][i]) for i in (0, 1)
                                for key in ("kappa_cmd", "kappa"))])
     return rows
 
@@ -65,7 +65,7 @@ def main() -> None:
         parser.error(f"--episodes must be positive, got {args.episodes}")
     print(f"machine: {machine_line()}")
     print("MuJoCo, every section at the full rate to each limit for 20 s from 5 1/m (curvatures in 1/m):")
-    print_table(["preset", "command (up)", "shape (up)", "command (down)", "shape (down)"], mujoco_limits())
+    print_table(["rung", "command (up)", "shape (up)", "command (down)", "shape (down)"], mujoco_limits())
     exact, within, teacher, tolerance = plant_reach(args.episodes)
     print(f"kinematic plant, half-band {HALF_BAND} 1/m: of {args.episodes} held-out goals, {exact * 100:.1f} % "
           f"reachable exactly, {within * 100:.1f} % within {tolerance * 100:g} cm; the privileged teacher "

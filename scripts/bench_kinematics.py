@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
+from benchmarking import machine_line, print_table, rate
 
 import continuum_mj  # noqa: F401  (registers the env)
 from continuum_mj import kinematics
-from continuum_mj.benchmarking import machine_line, print_table, rate
 
 
 def main() -> None:

@@ -17,13 +17,14 @@ import argparse
 import time
 
 import numpy as np
+from benchmarking import machine_line, print_table, rate
 
 from continuum_mj import RobotSpec, kinematics
 from continuum_mj.backends.mujoco_backend import MujocoBackend
-from continuum_mj.backends.mujoco_model import PRESETS, preset_config
-from continuum_mj.baselines import JacobianController
-from continuum_mj.benchmarking import machine_line, print_table, rate
-from continuum_mj.evaluation import EvalProtocol, evaluate_policy
+from continuum_mj.backends.mujoco_model import rung_config
+from continuum_mj.control.baselines import JacobianController
+from continuum_mj.evaluation.protocol import EvalProtocol, evaluate_policy
+from continuum_mj.ladder import NAMES as RUNG_NAMES
 
 
 def main() -> None:
@@ -35,8 +36,8 @@ def main() -> None:
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (1000, 6))
 
-    def control_rate(preset: str, links: int, spec: RobotSpec = robot, **physics) -> tuple[MujocoBackend, float]:
-        backend = MujocoBackend(spec, preset_config(preset, links_per_section=links, **physics))
+    def control_rate(rung: str, links: int, spec: RobotSpec = robot, **physics) -> tuple[MujocoBackend, float]:
+        backend = MujocoBackend(spec, rung_config(rung, links_per_section=links, **physics))
         backend.reset(np.full(spec.n_curvatures, 4.0))
         steps = max(5, 400 // links)
         counter = iter(range(10**9))
@@ -52,37 +53,37 @@ def main() -> None:
         backend, per_s = control_rate("default", links)
         rows.append([f"3 x {links}", backend.model.nv, backend.n_substeps, f"{per_s:,.0f}",
                      f"{per_s * robot.dt:,.0f}x"])
-    print("\nMuJoCo `default` preset, one core, random actions")
+    print("\nMuJoCo `default` rung, one core, random actions")
     print_table(["links", "dofs", "physics steps / control step", "control steps/s", "real-time factor"], rows)
 
     rows = []
     reference = None
-    for preset in PRESETS:
-        backend, per_s = control_rate(preset, 10)
+    for rung in RUNG_NAMES:
+        backend, per_s = control_rate(rung, 10)
         reference = reference or per_s
-        rows.append([preset, backend.model.nu, backend.model.opt.noslip_iterations, f"{per_s:,.0f}",
+        rows.append([rung, backend.model.nu, backend.model.opt.noslip_iterations, f"{per_s:,.0f}",
                      f"{per_s * robot.dt:,.0f}x", f"{per_s / reference:.2f}"])
     print("\nevery ladder rung, 3 x 10 links, one core, random actions (target >= 1,000 control steps/s)")
-    print_table(["preset", "actuators", "noslip iterations", "control steps/s", "real-time factor",
+    print_table(["rung", "actuators", "noslip iterations", "control steps/s", "real-time factor",
                  "vs ideal"], rows)
 
     spatial = RobotSpec(spatial=True)
     rows = []
-    for preset in PRESETS:
-        flat, flat_rate = control_rate(preset, 10)
-        backend, per_s = control_rate(preset, 10, spatial)
-        rows.append([preset, backend.model.nv, backend.model.nu, f"{flat_rate:,.0f}", f"{per_s:,.0f}",
+    for rung in RUNG_NAMES:
+        flat, flat_rate = control_rate(rung, 10)
+        backend, per_s = control_rate(rung, 10, spatial)
+        rows.append([rung, backend.model.nv, backend.model.nu, f"{flat_rate:,.0f}", f"{per_s:,.0f}",
                      f"{per_s / flat_rate:.2f}", f"{per_s * robot.dt:,.0f}x"])
     print("\nthe spatial robot beside the planar one, 3 x 10 links, one core, random actions "
           "(target >= 500 control steps/s)")
-    print_table(["preset", "spatial dofs", "spatial actuators", "planar steps/s", "spatial steps/s",
+    print_table(["rung", "spatial dofs", "spatial actuators", "planar steps/s", "spatial steps/s",
                  "spatial / planar", "spatial real-time factor"], rows)
 
     shapes = np.random.default_rng(1).uniform(spatial.kappa_min, spatial.kappa_max, (200, spatial.n_curvatures))
     rows = []
     for joints in ("alternating", "fixed", "symmetric"):
         for links in (10, 20):
-            backend = MujocoBackend(spatial, preset_config("default", links_per_section=links, spatial_joints=joints))
+            backend = MujocoBackend(spatial, rung_config("default", links_per_section=links, spatial_joints=joints))
             errors = []
             for kappa in shapes:
                 backend.reset(kappa)
@@ -103,11 +104,11 @@ def main() -> None:
         if label == "one by one" and episodes > 100:
             sub = EvalProtocol(episodes=100)
             start = time.perf_counter()
-            evaluate_policy(policy, sub, backend="mujoco", preset="default", **kwargs)
+            evaluate_policy(policy, sub, backend="mujoco", rung="default", **kwargs)
             timings[label] = (time.perf_counter() - start) * episodes / 100
             continue
         start = time.perf_counter()
-        evaluate_policy(policy, protocol, backend="mujoco", preset="default", **kwargs)
+        evaluate_policy(policy, protocol, backend="mujoco", rung="default", **kwargs)
         timings[label] = time.perf_counter() - start
     serial = timings["one by one"]
     print(f"\nheld-out evaluation, {episodes} episodes x 200 steps on `default` (Jacobian baseline policy)"

@@ -4,7 +4,7 @@
 
 The same sweep (``--trials`` seeds of one algorithm, trained on the kinematic model, each
 evaluated on the kinematic model) runs twice into fresh folders, through the same code as
-``continuum-mj benchmark`` (`continuum_mj.leaderboard.run_benchmark`): once on a local Ray
+``continuum-mj benchmark`` (`continuum_mj.reports.leaderboard.run_benchmark`): once on a local Ray
 cluster of 1 CPU, once on 2.  Printed: each sweep's wall time (Ray's start included), the
 speed-up, and whether the two sweeps' results are identical (each trial has its own seed and
 one torch thread, so where it runs does not change what it learns).  Target (issue 12): at
@@ -19,9 +19,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from continuum_mj.benchmarking import machine_line, print_table
-from continuum_mj.evaluation import EvalProtocol
-from continuum_mj.leaderboard import plan_trials, run_benchmark
+from benchmarking import machine_line, print_table
+
+from continuum_mj.evaluation.protocol import EvalProtocol
+from continuum_mj.reports.leaderboard import plan_trials, run_benchmark
 
 
 def main() -> None:

@@ -12,11 +12,12 @@ import time
 from pathlib import Path
 
 import numpy as np
+from benchmarking import machine_line, print_table
 
-from continuum_mj.baselines import JacobianController
-from continuum_mj.benchmarking import machine_line, print_table
-from continuum_mj.evaluation import EvalProtocol
-from continuum_mj.rendering import SceneRenderer, episode_frames, write_video
+from continuum_mj.control.baselines import JacobianController
+from continuum_mj.evaluation.protocol import EvalProtocol
+from continuum_mj.render.episodes import episode_frames
+from continuum_mj.render.scene import SceneRenderer, write_video
 from continuum_mj.spec import RobotSpec
 
 
@@ -32,7 +33,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         for backend in ("kinematic", "mujoco"):
             start = time.perf_counter()
-            frames = episode_frames(policy, renderer, starts[0], goals[0], backend=backend, preset="default",
+            frames = episode_frames(policy, renderer, starts[0], goals[0], backend=backend, rung="default",
                                     horizon=200, frames_per_step=4)
             rendered = time.perf_counter() - start
             start = time.perf_counter()

@@ -5,7 +5,7 @@ skipping the starts that are done (`kinematics.refine`'s ``skip_done``, the defa
 
     python scripts/bench_teacher.py [--episodes 512]
 
-The `hysteresis` baseline is DAgger's teacher (`continuum_mj.distill`) and a leaderboard row;
+The `hysteresis` baseline is DAgger's teacher (`continuum_mj.learning.distill`) and a leaderboard row;
 most of its time is its plans (`baselines.nearest_solution`, at every episode's start and
 every ``replan_every`` steps while the tip is off the goal).  Every way runs the teacher through
 the same episodes of the kinematic plant pinned to `realistic` (`ladder.REALISTIC_PLANT`, the
@@ -20,11 +20,11 @@ import functools
 import time
 
 import numpy as np
+from benchmarking import machine_line, print_table
 
 from continuum_mj import kinematics
-from continuum_mj.baselines import HysteresisController
-from continuum_mj.benchmarking import machine_line, print_table
-from continuum_mj.evaluation import EvalProtocol, evaluate_policy
+from continuum_mj.control.baselines import HysteresisController
+from continuum_mj.evaluation.protocol import EvalProtocol, evaluate_policy
 from continuum_mj.ladder import REALISTIC_PLANT
 
 

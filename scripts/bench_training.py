@@ -28,11 +28,13 @@ import argparse
 import time
 
 import torch
+from benchmarking import machine_line, print_table
 from stable_baselines3.common.callbacks import BaseCallback
 
-from continuum_mj.benchmarking import machine_line, print_table
-from continuum_mj.evaluation import EvalProtocol, evaluate_policy
-from continuum_mj.training import TrainConfig, make_model, make_vec_env
+from continuum_mj.evaluation.protocol import EvalProtocol, evaluate_policy
+from continuum_mj.learning.algorithms import make_model
+from continuum_mj.learning.config import TrainConfig
+from continuum_mj.learning.training import make_vec_env
 
 
 class Timers:
@@ -114,11 +116,11 @@ def throughput(config: TrainConfig, steps: int) -> tuple[float, float, float]:
 
 def compare_backends(args) -> None:
     rows, walls = [], {}
-    for backend, preset in (("kinematic", None), ("mujoco", "realistic")):
+    for backend, rung in (("kinematic", None), ("mujoco", "realistic")):
         config = TrainConfig.resolve(args.algo, args.preset, seed=args.seed, total_timesteps=args.throughput,
-                                     backend=backend, mujoco_preset=preset)
+                                     backend=backend, rung=rung)
         wall, env, grad = throughput(config, args.throughput)
-        label = backend + (f":{preset}" if preset else "")
+        label = backend + (f":{rung}" if rung else "")
         walls[label] = wall
         rows.append([label, f"{args.throughput:,}", f"{wall:.1f}", f"{args.throughput / wall:,.0f}",
                      f"{env:.1f}", f"{grad:.1f}"])

@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
+from benchmarking import machine_line, print_table, rate
 
 import continuum_mj  # noqa: F401  (registers the env)
-from continuum_mj.benchmarking import machine_line, print_table, rate
-from continuum_mj.vector_env import ContinuumVectorEnv
+from continuum_mj.envs.vector import ContinuumVectorEnv
 
 
 def steps_per_second(envs, n: int, seconds: float) -> float:

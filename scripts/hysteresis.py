@@ -16,17 +16,17 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from benchmarking import print_table
 
 from continuum_mj import RobotSpec
 from continuum_mj.backends.mujoco_backend import MujocoBackend
-from continuum_mj.backends.mujoco_model import preset_config
-from continuum_mj.benchmarking import print_table
+from continuum_mj.backends.mujoco_model import rung_config
 
 RUNGS = ("open_loop", "friction", "realistic")
 
 
-def loop(preset: str, rate: float, robot: RobotSpec):
-    backend = MujocoBackend(robot, preset_config(preset))
+def loop(rung: str, rate: float, robot: RobotSpec):
+    backend = MujocoBackend(robot, rung_config(rung))
     backend.reset(np.zeros(robot.n_sections))
     rest = backend.tip_position
     steps = lambda span: int(round(span / (rate * robot.dt)))  # noqa: E731
@@ -51,24 +51,24 @@ def main() -> None:
     mid = 0.5 * (robot.kappa_min + robot.kappa_max)
     up_end = int(round(robot.kappa_max / (args.rate * robot.dt)))
     loops, rows = {}, []
-    for preset in RUNGS:
-        commanded, reached, tip_offset = loop(preset, args.rate, robot)
-        loops[preset] = (commanded, reached)
+    for rung in RUNGS:
+        commanded, reached, tip_offset = loop(rung, args.rate, robot)
+        loops[rung] = (commanded, reached)
         up = np.interp(mid, commanded[:up_end, 0], reached[:up_end, 0])
         down_c, down_r = commanded[up_end:, 0], reached[up_end:, 0]
         descending = np.argmin(down_c)
         down = np.interp(mid, down_c[:descending][::-1], down_r[:descending][::-1])
         band = down - up
-        rows.append([preset, f"{band:.2f}", f"{band / (robot.kappa_max - robot.kappa_min):.0%}",
+        rows.append([rung, f"{band:.2f}", f"{band / (robot.kappa_max - robot.kappa_min):.0%}",
                      f"{tip_offset * 1000:.1f}"])
     print(f"up-down ramp at {args.rate} 1/m/s, section 1, band at kappa_cmd = {mid:g} 1/m")
-    print_table(["preset", "band (1/m)", "share of the range", "tip offset after release (mm)"], rows)
+    print_table(["rung", "band (1/m)", "share of the range", "tip offset after release (mm)"], rows)
     if args.out:
-        from continuum_mj import plots
+        from continuum_mj.reports import plots
 
         fig, ax = plots.plt.subplots(figsize=(5, 4))
-        for preset, (commanded, reached) in loops.items():
-            ax.plot(commanded[:, 0], reached[:, 0], label=preset)
+        for rung, (commanded, reached) in loops.items():
+            ax.plot(commanded[:, 0], reached[:, 0], label=rung)
         ax.plot([robot.kappa_min, robot.kappa_max], [robot.kappa_min, robot.kappa_max], "k:", lw=1,
                 label="reached = commanded")
         ax.set(xlabel="commanded curvature, section 1 (1/m)", ylabel="reached curvature (1/m)",

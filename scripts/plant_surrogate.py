@@ -15,12 +15,13 @@ from __future__ import annotations
 import argparse
 import time
 
-from continuum_mj.benchmarking import machine_line, print_table
-from continuum_mj.evaluation import EvalProtocol, evaluate_policy
-from continuum_mj.ladder import REALISTIC_PLANT
-from continuum_mj.policies import load_policy
+from benchmarking import machine_line, print_table
 
-MODELS = (("mujoco:realistic", {"backend": "mujoco", "preset": "realistic"}),
+from continuum_mj.evaluation.protocol import EvalProtocol, evaluate_policy
+from continuum_mj.ladder import REALISTIC_PLANT
+from continuum_mj.policies.loading import load_policy
+
+MODELS = (("mujoco:realistic", {"backend": "mujoco", "rung": "realistic"}),
           ("kinematic plant = realistic", {"backend": "kinematic", "randomize": REALISTIC_PLANT}),
           ("kinematic plant, friction band only", {"backend": "kinematic", "randomize": {"backlash": [3.0, 3.0]}}))
 

@@ -14,8 +14,14 @@ import shutil
 import sys
 from pathlib import Path
 
-from continuum_mj.ensemble import ENSEMBLE_FILE, is_ensemble, read_ensemble
-from continuum_mj.policies import copy_policy, load_policy, shipped_policy_dir
+from continuum_mj.policies.files import (
+    ENSEMBLE_FILE,
+    copy_policy,
+    is_ensemble,
+    read_ensemble,
+    shipped_policy_dir,
+)
+from continuum_mj.policies.loading import load_policy
 
 
 def main() -> None:

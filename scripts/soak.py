@@ -2,7 +2,7 @@
 
     python scripts/soak.py [--steps 1000000] [--batch 64] [--eval-episodes 10000]
 
-For links per section in 1, 2, 5, 10, 20, 50 and every preset of the ladder, a batch of
+For links per section in 1, 2, 5, 10, 20, 50 and every rung of the ladder, a batch of
 ``--batch`` robots (`MujocoBatch`, one `mujoco.rollout` call per control step) takes random
 actions, restarting each robot from random curvatures every 200 steps; the steps are shared
 among the configurations in inverse proportion to their cost (degrees of freedom), at least
@@ -19,11 +19,12 @@ import resource
 import time
 
 import numpy as np
+from benchmarking import machine_line, print_table
 
 from continuum_mj import RobotSpec
 from continuum_mj.backends.batched import MujocoBatch
-from continuum_mj.backends.mujoco_model import PRESETS, preset_config
-from continuum_mj.benchmarking import machine_line, print_table
+from continuum_mj.backends.mujoco_model import rung_config
+from continuum_mj.ladder import NAMES as RUNG_NAMES
 
 LINKS = (1, 2, 5, 10, 20, 50)
 EPISODE = 200
@@ -36,9 +37,9 @@ def resident_mb() -> float:
     return pages * resource.getpagesize() / 2**20
 
 
-def soak(robot: RobotSpec, links: int, preset: str, periods: int, batch: int, rng: np.random.Generator):
+def soak(robot: RobotSpec, links: int, rung: str, periods: int, batch: int, rng: np.random.Generator):
     """``periods`` control steps of ``batch`` robots: (steps run, blow-ups reported, silent non-finite)."""
-    robots = MujocoBatch(robot, batch, preset_config(preset, links_per_section=links), threads=2)
+    robots = MujocoBatch(robot, batch, rung_config(rung, links_per_section=links), threads=2)
     try:
         failed_before = np.zeros(batch, dtype=bool)
         blowups = silent = 0
@@ -68,24 +69,24 @@ def main() -> None:
     print(f"machine: {machine_line()}")
     robot = RobotSpec()
     rng = np.random.default_rng(args.seed)
-    configs = [(links, preset) for links in LINKS for preset in PRESETS]
+    configs = [(links, rung) for links in LINKS for rung in RUNG_NAMES]
     weights = np.array([1.0 / (links + 1) for links, _ in configs])
     shares = np.maximum(EPISODE * args.batch, np.round(args.steps * weights / weights.sum())).astype(int)
 
-    for links, preset in configs:  # warm-up: every model and batch built and stepped a little
-        soak(robot, links, preset, 10, args.batch, rng)
+    for links, rung in configs:  # warm-up: every model and batch built and stepped a little
+        soak(robot, links, rung, 10, args.batch, rng)
     warm = resident_mb()
     start = time.perf_counter()
     rows, total, blowups, silent = [], 0, 0, 0
-    for (links, preset), share in zip(configs, shares):
+    for (links, rung), share in zip(configs, shares):
         began = time.perf_counter()
-        n, b, s = soak(robot, links, preset, max(EPISODE, int(share) // args.batch), args.batch, rng)
+        n, b, s = soak(robot, links, rung, max(EPISODE, int(share) // args.batch), args.batch, rng)
         total, blowups, silent = total + n, blowups + b, silent + s
-        rows.append([f"3 x {links}", preset, f"{n:,}", b, s, f"{n / (time.perf_counter() - began):,.0f}"])
-        print(f"  3 x {links:<2} {preset:<10} {n:>9,} steps  blow-ups {b}  silent {s}", flush=True)
+        rows.append([f"3 x {links}", rung, f"{n:,}", b, s, f"{n / (time.perf_counter() - began):,.0f}"])
+        print(f"  3 x {links:<2} {rung:<10} {n:>9,} steps  blow-ups {b}  silent {s}", flush=True)
     end = resident_mb()
     print()
-    print_table(["links", "preset", "control steps", "blow-ups (reported)", "silent non-finite",
+    print_table(["links", "rung", "control steps", "blow-ups (reported)", "silent non-finite",
                  "control steps/s"], rows)
     print(f"\n{total:,} control steps in {time.perf_counter() - start:.0f} s; blow-ups {blowups} "
           f"(each a physics failure), silent non-finite readouts {silent}")
@@ -93,8 +94,8 @@ def main() -> None:
     print(f"resident memory: {warm:.0f} MB after the warm-up, {end:.0f} MB at the end "
           f"({growth * 100:+.1f} %; target <= +5 %)")
 
-    from continuum_mj.baselines import JacobianController
-    from continuum_mj.evaluation import EvalProtocol, evaluate_policy
+    from continuum_mj.control.baselines import JacobianController
+    from continuum_mj.evaluation.protocol import EvalProtocol, evaluate_policy
 
     before = resident_mb()
     evaluate_policy(JacobianController(robot), EvalProtocol(episodes=args.eval_episodes))

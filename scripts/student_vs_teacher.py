@@ -19,7 +19,7 @@ on) and MuJoCo `realistic` (where they are scored).  Printed per run and robot:
 * with ``--gains``, the student's mean action scaled by each gain (then clipped) on both robots:
   whether it is slow or wrong.
 
-``--ensemble``: instead, the runs' students together (`continuum_mj.ensemble.Ensemble`: each
+``--ensemble``: instead, the runs' students together (`continuum_mj.policies.ensemble.Ensemble`: each
 step the mean of their deterministic actions, for PPO their clipped mean actions), on both
 robots: whether the students' errors are their own (an average of independent errors shrinks)
 or shared.
@@ -32,16 +32,19 @@ import argparse
 import numpy as np
 import torch
 
-from continuum_mj.baselines import HysteresisController
-from continuum_mj.ensemble import Ensemble
-from continuum_mj.envs import robot_from
-from continuum_mj.evaluation import EvalProtocol, evaluate_policy, protocol_task
+from continuum_mj.control.baselines import HysteresisController
+from continuum_mj.envs.env import robot_from
+from continuum_mj.evaluation.protocol import (
+    EvalProtocol,
+    evaluate_policy,
+    protocol_task,
+)
 from continuum_mj.ladder import REALISTIC_PLANT
-from continuum_mj.policies import load_policy
+from continuum_mj.policies.loading import Ensemble, load_policy
 from continuum_mj.tasks import make_task
 
 ROBOTS = {"training plant": {"backend": "kinematic", "randomize": REALISTIC_PLANT},
-          "MuJoCo realistic": {"backend": "mujoco", "preset": "realistic"}}
+          "MuJoCo realistic": {"backend": "mujoco", "rung": "realistic"}}
 LABELLED = "training plant"  # where the teacher labels the student's states
 WINDOWS = ((0, 25), (25, 50), (50, 100), (100, 200))
 

@@ -20,10 +20,15 @@ import time
 
 import mujoco
 import numpy as np
+from benchmarking import machine_line, print_table
 
 from continuum_mj import RobotSpec
-from continuum_mj.backends.mujoco_model import JointLayout, build_model_spec, link_name, preset_config
-from continuum_mj.benchmarking import machine_line, print_table
+from continuum_mj.backends.mujoco_model import (
+    JointLayout,
+    build_model_spec,
+    link_name,
+    rung_config,
+)
 
 RADIUS = 0.008  # m: the tendons' offset from the backbone (a 16 mm spacer disk on a 10 mm rod)
 SIDES = {"+x": (RADIUS, 0.0, 0.0), "-x": (-RADIUS, 0.0, 0.0), "+z": (0.0, 0.0, RADIUS), "-z": (0.0, 0.0, -RADIUS)}
@@ -59,7 +64,7 @@ def held_shape(model, layout, robot, actuator: str, tension: float) -> np.ndarra
 def main() -> None:
     print(f"machine: {machine_line()}")
     robot = RobotSpec(spatial=True)
-    config = preset_config("default", feedback_gain=0.0, feedback_damping=0.0)
+    config = rung_config("default", feedback_gain=0.0, feedback_damping=0.0)
     model = routed_model(robot, config)
     layout = JointLayout.build(robot, config.links_per_section)
     rows = []
@@ -79,7 +84,7 @@ def main() -> None:
     print_table(["tendon", "T (N)", "r T / EI (1/m)", "site tendons: κ magnitude (1/m)", "ratio", "hinge spread (std/mean)",
                  "largest κ elsewhere (1/m)"], rows)
 
-    moments = build_model_spec(robot, preset_config("default")).compile()
+    moments = build_model_spec(robot, rung_config("default")).compile()
     timings = []
     for label, m in (("two-moment (the chain's)", moments), ("12 site tendons (+ the chain's 6, idle)", model)):
         data = mujoco.MjData(m)

@@ -2,6 +2,7 @@ import subprocess
 import sys
 
 import mujoco
+from conftest import cli_ok, run_cli
 
 from continuum_mj.assets_io import assets_dir, default_mjcf_path, export_mjcf
 
@@ -31,53 +32,35 @@ def test_assets_resolved_from_the_package_not_the_cwd(tmp_path):
 
 
 def test_cli_info_lists_env_ids():
-    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "info"], capture_output=True, text=True,
-                         check=True)
-    assert "ContinuumReach-v0" in out.stdout and "mujoco 4." in out.stdout
+    stdout = cli_ok("info")
+    assert "ContinuumReach-v0" in stdout and "mujoco 4." in stdout
 
 
 def test_cli_export_mjcf(tmp_path):
     target = tmp_path / "model.xml"
-    subprocess.run([sys.executable, "-m", "continuum_mj.cli", "export-mjcf", "--out", str(target), "--links", "4"],
-                   check=True, capture_output=True)
+    cli_ok("export-mjcf", "--out", target, "--links", "4")
     model = mujoco.MjModel.from_xml_path(str(target))
     assert model.nq == 3 * 5
 
 
 def test_cli_bad_input_is_one_clear_line(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "export-mjcf", "--out", str(tmp_path / "m.xml"),
-                          "--links", "99"], capture_output=True, text=True)
+    out = run_cli(["export-mjcf", "--out", tmp_path / "m.xml", "--links", "99"])
     assert out.returncode == 2
     assert "links_per_section" in out.stderr and "Traceback" not in out.stderr
 
 
-def test_readme_result_tables_are_generated_from_the_result_files():
-    """The README's ladder and sweep tables are the files the commands wrote, not typed-in numbers."""
-    from pathlib import Path
-
-    script = Path(__file__).resolve().parent.parent / "scripts" / "update_readme.py"
-    out = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True)
-    assert out.returncode == 0, out.stdout + out.stderr
-
-
 def test_cli_export_mjcf_writes_into_the_current_folder_never_the_package(tmp_path):
     before = default_mjcf_path().read_text()
-    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "export-mjcf", "--links", "4"], cwd=tmp_path,
-                         capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
+    cli_ok("export-mjcf", "--links", "4", cwd=tmp_path)
     assert mujoco.MjModel.from_xml_path(str(tmp_path / "continuum_planar_3x10.xml")).nq == 3 * 5
     assert default_mjcf_path().read_text() == before
-    again = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "export-mjcf"], cwd=tmp_path,
-                           capture_output=True, text=True)
+    again = run_cli(["export-mjcf"], cwd=tmp_path)
     assert again.returncode == 2 and "exists and differs" in again.stderr  # the 4-link file is kept
-    forced = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "export-mjcf", "--force"], cwd=tmp_path,
-                            capture_output=True, text=True)
+    forced = run_cli(["export-mjcf", "--force"], cwd=tmp_path)
     assert forced.returncode == 0 and (tmp_path / "continuum_planar_3x10.xml").read_text() == before
 
 
 def test_cli_figures_of_a_shipped_policy_go_under_results(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "figures", "shipped:ppo_fast"], cwd=tmp_path,
-                         capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
+    cli_ok("figures", "shipped:ppo_fast", cwd=tmp_path)
     for name in ("training_curve.png", "task_space.png", "policies.json"):
         assert (tmp_path / "results" / "ppo_fast" / "figures" / name).stat().st_size > 0

@@ -5,26 +5,25 @@ actions, RobotSpec, MujocoConfig, sensing, result files) raises a one-line Value
 FileNotFoundError; every command exits 2 with one line on stderr and leaves no ``--out``.
 """
 
-import os
 import shutil
 from pathlib import Path
-import subprocess
-import sys
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import run_cli, run_cli_here
 
 import continuum_mj
 from continuum_mj import RobotSpec
-from continuum_mj.backends.mujoco_model import MujocoConfig, preset_config
-from continuum_mj.evaluation import EvalProtocol, EvaluationResult
-from continuum_mj.ensemble import make_ensemble
-from continuum_mj.envs import ContinuumReachEnv
-from continuum_mj.outputs import record_owner
-from continuum_mj.policies import load_policy, shipped_policy_dir
-from continuum_mj.training import TrainConfig
-from continuum_mj.vector_env import ContinuumReachVectorEnv
+from continuum_mj.backends.mujoco_model import MujocoConfig, rung_config
+from continuum_mj.envs.env import ContinuumReachEnv
+from continuum_mj.envs.vector import ContinuumReachVectorEnv
+from continuum_mj.evaluation.protocol import EvalProtocol, EvaluationResult
+from continuum_mj.learning.config import TrainConfig
+from continuum_mj.policies.ensemble import make_ensemble
+from continuum_mj.policies.files import shipped_policy_dir
+from continuum_mj.policies.loading import load_policy
+from continuum_mj.reports.outputs import record_owner
 
 
 def make(**kwargs):
@@ -49,8 +48,8 @@ API = [
     ("observation mode", lambda: make(observation="pixels"), "observation must be one of"),
     ("reward mode", lambda: make(reward="joy"), "reward must be one of"),
     ("tolerance", lambda: make(tolerance=-0.01), "tolerance must be a positive number"),
-    ("preset on kinematic", lambda: make(preset="gravity"), "takes no MuJoCo preset"),
-    ("unknown preset", lambda: make(backend="mujoco", preset="wobbly"), "unknown MuJoCo preset 'wobbly'"),
+    ("rung on kinematic", lambda: make(rung="gravity"), "the kinematic backend takes none"),
+    ("unknown rung", lambda: make(backend="mujoco", rung="wobbly"), "unknown rung 'wobbly'"),
     ("render mode", lambda: ContinuumReachEnv(render_mode="human"), "render_mode must be one of"),
     ("physics key", lambda: make(backend="mujoco", mujoco_options={"wobble": 1}), "unknown physics key(s)"),
     ("physics value", lambda: make(backend="mujoco", mujoco_options={"tip_mass": -1}), "tip_mass must be"),
@@ -76,7 +75,7 @@ API = [
     ("robot field", lambda: make(robot={"colour": "red"}), "unknown field(s) ['colour']"),
     ("links", lambda: MujocoConfig(links_per_section=0), "links_per_section must be an integer >= 1"),
     ("integrator", lambda: MujocoConfig(integrator="verlet"), "integrator must be one of"),
-    ("material", lambda: preset_config("default", material="unobtainium"), "unknown material"),
+    ("material", lambda: rung_config("default", material="unobtainium"), "unknown material"),
     ("vector num_envs", lambda: ContinuumReachVectorEnv(0), "num_envs must be >= 1"),
     ("vector seeds", lambda: ContinuumReachVectorEnv(2).reset(seed=[1, 2, 3]), "seed must be an int or 2 seeds"),
     ("vector goal shape", lambda: ContinuumReachVectorEnv(2).reset(options={"goal": np.zeros((3, 2))}),
@@ -94,7 +93,7 @@ API = [
     ("terminate flag as text", lambda: make(terminate_on_success="yes"), "terminate_on_success must be True or False"),
     ("render width zero", lambda: make(render_mode="rgb_array", width=0), "width must be a whole number of pixels"),
     ("observation as a number", lambda: make(observation=3), "observation must be a string, got 3 (int)"),
-    ("rung as a number", lambda: make(backend="mujoco", preset=7), "preset must be the name of a rung"),
+    ("rung as a number", lambda: make(backend="mujoco", rung=7), "rung must be the name of a rung"),
     ("vector robot", lambda: ContinuumReachVectorEnv(2, robot=5), "robot must be a RobotSpec"),
     ("step before reset", lambda: ContinuumReachEnv().step(np.zeros(3)), "call reset() before step()"),
     ("vector step before reset", lambda: gym.make_vec("ContinuumReach-v0", num_envs=2,
@@ -146,26 +145,13 @@ def files(tmp_path_factory):
     return root
 
 
-def run_cli(args, env=None):
-    return subprocess.run([sys.executable, "-m", "continuum_mj.cli", *args], capture_output=True, text=True,
-                          env={**os.environ, **(env or {})})
-
-
-def run_cli_here(args, capsys):
-    """The command run in this process (``cli.main``, as the console script runs it): the same
-    exit status and stderr as `run_cli` without paying for a new interpreter's imports."""
-    from continuum_mj import cli
-
-    capsys.readouterr()
-    try:
-        code = cli.main(list(args))
-    except SystemExit as stop:  # argparse's errors
-        code = stop.code
-    captured = capsys.readouterr()
-    return subprocess.CompletedProcess(args, code, captured.out, captured.err)
-
-
 CLI = [
+    ("gap negative tip mass", ["gap", "shipped", "--physics", "tip_mass=-1"], 'tip_mass must be a number >= 0 (kg)'),
+    ("gap physics syntax", ["gap", "shipped", "--physics", "tip_mass"], '--physics takes key=value'),
+    ("evaluate friction nan", ['evaluate', 'shipped', '--backend', 'mujoco', '--physics', 'tendon_friction=nan'], 'tendon_friction'),
+    ("sweep unknown parameter", ['sweep', 'shipped', '--param', 'wobble', '--values', '1'], "unknown sweep parameter 'wobble'"),
+    ("sweep bad value", ['sweep', 'shipped', '--param', 'tip_mass', '--values', '0', 'abc'], 'tip_mass must be a number'),
+    ("sweep physics on kinematic", ['sweep', 'shipped', '--param', 'tip_mass', '--values', '0.01', '--backend', 'kinematic'], 'sweep it with --backend mujoco'),
     ("train unknown key", ["train", "--set", "foo=1"], "unknown hyperparameter 'foo'"),
     ("train gamma", ["train", "--set", "gamma=2"], "gamma must be a number > 0 and <= 1"),
     ("train rate type", ["train", "--set", "learning_rate=abc"], "learning_rate must be a number"),
@@ -235,7 +221,7 @@ CLI = [
                                        "--physics", "tip_mass=0.01"], "the swept parameter"),
     ("render sensing", ["render", "shipped", "--backend", "mujoco", "--sensing", "latency=-2"],
      "latency must be an integer >= 0"),
-    ("render no GL", ["render", "shipped", "--horizon", "2"], "MUJOCO_GL", {"MUJOCO_GL": "nonsense"}),
+    ("render no GL", ["render", "shipped", "--horizon", "20"], "MUJOCO_GL", {"MUJOCO_GL": "nonsense"}),
     ("main sensing", ["main", "--use-shipped", "--sensing", "blur=2"], "unknown sensing key(s) ['blur']"),
     ("figures no monitor", ["figures", "{root}/no_monitor"], "no monitor log"),
     ("figures cut monitor", ["figures", "{root}/cut_monitor"], "not a complete monitor log"),
@@ -347,7 +333,7 @@ def test_plausible_unit_mistakes_are_warned_in_one_line():
 
 def test_an_interrupted_command_says_what_to_do_next(monkeypatch, capsys, tmp_path):
     from continuum_mj import cli
-    from continuum_mj.training import TrainingInterrupted
+    from continuum_mj.learning.training import TrainingInterrupted
 
     def interrupted(resumable):
         def command(args):
@@ -371,7 +357,7 @@ def test_an_interrupted_command_says_what_to_do_next(monkeypatch, capsys, tmp_pa
 def test_training_interrupted_names_its_run(tmp_path):
     from stable_baselines3.common.callbacks import BaseCallback
 
-    from continuum_mj.training import TrainingInterrupted, train
+    from continuum_mj.learning.training import TrainingInterrupted, train
 
     class CtrlC(BaseCallback):
         def _on_step(self):
@@ -391,7 +377,7 @@ def test_names_agree_across_commands():
     import re
 
     from continuum_mj.cli import build_parser
-    from continuum_mj.policies import shipped_names
+    from continuum_mj.policies.files import shipped_names
 
     text = build_parser().format_help()
     assert set(re.findall(r"shipped:([a-z0-9_]+)", text)) <= set(shipped_names())

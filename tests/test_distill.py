@@ -4,15 +4,22 @@ DAgger moving the student toward it, the ``distill:`` block in training, and its
 import numpy as np
 import pytest
 import torch
+from conftest import PPO_TINY, tiny_config
 
-from continuum_mj.distill import (SATURATED_CAP, DistillConfig, _labeller, action_error, distill,
-                                  teacher_on_protocol)
-from continuum_mj.evaluation import EvalProtocol
+from continuum_mj.envs.vector import ContinuumVectorEnv
+from continuum_mj.evaluation.protocol import EvalProtocol
 from continuum_mj.ladder import REALISTIC_PLANT
-from continuum_mj.methods import training_cost
-from continuum_mj.policies import EpisodeActions
-from continuum_mj.training import TrainConfig, make_model, make_vec_env, train
-from continuum_mj.vector_env import ContinuumVectorEnv
+from continuum_mj.learning.algorithms import make_model
+from continuum_mj.learning.config import SATURATED_CAP, DistillConfig, TrainConfig
+from continuum_mj.learning.distill import (
+    _labeller,
+    action_error,
+    distill,
+    teacher_on_protocol,
+)
+from continuum_mj.learning.training import make_vec_env, train
+from continuum_mj.policies.actions import EpisodeActions
+from continuum_mj.policies.files import training_cost
 
 RUNG = REALISTIC_PLANT  # the realistic rung's effects on the kinematic plant
 
@@ -102,10 +109,9 @@ def test_the_saturated_loss_counts_a_mean_beyond_a_saturated_label_as_on_it():
 
 
 def test_a_distill_block_runs_before_ppo_and_counts_in_the_run(tmp_path):
-    config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "n_steps": 32, "batch_size": 32, "n_epochs": 1,
-                                                 "net_arch": [8], "randomize": RUNG,
-                                                 "distill": {"rounds": 2, "episodes": 4, "epochs": 1}},
-                                 seed=0, total_timesteps=1664, eval_freq=10_000, eval_episodes=2)
+    config = tiny_config(1664, "ppo", {**PPO_TINY, "randomize": RUNG,
+                                       "distill": {"rounds": 2, "episodes": 4, "epochs": 1}},
+                         eval_freq=10_000, eval_episodes=2, checkpoint_freq=25_000)
     run = train(config, tmp_path, progress=False)
     rows = (run / "evaluations.csv").read_text().splitlines()[1:]
     steps = [int(row.split(",")[0]) for row in rows]
@@ -114,19 +120,18 @@ def test_a_distill_block_runs_before_ppo_and_counts_in_the_run(tmp_path):
     walls = [float(row.split(",")[1]) for row in rows]
     assert walls == sorted(walls)  # PPO's clock goes on from the rounds'
     # Fine-tuning it starts from its weights: no second distillation, on any backend.
-    tuned = TrainConfig.resolve_from(run, backend="mujoco", mujoco_preset="realistic")
+    tuned = TrainConfig.resolve_from(run, backend="mujoco", rung="realistic")
     assert "distill" not in tuned.hyperparams and "randomize" not in tuned.hyperparams
 
 
 def test_the_hysteresis_teacher_distills_on_mujoco_too(tmp_path):
     """It labels from the observations alone, so DAgger runs on the MuJoCo rung itself (here a
     fine-tune: rounds of MuJoCo episodes before PPO's steps, counted as MuJoCo steps)."""
-    source = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "n_steps": 32, "batch_size": 32, "n_epochs": 1,
-                                                 "net_arch": [8], "env_kwargs": {"history": {"travel": 64}}},
-                                 seed=0, total_timesteps=64, eval_freq=10_000, eval_episodes=2)
+    source = tiny_config(64, "ppo", {**PPO_TINY, "env_kwargs": {"history": {"travel": 64}}}, eval_freq=10_000,
+                         eval_episodes=2, checkpoint_freq=25_000)
     run = train(source, tmp_path / "kinematic", progress=False)
     tuned = TrainConfig.resolve_from(run, {"distill": {"rounds": 1, "episodes": 2, "epochs": 1, "teacher": "hysteresis"}},
-                                     backend="mujoco", mujoco_preset="realistic", total_timesteps=400,
+                                     backend="mujoco", rung="realistic", total_timesteps=400,
                                      eval_freq=10_000, eval_episodes=2)
     tuned_run = train(tuned, tmp_path / "mujoco", progress=False)
     rows = (tuned_run / "evaluations.csv").read_text().splitlines()[1:]
@@ -134,7 +139,7 @@ def test_the_hysteresis_teacher_distills_on_mujoco_too(tmp_path):
     assert training_cost(tuned_run)["steps"] == {"kinematic": 64, "mujoco": 400}  # the methods table's cost
     with pytest.raises(ValueError, match="the privileged teacher needs the kinematic backend"):
         TrainConfig.resolve_from(run, {"distill": {"teacher": "privileged"}}, backend="mujoco",
-                                 mujoco_preset="realistic")
+                                 rung="realistic")
 
 
 @pytest.mark.parametrize("change, message", [

@@ -4,22 +4,25 @@ import shutil
 
 import numpy as np
 import pytest
+from conftest import TINY, tiny_config
 
-from continuum_mj.ensemble import Ensemble, make_ensemble
-from continuum_mj.evaluation import EvalProtocol, evaluate_policy
-from continuum_mj.methods import run_methods, training_cost
-from continuum_mj.policies import EpisodeActions, load_policy
-from continuum_mj.training import TrainConfig, train
+from continuum_mj.evaluation.protocol import EvalProtocol, evaluate_policy
+from continuum_mj.learning.training import train
+from continuum_mj.policies.actions import EpisodeActions
+from continuum_mj.policies.ensemble import make_ensemble
+from continuum_mj.policies.files import training_cost
+from continuum_mj.policies.loading import Ensemble, load_policy
+from continuum_mj.reports.methods import run_methods
 
-TINY = {"n_envs": 2, "learning_starts": 50, "net_arch": [16, 16], "buffer_size": 2000, "batch_size": 16,
-        "gradient_steps": 1}
+# Smaller still than the shared TINY: two members are trained per module.
+MEMBER = {**TINY, "n_envs": 2, "learning_starts": 50, "net_arch": [16, 16], "buffer_size": 2000, "batch_size": 16}
 
 
 @pytest.fixture(scope="module")
 def members(tmp_path_factory):
     root = tmp_path_factory.mktemp("members")
-    return [train(TrainConfig.resolve("ddpg", "fast", TINY, seed=seed, total_timesteps=200, eval_freq=100,
-                                      eval_episodes=2, checkpoint_freq=10_000), root, progress=False)
+    return [train(tiny_config(200, "ddpg", MEMBER, seed=seed, eval_freq=100, eval_episodes=2,
+                              checkpoint_freq=10_000), root, progress=False)
             for seed in (0, 1)]
 
 

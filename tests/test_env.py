@@ -12,15 +12,15 @@ BACKENDS = [("kinematic", None), ("mujoco", "default"), ("mujoco", "ideal")]
 INFO_KEYS = {"tip", "goal", "kappa", "kappa_cmd", "distance", "is_success", "reward_distance"}
 
 
-def make(backend, preset, **kwargs):
+def make(backend, rung, **kwargs):
     if backend == "mujoco":
-        kwargs["preset"] = preset
+        kwargs["rung"] = rung
     return gym.make("ContinuumReach-v0", backend=backend, **kwargs)
 
 
-@pytest.mark.parametrize("backend, preset", BACKENDS)
-def test_checkers_pass(backend, preset):
-    env = make(backend, preset)
+@pytest.mark.parametrize("backend, rung", BACKENDS)
+def test_checkers_pass(backend, rung):
+    env = make(backend, rung)
     gym_check_env(env.unwrapped, skip_render_check=True)
     sb3_check_env(env.unwrapped, warn=True)
     env.close()
@@ -47,19 +47,19 @@ def rollout(env, seed, steps=40):
     return np.array(frames), np.array(rewards), info
 
 
-@pytest.mark.parametrize("backend, preset", BACKENDS)
-def test_same_seed_same_rollout(backend, preset):
-    a = rollout(make(backend, preset), seed=7)
-    b = rollout(make(backend, preset), seed=7)
+@pytest.mark.parametrize("backend, rung", BACKENDS)
+def test_same_seed_same_rollout(backend, rung):
+    a = rollout(make(backend, rung), seed=7)
+    b = rollout(make(backend, rung), seed=7)
     np.testing.assert_array_equal(a[0], b[0])
     np.testing.assert_array_equal(a[1], b[1])
-    c = rollout(make(backend, preset), seed=8)
+    c = rollout(make(backend, rung), seed=8)
     assert not np.array_equal(a[0], c[0])
 
 
-@pytest.mark.parametrize("backend, preset", BACKENDS)
-def test_info_and_reward(backend, preset):
-    env = make(backend, preset)
+@pytest.mark.parametrize("backend, rung", BACKENDS)
+def test_info_and_reward(backend, rung):
+    env = make(backend, rung)
     obs, info = env.reset(seed=3)
     assert INFO_KEYS <= set(info)
     obs, reward, terminated, truncated, info = env.step(np.zeros(3, np.float32))
@@ -75,9 +75,9 @@ def test_info_and_reward(backend, preset):
     np.testing.assert_allclose(obs[6:], (info["kappa"] - 6.0) / 10.0, rtol=1e-5, atol=1e-6)
 
 
-@pytest.mark.parametrize("backend, preset", BACKENDS)
-def test_observations_and_info_are_copies(backend, preset):
-    env = make(backend, preset)
+@pytest.mark.parametrize("backend, rung", BACKENDS)
+def test_observations_and_info_are_copies(backend, rung):
+    env = make(backend, rung)
     obs, info = env.reset(seed=1)
     keep_obs, keep_tip = obs.copy(), info["tip"].copy()
     obs[:] = 99.0
@@ -155,15 +155,15 @@ def test_bad_reset_options(options, message):
         env.reset(seed=0, options=options)
 
 
-@pytest.mark.parametrize("backend, preset", BACKENDS[:2])
+@pytest.mark.parametrize("backend, rung", BACKENDS[:2])
 @pytest.mark.parametrize("action, message", [
     (np.array([np.nan, 0.0, 0.0]), "finite"),
     (np.array([np.inf, 0.0, 0.0]), "finite"),
     (np.zeros(2), "shape"),
     (np.zeros((3, 1)), "shape"),
 ])
-def test_bad_actions(backend, preset, action, message):
-    env = make(backend, preset).unwrapped
+def test_bad_actions(backend, rung, action, message):
+    env = make(backend, rung).unwrapped
     env.reset(seed=0)
     with pytest.raises(ValueError, match=message):
         env.step(action)
@@ -193,10 +193,10 @@ def test_other_robot_specs():
 def test_unknown_backend_and_misplaced_options():
     with pytest.raises(ValueError, match="unknown backend"):
         gym.make("ContinuumReach-v0", backend="bullet")
-    with pytest.raises(ValueError, match="kinematic backend takes no MuJoCo"):
-        gym.make("ContinuumReach-v0", backend="kinematic", preset="gravity")
-    with pytest.raises(ValueError, match="unknown MuJoCo preset"):
-        gym.make("ContinuumReach-v0", backend="mujoco", preset="wobbly")
+    with pytest.raises(ValueError, match="the kinematic backend takes none"):
+        gym.make("ContinuumReach-v0", backend="kinematic", rung="gravity")
+    with pytest.raises(ValueError, match="unknown rung 'wobbly'"):
+        gym.make("ContinuumReach-v0", backend="mujoco", rung="wobbly")
     with pytest.raises(ValueError, match="observation"):
         gym.make("ContinuumReach-v0", observation="pixels")
 
@@ -300,7 +300,7 @@ def test_truly_unreachable_goals_are_all_refused():
 
 
 def test_goal_given_by_its_witness_curvatures():
-    from continuum_mj.vector_env import ContinuumReachVectorEnv
+    from continuum_mj.envs.vector import ContinuumReachVectorEnv
 
     witness = np.array([16.0, 15.497, -0.638])
     env = gym.make("ContinuumReach-v0").unwrapped

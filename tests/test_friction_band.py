@@ -1,18 +1,18 @@
-"""The friction band as a controller models it (`continuum_mj.friction_band`) and the
+"""The friction band as a controller models it (`continuum_mj.backends.friction_band`) and the
 `hysteresis` baseline built on it: the observer against the play operator's closed form and the
 kinematic plant, the compensator against the privileged teacher and on MuJoCo `realistic`."""
 
 import numpy as np
 import pytest
 
+from continuum_mj.backends.friction_band import PlayObserver, hold_action
 from continuum_mj.backends.plant import Plant
-from continuum_mj.baselines import HysteresisController
-from continuum_mj.distill import teacher_on_protocol
-from continuum_mj.evaluation import EvalProtocol, evaluate_policy
-from continuum_mj.friction_band import PlayObserver, hold_action
+from continuum_mj.backends.randomization import draw, uniforms_per_episode
+from continuum_mj.control.baselines import HysteresisController
+from continuum_mj.evaluation.protocol import EvalProtocol, evaluate_policy
 from continuum_mj.ladder import REALISTIC_PLANT
-from continuum_mj.leaderboard import BASELINES_FOR, plan_trials
-from continuum_mj.randomization import draw, uniforms_per_episode
+from continuum_mj.learning.distill import teacher_on_protocol
+from continuum_mj.reports.leaderboard import BASELINES_FOR, plan_trials
 from continuum_mj.spec import RobotSpec
 
 SPEC = RobotSpec()
@@ -58,7 +58,7 @@ def test_the_observer_follows_the_kinematic_plant_from_its_commands_alone():
 
 
 def _pinned(**ranges):
-    from continuum_mj.randomization import Randomization
+    from continuum_mj.backends.randomization import Randomization
 
     return Randomization.from_fields(ranges)
 
@@ -99,12 +99,12 @@ def test_the_compensator_wins_back_the_realistic_rung():
     model, with the tip's error fed back, keeps most: measured 94 % of 100 validation episodes
     and on the kinematic model 97 %."""
     protocol = EvalProtocol(episodes=40, seed=11)
-    realistic = evaluate_policy(HysteresisController(), protocol, backend="mujoco", preset="realistic")
+    realistic = evaluate_policy(HysteresisController(), protocol, backend="mujoco", rung="realistic")
     assert realistic.success_final.mean() >= 0.8
     # Without its bias estimate (gain 0) the same plan misses: gravity and the payload bend the
     # sections by up to 1 1/m more than the band model says.
     blind = evaluate_policy(HysteresisController(bias_gain=0.0, replan_every=1000), protocol, backend="mujoco",
-                            preset="realistic")
+                            rung="realistic")
     assert blind.success_final.mean() < realistic.success_final.mean() - 0.3
     kinematic = evaluate_policy(HysteresisController(), EvalProtocol(episodes=30, seed=11))
     assert kinematic.success_final.mean() >= 0.9

@@ -53,8 +53,8 @@ def test_two_writers_into_one_folder_never_mix_their_files(tmp_path):
 
     script = f"""
 import sys
-from continuum_mj.baselines import JacobianController
-from continuum_mj.evaluation import EvalProtocol, evaluate_policy
+from continuum_mj.control.baselines import JacobianController
+from continuum_mj.evaluation.protocol import EvalProtocol, evaluate_policy
 seed = int(sys.argv[1])
 result = evaluate_policy(JacobianController(), EvalProtocol(episodes=3, horizon=4, seed=seed))
 for _ in range(15):

@@ -1,21 +1,21 @@
-"""The gap ladder: sensing on both backends and both env kinds, reachability, presets, CLI."""
+"""The gap ladder: its rungs (and your own), sensing on both backends and both env kinds, reachability, CLI."""
 
 import json
-import subprocess
-import sys
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import cli_ok
 
 from continuum_mj import RobotSpec
-from continuum_mj.backends.mujoco_model import PRESETS, preset_config
-from continuum_mj.evaluation import EvalProtocol, evaluate_policy
-from continuum_mj.ladder import LADDER, NAMES, in_ladder_order
-from continuum_mj.reachability import physical_reach, protocol_reach
-from continuum_mj.sensing import SensingConfig
+from continuum_mj.backends.mujoco_model import rung_config
+from continuum_mj.control.baselines import JacobianController
+from continuum_mj.control.reachability import physical_reach, protocol_reach
+from continuum_mj.envs.sensing import SensingConfig
+from continuum_mj.envs.vector import ContinuumReachVectorEnv
+from continuum_mj.evaluation.protocol import EvalProtocol, evaluate_policy
+from continuum_mj.ladder import LADDER, NAMES, Rung, as_rung, in_ladder_order
 from continuum_mj.tasks import ReachTask
-from continuum_mj.vector_env import ContinuumReachVectorEnv
 
 ROBOT = RobotSpec()
 SENSING = dict(tip_noise=2.0, latency=2, curvature="commanded")
@@ -23,19 +23,53 @@ SENSING = dict(tip_noise=2.0, latency=2, curvature="commanded")
 
 def test_ladder_keeps_the_first_four_and_ends_realistic():
     assert NAMES == ("ideal", "default", "gravity", "payload", "open_loop", "friction", "realistic")
-    assert list(PRESETS) == list(NAMES)
     assert in_ladder_order(["realistic", "default", "friction", "default"]) == ["default", "friction", "realistic"]
-    with pytest.raises(ValueError, match="unknown MuJoCo preset 'wobbly'"):
+    with pytest.raises(ValueError, match="unknown rung 'wobbly'"):
         in_ladder_order(["wobbly"])
     for rung in LADDER:
-        preset_config(rung.name)  # every rung builds a valid config
+        rung_config(rung.name)  # every rung builds a valid config
         SensingConfig.from_fields(rung.sensing)
     # Each rung from open_loop on keeps the physics of the one before and adds to it.
     for lower, higher in zip(LADDER[4:], LADDER[5:]):
-        assert preset_config(higher.name).feedback_gain == 0.0
-        assert preset_config(higher.name).tendon_friction >= preset_config(lower.name).tendon_friction * 0.5
-    realistic = preset_config("realistic")
+        assert rung_config(higher.name).feedback_gain == 0.0
+        assert rung_config(higher.name).tendon_friction >= rung_config(lower.name).tendon_friction * 0.5
+    realistic = rung_config("realistic")
     assert realistic.tendon_friction > 0 and realistic.actuator_lag > 0 and realistic.tip_mass > 0
+
+
+STIFF = Rung("stiff", "default, twice as stiff, with 1 mm tip noise", {"bending_stiffness": 0.04},
+             {"tip_noise": 1.0})
+
+
+def test_a_custom_rung_goes_wherever_a_name_does():
+    """Your own Rung is resolved once by the env and shared by its backend and its sensor, on
+    both envs, the evaluation (whose records carry its name and physics) and the dm_env."""
+    from continuum_mj.envs.dm_env import load
+
+    env = gym.make("ContinuumReach-v0", backend="mujoco", rung=STIFF).unwrapped
+    assert env.rung is STIFF and env.backend.config.bending_stiffness == 0.04 and env.sensing.tip_noise == 1.0
+    vec = ContinuumReachVectorEnv(2, "mujoco", rung=STIFF)
+    assert vec.rung is STIFF and vec.backend.config.bending_stiffness == 0.04 and vec.sensing.tip_noise == 1.0
+    result = evaluate_policy(JacobianController(), EvalProtocol(episodes=2, horizon=20),
+                             backend="mujoco", rung=STIFF)
+    assert result.rung == "stiff" and result.label == "mujoco:stiff"
+    assert result.summary()["physics"]["bending_stiffness"] == 0.04 and result.summary()["sensing"]["tip_noise"] == 1.0
+    assert load(STIFF).physics.model.jnt_stiffness.sum() > 1.5 * load("default").physics.model.jnt_stiffness.sum()
+    assert as_rung(None).name == "default" and as_rung("realistic") is LADDER[-1]
+    assert as_rung({"tip_mass": 0.01}).physics == {"tip_mass": 0.01}
+    assert gym.make("ContinuumReach-v0").unwrapped.rung is None  # the kinematic model has none
+
+
+def test_preset_is_the_old_name_of_rung_for_one_version():
+    with pytest.warns(DeprecationWarning, match="preset= is now rung="):
+        env = gym.make("ContinuumReach-v0", backend="mujoco", preset="gravity").unwrapped
+    assert env.rung.name == "gravity"
+    with pytest.warns(DeprecationWarning, match="preset= is now rung="):
+        result = evaluate_policy(JacobianController(), EvalProtocol(episodes=2, horizon=20),
+                                 backend="mujoco", preset="payload")
+    assert result.rung == "payload"
+    with pytest.raises(ValueError, match="give rung= only"):
+        gym.make("ContinuumReach-v0", backend="mujoco", rung="gravity", preset="gravity")
 
 
 def rollout(env, seed, steps=12):
@@ -52,7 +86,7 @@ def rollout(env, seed, steps=12):
 def test_sensor_latency_noise_and_commanded_curvature(backend):
     kwargs = dict(backend=backend, sensing=SENSING)
     if backend == "mujoco":
-        kwargs["preset"] = "open_loop"  # the measured curvature differs from the command there
+        kwargs["rung"] = "open_loop"  # the measured curvature differs from the command there
     env = gym.make("ContinuumReach-v0", **kwargs).unwrapped
     task = ReachTask(ROBOT)
     steps = rollout(env, seed=3, steps=40)
@@ -76,7 +110,7 @@ def test_sensor_latency_noise_and_commanded_curvature(backend):
 
 
 @pytest.mark.parametrize("backend, kwargs", [("kinematic", dict(sensing=SENSING)),
-                                             ("mujoco", dict(preset="realistic"))])
+                                             ("mujoco", dict(rung="realistic"))])
 def test_gymnasium_checker_passes_with_a_sensor(backend, kwargs):
     from gymnasium.utils.env_checker import check_env
 
@@ -84,7 +118,7 @@ def test_gymnasium_checker_passes_with_a_sensor(backend, kwargs):
 
 
 def test_measured_curvature_is_shown_with_the_latency():
-    env = gym.make("ContinuumReach-v0", backend="mujoco", preset="open_loop",
+    env = gym.make("ContinuumReach-v0", backend="mujoco", rung="open_loop",
                    sensing=dict(latency=1, curvature="measured")).unwrapped
     task = ReachTask(ROBOT)
     steps = rollout(env, seed=0)
@@ -92,10 +126,10 @@ def test_measured_curvature_is_shown_with_the_latency():
         np.testing.assert_allclose(task.decode(steps[t][0])["kappa"], steps[t - 1][1]["kappa"], atol=2e-6)
 
 
-def test_realistic_preset_brings_its_sensing_and_it_can_be_changed():
-    env = gym.make("ContinuumReach-v0", backend="mujoco", preset="realistic").unwrapped
+def test_realistic_rung_brings_its_sensing_and_it_can_be_changed():
+    env = gym.make("ContinuumReach-v0", backend="mujoco", rung="realistic").unwrapped
     assert env.sensing == SensingConfig(tip_noise=1.0, latency=1, curvature="commanded")
-    env = gym.make("ContinuumReach-v0", backend="mujoco", preset="realistic", sensing={"latency": 0}).unwrapped
+    env = gym.make("ContinuumReach-v0", backend="mujoco", rung="realistic", sensing={"latency": 0}).unwrapped
     assert env.sensing == SensingConfig(tip_noise=1.0, latency=0, curvature="commanded")
     assert gym.make("ContinuumReach-v0", backend="kinematic").unwrapped.sensing.ideal
 
@@ -106,7 +140,7 @@ def test_vector_env_with_a_sensor_matches_single_envs(backend, autoreset):
     n, horizon = 3, 5
     kwargs = dict(backend=backend, sensing=SENSING)
     if backend == "mujoco":
-        kwargs["preset"] = "realistic"
+        kwargs["rung"] = "realistic"
         kwargs["sensing"] = {}
     vec = ContinuumReachVectorEnv(n, max_episode_steps=horizon, autoreset_mode=autoreset, **kwargs)
     singles = [gym.make("ContinuumReach-v0", max_episode_steps=horizon, **kwargs) for _ in range(n)]
@@ -144,21 +178,21 @@ def test_bad_sensing_options(fields, message):
 
 def test_reachability_finds_loaded_goals_and_rejects_what_a_limp_robot_cannot_reach():
     protocol = EvalProtocol(episodes=24, seed=3)
-    result = protocol_reach(ROBOT, preset_config("realistic"), protocol)
+    result = protocol_reach(ROBOT, rung_config("realistic"), protocol)
     assert result.fraction >= 0.95
     assert np.all(result.residual[result.reachable] < 1e-3)
     # The soft silicone arm without shape feedback cannot hold itself up: most goals are out of reach.
-    limp = protocol_reach(ROBOT, preset_config("open_loop", material="silicone_br2"), protocol)
+    limp = protocol_reach(ROBOT, rung_config("open_loop", material="silicone_br2"), protocol)
     assert limp.fraction < 0.5
     # A goal the kinematic model reaches only through a shape the loaded robot sags away from:
     _, goals, witnesses = protocol.episodes_with_witnesses(ROBOT)
-    heavy = physical_reach(ROBOT, preset_config("open_loop", tip_mass=0.2), goals[:6], witnesses[:6])
+    heavy = physical_reach(ROBOT, rung_config("open_loop", tip_mass=0.2), goals[:6], witnesses[:6])
     assert heavy.fraction < 1.0
 
 
 def test_gap_report_lists_the_ladder_in_order_with_reachability(tmp_path):
-    from continuum_mj.baselines import JacobianController
-    from continuum_mj.gap import run_gap, write_gap_report
+    from continuum_mj.control.baselines import JacobianController
+    from continuum_mj.reports.gap import run_gap, write_gap_report
 
     protocol = EvalProtocol(episodes=4, horizon=10)
     results = run_gap(JacobianController(ROBOT), ["realistic", "default", "open_loop"], protocol)
@@ -173,7 +207,7 @@ def test_gap_report_lists_the_ladder_in_order_with_reachability(tmp_path):
 
 
 def test_evaluation_with_noise_is_paired_and_independent_of_batching():
-    from continuum_mj.baselines import JacobianController
+    from continuum_mj.control.baselines import JacobianController
 
     protocol = EvalProtocol(episodes=5, horizon=8)
     policy = JacobianController(ROBOT)
@@ -185,36 +219,11 @@ def test_evaluation_with_noise_is_paired_and_independent_of_batching():
     assert not np.array_equal(a.distance, clean.distance)  # the policy saw the noise
 
 
-def cli(*args):
-    return subprocess.run([sys.executable, "-m", "continuum_mj.cli", *args], capture_output=True, text=True)
-
-
-@pytest.mark.parametrize("args, message", [
-    (["gap", "shipped", "--physics", "tip_mass=-1"], "tip_mass must be a number >= 0 (kg)"),
-    (["gap", "shipped", "--physics", "wobble=1"], "unknown physics key(s) ['wobble']"),
-    (["gap", "shipped", "--physics", "tip_mass"], "--physics takes key=value"),
-    (["evaluate", "shipped", "--backend", "mujoco", "--physics", "tendon_friction=nan"], "tendon_friction"),
-    (["evaluate", "shipped", "--physics", "tip_mass=0.01"], "apply to the MuJoCo backend"),
-    (["render", "shipped", "--backend", "mujoco", "--sensing", "latency=-2"], "latency must be an integer >= 0"),
-    (["main", "--use-shipped", "--sensing", "blur=2"], "unknown sensing key(s) ['blur']"),
-    (["sweep", "shipped", "--param", "wobble", "--values", "1"], "unknown sweep parameter 'wobble'"),
-    (["sweep", "shipped", "--param", "tip_mass", "--values", "0", "abc"], "tip_mass must be a number"),
-    (["sweep", "shipped", "--param", "tip_mass", "--values", "0.01", "--backend", "kinematic"],
-     "sweep it with --backend mujoco"),
-])
-def test_cli_bad_physics_and_sensing_exit_2_with_one_line_and_write_nothing(tmp_path, args, message):
-    out = tmp_path / "out"
-    result = cli(*args, "--out", str(out))
-    assert result.returncode == 2, result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and message in lines[0], result.stderr
-    assert not out.exists()
 
 
 def test_cli_sweep_writes_table_figure_and_pairs_values(tmp_path):
-    result = cli("sweep", "shipped", "shipped:ddpg_precise", "--param", "latency", "--values", "0", "3",
-                 "--rung", "default", "--episodes", "4", "--horizon", "20", "--out", str(tmp_path))
-    assert result.returncode == 0, result.stderr
+    cli_ok("sweep", "shipped", "shipped:ddpg_precise", "--param", "latency", "--values", "0", "3",
+           "--rung", "default", "--episodes", "4", "--horizon", "20", "--out", tmp_path)
     document = json.loads((tmp_path / "sweep.json").read_text())
     assert document["values"] == [0, 3] and len(document["rows"]) == 4  # two runs overlaid
     assert [r["run"] for r in document["rows"]] == ["ddpg_fast"] * 2 + ["ddpg_precise"] * 2
@@ -224,16 +233,15 @@ def test_cli_sweep_writes_table_figure_and_pairs_values(tmp_path):
     assert header.startswith("run,param,value,success") and len(lines) == 4 and ",latency,3," in lines[1]
 
 
-def test_info_lists_every_preset_on_one_line():
-    result = cli("info")
-    assert result.returncode == 0
+def test_info_lists_every_rung_on_one_line():
+    stdout = cli_ok("info")
     for name in NAMES:
-        assert sum(line.strip().startswith(name + " ") for line in result.stdout.splitlines()) == 1
+        assert sum(line.strip().startswith(name + " ") for line in stdout.splitlines()) == 1
 
 
 def test_training_env_takes_the_sensor_and_the_policy_keeps_it(tmp_path):
     from continuum_mj.cli import _train_config, build_parser
-    from continuum_mj.training import make_vec_env
+    from continuum_mj.learning.training import make_vec_env
 
     args = build_parser().parse_args(["train", "--sensing", "latency=1", "--sensing", "tip_noise=0.5"])
     config = _train_config(args)

@@ -12,9 +12,14 @@ import numpy as np
 import pytest
 
 from continuum_mj import kinematics
-from continuum_mj.baselines import JacobianController, NullspaceController, OracleController, nearest_solution
-from continuum_mj.evaluation import EvalProtocol, evaluate_policy
-from continuum_mj.leaderboard import Trial, plan_trials, run_trial
+from continuum_mj.control.baselines import (
+    JacobianController,
+    NullspaceController,
+    OracleController,
+    nearest_solution,
+)
+from continuum_mj.evaluation.protocol import EvalProtocol, evaluate_policy
+from continuum_mj.reports.leaderboard import Trial, plan_trials, run_trial
 from continuum_mj.spec import RobotSpec
 
 TINY = ["--set", "learning_starts=300", "--set", "gradient_steps=1", "--set", "net_arch=[32, 32]",
@@ -27,6 +32,7 @@ def _benchmark(out, *extra, **popen):
     return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **popen)
 
 
+@pytest.mark.slow  # it starts a Ray cluster
 def test_a_tiny_sweep_writes_the_leaderboard_and_a_rerun_skips_what_is_done(tmp_path):
     out = tmp_path / "bench"
     first = _benchmark(out, "--seeds", "2", "--steps", "1500", "--baselines", "jacobian", "oracle")
@@ -63,6 +69,7 @@ def test_a_tiny_sweep_writes_the_leaderboard_and_a_rerun_skips_what_is_done(tmp_
     assert other.returncode == 2 and "holds a training run with other settings" in log and "Traceback" not in log
 
 
+@pytest.mark.slow  # it starts a Ray cluster
 def test_a_trial_killed_mid_run_is_retried_from_its_checkpoint_and_the_sweep_completes(tmp_path):
     out = tmp_path / "bench"
     sweep = _benchmark(out, "--seeds", "1", "--steps", "6000", "--no-baselines")

@@ -6,8 +6,13 @@ import pytest
 
 from continuum_mj import RobotSpec, kinematics
 from continuum_mj.backends.mujoco_backend import MujocoBackend, PhysicsDiverged
-from continuum_mj.backends.mujoco_model import (JointLayout, MujocoConfig, PRESETS, build_model,
-                                                preset_config)
+from continuum_mj.backends.mujoco_model import (
+    JointLayout,
+    MujocoConfig,
+    build_model,
+    rung_config,
+)
+from continuum_mj.ladder import NAMES as RUNG_NAMES
 
 ROBOT = RobotSpec()
 
@@ -20,9 +25,9 @@ def settle_to(backend, target, seconds=1.0):
     mujoco.mj_forward(m, d)
 
 
-@pytest.mark.parametrize("preset", ["ideal", "default"])
-def test_static_tip_matches_forward_kinematics(rng, preset):
-    backend = MujocoBackend(ROBOT, preset)
+@pytest.mark.parametrize("rung", ["ideal", "default"])
+def test_static_tip_matches_forward_kinematics(rng, rung):
+    backend = MujocoBackend(ROBOT, rung)
     worst = 0.0
     for target in rng.uniform(-4, 16, (100, 3)):
         backend.reset(np.zeros(3))
@@ -34,7 +39,7 @@ def test_static_tip_matches_forward_kinematics(rng, preset):
 
 def posed_tip_error(links, kappa):
     """Tip of the chain posed with the layout, against the analytic tip."""
-    model = build_model(ROBOT, preset_config("ideal", links_per_section=links))
+    model = build_model(ROBOT, rung_config("ideal", links_per_section=links))
     data = mujoco.MjData(model)
     layout = JointLayout.build(ROBOT, links)
     errors = []
@@ -66,8 +71,8 @@ def test_reset_pose_lies_on_the_arc():
     assert backend.backbone(20).shape == (61, 2)
 
 
-def settling_time(preset, step=8.0):
-    backend = MujocoBackend(ROBOT, preset)
+def settling_time(rung, step=8.0):
+    backend = MujocoBackend(ROBOT, rung)
     m, d = backend.model, backend.data
     target = np.full(3, step)
     d.act[:] = backend._actuator_values(target)
@@ -91,7 +96,7 @@ def test_tracking_settles_fast_on_ideal_and_is_reported_on_default():
 
 @pytest.mark.parametrize("links, tolerance", [(10, 0.05), (40, 0.015)])
 def test_mujoco_jacobian_agrees_with_closed_form(rng, links, tolerance):
-    backend = MujocoBackend(ROBOT, preset_config("default", links_per_section=links))
+    backend = MujocoBackend(ROBOT, rung_config("default", links_per_section=links))
     m, d = backend.model, backend.data
     jacp = np.zeros((3, m.nv))
     for kappa in rng.uniform(-4, 16, (20, 3)):
@@ -105,9 +110,9 @@ def test_mujoco_jacobian_agrees_with_closed_form(rng, links, tolerance):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("preset, links", [(p, 10) for p in PRESETS] + [("default", 2), ("default", 50)])
-def test_ten_thousand_random_steps_are_stable(preset, links):
-    backend = MujocoBackend(ROBOT, preset_config(preset, links_per_section=links), raise_on_failure=True)
+@pytest.mark.parametrize("rung, links", [(p, 10) for p in RUNG_NAMES] + [("default", 2), ("default", 50)])
+def test_ten_thousand_random_steps_are_stable(rung, links):
+    backend = MujocoBackend(ROBOT, rung_config(rung, links_per_section=links), raise_on_failure=True)
     rng = np.random.default_rng(0)
     backend.reset(rng.uniform(-4, 16, 3))
     for _ in range(10_000):
@@ -120,7 +125,7 @@ def test_ten_thousand_random_steps_are_stable(preset, links):
 
 def test_blow_up_is_reported_not_returned():
     # An explicit integrator with a huge step cannot hold the stiff chain.
-    config = preset_config("default", integrator="euler", timestep=0.02)
+    config = rung_config("default", integrator="euler", timestep=0.02)
     backend = MujocoBackend(ROBOT, config)
     backend.reset(np.full(3, 5.0))
     for _ in range(50):
@@ -149,10 +154,10 @@ def test_gravity_bends_the_robot_and_payload_more():
     kappa = np.array([8.0, 4.0, 2.0])
     expected = kinematics.forward(kappa, 0.1)[:2]
     sag = {}
-    for preset in ("default", "gravity", "payload"):
-        backend = MujocoBackend(ROBOT, preset)
+    for rung in ("default", "gravity", "payload"):
+        backend = MujocoBackend(ROBOT, rung)
         backend.reset(kappa)
-        sag[preset] = np.linalg.norm(backend.tip_position - expected)
+        sag[rung] = np.linalg.norm(backend.tip_position - expected)
     assert sag["default"] < 1e-4
     assert sag["gravity"] > 1e-3 and sag["payload"] > sag["gravity"]
     # It sags downward (-y).
@@ -161,16 +166,16 @@ def test_gravity_bends_the_robot_and_payload_more():
 
 
 def test_substeps_are_derived():
-    assert preset_config("default").substeps(ROBOT) == round(0.1 / 0.01)
+    assert rung_config("default").substeps(ROBOT) == round(0.1 / 0.01)
     assert MujocoConfig(timestep=0.001).substeps(ROBOT) == 100
 
 
-@pytest.mark.parametrize("preset", ["default", "payload"])
-def test_default_timestep_stays_close_to_a_fine_one(preset):
+@pytest.mark.parametrize("rung", ["default", "payload"])
+def test_default_timestep_stays_close_to_a_fine_one(rung):
     """The 10 ms default against a 1 ms reference, same random actions: the time-discretisation
     error of the tip stays far below the 1 cm success tolerance (measured: 0.26 / 0.33 mm)."""
     def tips(timestep):
-        backend = MujocoBackend(ROBOT, preset_config(preset, timestep=timestep))
+        backend = MujocoBackend(ROBOT, rung_config(rung, timestep=timestep))
         rng = np.random.default_rng(5)
         backend.reset(rng.uniform(-4, 16, 3))
         out = []
@@ -181,7 +186,7 @@ def test_default_timestep_stays_close_to_a_fine_one(preset):
             out.append(backend.tip_position)
         return np.array(out)
 
-    coarse, fine = tips(preset_config(preset).timestep), tips(0.001)
+    coarse, fine = tips(rung_config(rung).timestep), tips(0.001)
     worst = np.abs(coarse - fine).max()
     assert 1e-6 < worst < 0.5e-3, f"tip differs from the 1 ms reference by {worst * 1e3:.3f} mm"
 
@@ -201,7 +206,7 @@ def test_config_validation(kwargs, field):
 
 
 def test_every_element_is_named():
-    model = build_model(ROBOT, preset_config("payload"))
+    model = build_model(ROBOT, rung_config("payload"))
     for objtype, count in [(mujoco.mjtObj.mjOBJ_BODY, model.nbody), (mujoco.mjtObj.mjOBJ_JOINT, model.njnt),
                            (mujoco.mjtObj.mjOBJ_GEOM, model.ngeom), (mujoco.mjtObj.mjOBJ_ACTUATOR, model.nu),
                            (mujoco.mjtObj.mjOBJ_TENDON, model.ntendon), (mujoco.mjtObj.mjOBJ_CAMERA, model.ncam),
@@ -212,7 +217,7 @@ def test_every_element_is_named():
 
 
 def test_dm_control_environment():
-    from continuum_mj.dm_env import load
+    from continuum_mj.envs.dm_env import load
 
     env = load("default", seed=3)
     timestep = env.reset()

@@ -18,7 +18,8 @@ USE = """
 import sys, pathlib
 import numpy as np, gymnasium as gym
 import continuum_mj
-from continuum_mj.policies import load_policy, shipped_names
+from continuum_mj.policies.loading import load_policy
+from continuum_mj.policies.files import shipped_names
 home = pathlib.Path(continuum_mj.__file__).resolve()
 assert str(home).startswith(sys.argv[1]), home  # the installed copy, not the checkout
 policy = load_policy("shipped:ppo_fast")

@@ -15,7 +15,7 @@ from scipy.integrate import solve_bvp
 
 from continuum_mj import RobotSpec
 from continuum_mj.backends.mujoco_backend import MujocoBackend
-from continuum_mj.backends.mujoco_model import MujocoConfig, build_model, preset_config
+from continuum_mj.backends.mujoco_model import MujocoConfig, build_model, rung_config
 
 ROBOT = RobotSpec()
 L = ROBOT.total_length
@@ -39,17 +39,17 @@ def settled_tip(config: MujocoConfig, gravity_x: float, seconds: float = 4.0) ->
 def test_mass_and_its_first_moment_do_not_depend_on_links(extra):
     masses, moments = [], []
     for links in (1, 2, 5, 10, 20, 50):
-        config = preset_config("default", links_per_section=links, **extra)
+        config = rung_config("default", links_per_section=links, **extra)
         model = build_model(ROBOT, config)
         data = mujoco.MjData(model)
         mujoco.mj_kinematics(model, data)  # straight robot along +y
         masses.append(model.body_subtreemass[0])
         moments.append(float(model.body_mass @ data.xipos[:, 1]))
-    expected = preset_config("default", **extra).total_mass(ROBOT)
+    expected = rung_config("default", **extra).total_mass(ROBOT)
     np.testing.assert_allclose(masses, expected, rtol=1e-6)
     np.testing.assert_allclose(moments, moments[-1], rtol=1e-6)
     # The first moment of a uniform rod plus disks and payload, computed by hand.
-    config = preset_config("default", **extra)
+    config = rung_config("default", **extra)
     disks = sum(config.disk_mass * (0.1 * k + 0.1 * j / config.disks_per_section)
                 for k in range(3) for j in range(1, config.disks_per_section + 1))
     np.testing.assert_allclose(moments[0], config.line_density * L * L / 2 + disks + config.tip_mass * L,
@@ -61,7 +61,7 @@ def test_cantilever_tip_deflection_matches_euler_bernoulli():
     g = 0.6  # m/s^2 transverse: a deflection of about 1 % of L, the linear regime
     errors = {}
     for links in (2, 5, 10, 20):
-        config = preset_config("default", links_per_section=links, bending_stiffness=EI, **OPEN)
+        config = rung_config("default", links_per_section=links, bending_stiffness=EI, **OPEN)
         w = config.line_density * g
         expected = w * L**4 / (8 * EI)
         errors[links] = abs(-settled_tip(config, g)[0] - expected) / expected
@@ -73,7 +73,7 @@ def test_cantilever_tip_deflection_matches_euler_bernoulli():
 
 def test_first_bending_frequency_matches_the_cantilever():
     """omega_1 = 1.8751^2 sqrt(EI / (rho L^4)), undamped free vibration at 1 ms."""
-    config = preset_config("default", bending_stiffness=EI, damping_time=0.0, timestep=0.001, **OPEN)
+    config = rung_config("default", bending_stiffness=EI, damping_time=0.0, timestep=0.001, **OPEN)
     backend = MujocoBackend(ROBOT, config)
     m, d = backend.model, backend.data
     backend.reset(np.zeros(3))
@@ -118,7 +118,7 @@ def test_large_deflection_matches_the_elastica():
     assert -expected[0] > 0.15 * L  # a large deflection indeed
     errors = {}
     for links in (2, 5, 10, 20):
-        config = preset_config("default", links_per_section=links, bending_stiffness=EI, line_density=1e-6,
+        config = rung_config("default", links_per_section=links, bending_stiffness=EI, line_density=1e-6,
                                tip_mass=mass, damping_time=0.3, **OPEN)
         errors[links] = np.linalg.norm(settled_tip(config, g, seconds=6.0) - expected) / L
     print("\nelastica tip error / L:", {k: f"{v:.3%}" for k, v in errors.items()})
@@ -130,7 +130,7 @@ def test_tendon_friction_makes_a_hysteresis_band_of_two_friction_over_ei():
     """Quasi-static up-down ramp of the open-loop section: Coulomb friction F on the tendon
     holds the section anywhere within kappa_cmd +- F / EI."""
     friction = 0.02
-    config = preset_config("default", bending_stiffness=EI, tendon_friction=friction, **OPEN)
+    config = rung_config("default", bending_stiffness=EI, tendon_friction=friction, **OPEN)
     backend = MujocoBackend(ROBOT, config)
     backend.reset(np.zeros(3))
     up, down = [], []
@@ -154,7 +154,7 @@ def test_tendon_friction_makes_a_hysteresis_band_of_two_friction_over_ei():
 def test_actuator_lag_is_first_order():
     """A held step of the command: the applied input follows 1 - exp(-t / tau) exactly."""
     tau = 0.1
-    backend = MujocoBackend(ROBOT, preset_config("default", actuator_lag=tau, **OPEN))
+    backend = MujocoBackend(ROBOT, rung_config("default", actuator_lag=tau, **OPEN))
     backend.reset(np.zeros(3))
     target = np.array([3.0, 0.0, 0.0])
     backend.hold(np.zeros(3))
@@ -182,14 +182,14 @@ def test_actuator_lag_is_first_order():
 ])
 def test_bad_physics_values_name_the_field_and_range(kwargs, message):
     with pytest.raises(ValueError, match=message):
-        preset_config("default", **kwargs)
+        rung_config("default", **kwargs)
 
 
 def test_materials_fill_fields_and_explicit_fields_win():
-    niti = preset_config("default", material="niti_tdcr")
+    niti = rung_config("default", material="niti_tdcr")
     assert niti.bending_stiffness == pytest.approx(1.018e-2, rel=1e-3)
     assert niti.disks_per_section == 5 and niti.disk_mass == pytest.approx(2e-4)
-    stiffer = preset_config("default", material="niti_tdcr", bending_stiffness=0.05)
+    stiffer = rung_config("default", material="niti_tdcr", bending_stiffness=0.05)
     assert stiffer.bending_stiffness == 0.05 and stiffer.line_density == niti.line_density
     # The realistic rung is built on it.
-    assert preset_config("realistic").bending_stiffness == niti.bending_stiffness
+    assert rung_config("realistic").bending_stiffness == niti.bending_stiffness

@@ -8,22 +8,22 @@ import zipfile
 import numpy as np
 import pytest
 import yaml
+from conftest import PPO_TINY, cli_ok, run_cli, tiny_config
 
 from continuum_mj import RobotSpec
-from continuum_mj.baselines import JacobianController
-from continuum_mj.evaluation import EvalProtocol, EvaluationResult, evaluate_policy
-from continuum_mj.gap import run_gap, write_gap_report
-from continuum_mj.policies import load_policy, shipped_policy_dir
-from continuum_mj.training import TrainConfig, latest_checkpoint, train
+from continuum_mj.control.baselines import JacobianController
+from continuum_mj.evaluation.protocol import (
+    EvalProtocol,
+    EvaluationResult,
+    evaluate_policy,
+)
+from continuum_mj.learning.config import TrainConfig
+from continuum_mj.learning.training import latest_checkpoint, train
+from continuum_mj.policies.files import shipped_policy_dir
+from continuum_mj.policies.loading import load_policy
+from continuum_mj.reports.gap import run_gap, write_gap_report
 
-TINY = {"n_envs": 4, "learning_starts": 100, "net_arch": [32, 32], "buffer_size": 5000, "batch_size": 32,
-        "gradient_steps": 1}
 PROTOCOL = EvalProtocol(episodes=6, horizon=15)
-
-
-def tiny_config(steps=600, **fields):
-    return TrainConfig.resolve("ddpg", "fast", TINY, seed=0, total_timesteps=steps, eval_freq=300,
-                               eval_episodes=4, checkpoint_freq=200, **fields)
 
 
 @pytest.fixture(scope="module")
@@ -81,10 +81,28 @@ def test_jacobian_baseline_reaches_most_goals():
 
 
 def test_protocol_episodes_are_fixed_and_held_out():
-    starts, goals = EvalProtocol(episodes=5).episodes_for(__import__("continuum_mj").RobotSpec())
-    again = EvalProtocol(episodes=5).episodes_for(__import__("continuum_mj").RobotSpec())
+    """The same episodes every time, and none of them among training's validation episodes or the
+    episodes a training env (seeded as training seeds it, seeds 0-4) draws."""
+    from continuum_mj import RobotSpec
+    from continuum_mj.envs.vector import ContinuumReachVectorEnv
+    from continuum_mj.learning.config import VALIDATION_SEED
+
+    robot = RobotSpec()
+    starts, goals = EvalProtocol(episodes=200).episodes_for(robot)
+    again = EvalProtocol(episodes=200).episodes_for(robot)
     np.testing.assert_array_equal(starts, again[0])
     np.testing.assert_array_equal(goals, again[1])
+    _, validation = EvalProtocol(episodes=200, seed=VALIDATION_SEED).episodes_for(robot)
+    trained = []
+    for seed in range(5):
+        env = ContinuumReachVectorEnv(16, autoreset_mode="disabled")
+        for reset in range(4):
+            _, info = env.reset(seed=seed if reset == 0 else None)
+            trained.append(info["goal"])
+    seen = np.concatenate([validation, *trained])
+    assert len(seen) == 200 + 5 * 4 * 16
+    nearest = np.linalg.norm(goals[:, None, :] - seen[None, :, :], axis=-1).min(axis=1)
+    assert nearest.min() > 1e-9, "a held-out goal is also a training or validation goal"
 
 
 def test_evaluation_files_round_trip(run_dir, tmp_path):
@@ -120,17 +138,17 @@ def test_gap_report_and_figures(run_dir, tmp_path):
 
 
 def test_training_curve_figure(run_dir, tmp_path):
-    from continuum_mj import plots
+    from continuum_mj.reports import plots
 
     written = plots.training_curve(run_dir / "monitor.csv", tmp_path / "curve",
                                    validation_csv=run_dir / "evaluations.csv")
-    assert [p.suffix for p in written] == [".png", ".pdf"]
-    assert all(p.stat().st_size > 5000 for p in written)
+    assert [p.suffix for p in written] == [".png", ".pdf"]  # (so the sizes below are of two files)
+    assert min(p.stat().st_size for p in written) > 5000
 
 
 def _drawn(monkeypatch, draw):
     """The matplotlib figure ``draw`` makes, kept instead of saved."""
-    from continuum_mj import plots
+    from continuum_mj.reports import plots
 
     figures = []
     monkeypatch.setattr(plots, "save_figure", lambda fig, out: figures.append(fig) or [])
@@ -167,7 +185,7 @@ def test_gap_figure_whiskers_show_and_the_tolerance_is_named(monkeypatch):
 def test_mismatched_policy_is_a_clear_error(tmp_path):
     from stable_baselines3 import DDPG
 
-    from continuum_mj.sb3_vec import Sb3VecEnv
+    from continuum_mj.learning.sb3_vec import Sb3VecEnv
 
     paper_policy = DDPG("MlpPolicy", Sb3VecEnv(1, observation="paper"), policy_kwargs={"net_arch": [8]})
     paper_policy.save(tmp_path / "paper.zip")
@@ -193,12 +211,10 @@ def test_missing_and_corrupt_policy_files(tmp_path):
         load_policy(tmp_path / "empty.zip", trust_pickle=True)
 
 
+@pytest.mark.slow
 def test_cli_train_evaluate_gap(tmp_path):
     def cli(*args):
-        out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", *args], capture_output=True, text=True,
-                             cwd=tmp_path)
-        assert out.returncode == 0, out.stderr
-        return out.stdout
+        return cli_ok(*args, cwd=tmp_path)
 
     cli("train", "--steps", "300", "--set", "n_envs=4", "--set", "learning_starts=100", "--set", "net_arch=[16]",
         "--out", "runs", "--no-progress", "--eval-episodes", "2")
@@ -212,15 +228,15 @@ def test_cli_train_evaluate_gap(tmp_path):
 def test_model_error_is_zero_on_kinematic_and_grows_with_gravity():
     policy = JacobianController()
     errors = {}
-    for backend, preset in (("kinematic", None), ("mujoco", "default"), ("mujoco", "gravity")):
-        summary = evaluate_policy(policy, PROTOCOL, backend=backend, preset=preset).summary()
-        errors[preset] = summary["model_error_mm"]["mean"]
+    for backend, rung in (("kinematic", None), ("mujoco", "default"), ("mujoco", "gravity")):
+        summary = evaluate_policy(policy, PROTOCOL, backend=backend, rung=rung).summary()
+        errors[rung] = summary["model_error_mm"]["mean"]
     assert errors[None] < 1e-9
     assert errors["default"] < errors["gravity"]
 
 
 def test_success_is_reported_at_every_precision_tolerance():
-    from continuum_mj.evaluation import format_summary_table
+    from continuum_mj.evaluation.protocol import format_summary_table
 
     protocol = EvalProtocol(episodes=40, horizon=60)
     result = evaluate_policy(JacobianController(RobotSpec()), protocol)
@@ -237,7 +253,7 @@ def test_success_is_reported_at_every_precision_tolerance():
 
 
 def test_shipped_policies_load_by_name_and_the_precise_one_ends_on_the_goal():
-    from continuum_mj.policies import shipped_names
+    from continuum_mj.policies.files import shipped_names
 
     assert {"ddpg_fast", "ddpg_precise"} <= set(shipped_names())
     fast, precise = load_policy("shipped"), load_policy("shipped:ddpg_precise")
@@ -272,7 +288,7 @@ def test_the_shipped_robust_policy_brings_its_history_and_meets_the_realistic_ru
     assert "randomize" not in robust.env_kwargs  # evaluation runs the nominal models
     kinematic = evaluate_policy(robust.model, EvalProtocol(episodes=50), **robust.env_kwargs).summary()
     assert kinematic["success_final"]["value"] >= 0.85
-    realistic = evaluate_policy(robust.model, EvalProtocol(episodes=40), backend="mujoco", preset="realistic",
+    realistic = evaluate_policy(robust.model, EvalProtocol(episodes=40), backend="mujoco", rung="realistic",
                                 **robust.env_kwargs).summary()
     assert realistic["success_final"]["value"] >= 0.75  # where the kinematic-only DDPG scores about 64 %
 
@@ -282,14 +298,14 @@ def test_the_shipped_robust_pair_is_two_students_acting_as_one_and_meets_the_rea
     episodes a round, seeds 0 and 1): it loads by name as an ensemble of its two copied members,
     with their observation and history, and acts as their mean (measured on 500 held-out
     episodes: 94.0 % kinematic and 88.0 % on `realistic`; on these 50 and 40: 98 % and 85 %)."""
-    from continuum_mj.ensemble import Ensemble
+    from continuum_mj.policies.loading import Ensemble
 
     pair = load_policy("shipped:ppo_robust_pair")
     assert isinstance(pair.model, Ensemble) and len(pair.model.members) == 2
     assert pair.env_kwargs["history"] == {"observations": 1, "travel": 64} and pair.env_kwargs["observation"] == "precise"
     kinematic = evaluate_policy(pair.model, EvalProtocol(episodes=50), **pair.env_kwargs).summary()
     assert kinematic["success_final"]["value"] >= 0.9
-    realistic = evaluate_policy(pair.model, EvalProtocol(episodes=40), backend="mujoco", preset="realistic",
+    realistic = evaluate_policy(pair.model, EvalProtocol(episodes=40), backend="mujoco", rung="realistic",
                                 **pair.env_kwargs).summary()
     assert realistic["success_final"]["value"] >= 0.75
 
@@ -304,8 +320,7 @@ def test_the_shipped_robust_pair_is_two_students_acting_as_one_and_meets_the_rea
     ("learning_rate_schedule=cosine", "hyperparameter.learning_rate_schedule must be one of"),
 ])
 def test_train_overrides_are_checked_before_a_run_directory_exists(tmp_path, override, message):
-    result = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "train", "--set", override,
-                             "--out", str(tmp_path / "runs")], capture_output=True, text=True)
+    result = run_cli(["train", "--set", override, "--out", tmp_path / "runs"])
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], result.stderr
@@ -313,9 +328,8 @@ def test_train_overrides_are_checked_before_a_run_directory_exists(tmp_path, ove
 
 
 def test_a_linear_learning_rate_falls_from_its_start_to_zero_over_the_run(tmp_path):
-    config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "n_steps": 32, "batch_size": 32, "n_epochs": 1,
-                                                 "net_arch": [8], "learning_rate_schedule": "linear"},
-                                 seed=0, total_timesteps=256, eval_freq=10_000, eval_episodes=2)
+    config = tiny_config(256, "ppo", {**PPO_TINY, "learning_rate_schedule": "linear"}, eval_freq=10_000,
+                         eval_episodes=2, checkpoint_freq=25_000)
     model = load_policy(train(config, tmp_path, progress=False)).model
     rate = model.lr_schedule
     assert rate(1.0) == pytest.approx(1e-3) and rate(0.5) == pytest.approx(5e-4) and rate(0.0) == 0.0
@@ -336,7 +350,7 @@ def test_loading_a_policy_runs_no_code_from_the_file(tmp_path, crafted):
     import base64
     import shutil
 
-    from continuum_mj.policies import shipped_policy_dir
+    from continuum_mj.policies.files import shipped_policy_dir
 
     marker = crafted.marker
     payload = base64.b64encode(crafted.pickle()).decode()
@@ -373,7 +387,7 @@ def test_loading_a_policy_runs_no_code_from_the_file(tmp_path, crafted):
 def test_corrupt_config_and_an_existing_file_as_out_are_one_line_errors(tmp_path):
     import shutil
 
-    from continuum_mj.policies import shipped_policy_dir
+    from continuum_mj.policies.files import shipped_policy_dir
 
     run = tmp_path / "run"
     run.mkdir()
@@ -392,7 +406,7 @@ def test_corrupt_config_and_an_existing_file_as_out_are_one_line_errors(tmp_path
 def test_runs_started_together_get_their_own_directories(tmp_path):
     from concurrent.futures import ThreadPoolExecutor
 
-    from continuum_mj.training import new_run_dir
+    from continuum_mj.learning.training import new_run_dir
 
     with ThreadPoolExecutor(8) as pool:
         dirs = list(pool.map(lambda _: new_run_dir(tmp_path, "ContinuumReach-v0__ddpg__0__same-second"), range(16)))
@@ -402,9 +416,9 @@ def test_runs_started_together_get_their_own_directories(tmp_path):
 @pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
 def test_evaluation_is_bit_identical_whatever_the_batch_and_thread_count(backend):
     policy = JacobianController()
-    preset = "realistic" if backend == "mujoco" else None  # noise, latency, friction: all seeded
+    rung = "realistic" if backend == "mujoco" else None  # noise, latency, friction: all seeded
     kwargs = {} if backend == "mujoco" else {"sensing": {"tip_noise": 1.0, "latency": 1}}
-    runs = [evaluate_policy(policy, PROTOCOL, backend=backend, preset=preset, batch_size=b, threads=t, **kwargs)
+    runs = [evaluate_policy(policy, PROTOCOL, backend=backend, rung=rung, batch_size=b, threads=t, **kwargs)
             for b, t in ((None, 2), (None, 1), (4, 2), (1, 1))]
     for other in runs[1:]:
         for key in ("distance", "tip", "kappa", "kappa_cmd"):
@@ -425,9 +439,8 @@ class _Memoryless:
 def test_a_recurrent_policy_keeps_its_memory_through_each_evaluated_episode(tmp_path):
     """ppo_lstm: every episode starts from a fresh memory and keeps it to its end, whatever the
     batching (each batch's episodes start together); without the memory it acts otherwise."""
-    config = TrainConfig.resolve("ppo_lstm", "fast", {"n_envs": 2, "n_steps": 32, "batch_size": 32, "n_epochs": 1,
-                                                      "net_arch": [8], "lstm_hidden_size": 8},
-                                 seed=0, total_timesteps=64, eval_freq=10_000, eval_episodes=2)
+    config = tiny_config(64, "ppo_lstm", {**PPO_TINY, "lstm_hidden_size": 8}, eval_freq=10_000, eval_episodes=2,
+                         checkpoint_freq=25_000)
     policy = load_policy(train(config, tmp_path, progress=False))
     protocol = EvalProtocol(episodes=6, horizon=30)
     whole, ones = (evaluate_policy(policy.model, protocol, batch_size=b, **policy.env_kwargs) for b in (None, 1))
@@ -441,10 +454,9 @@ def test_a_recurrent_policy_keeps_its_memory_through_each_evaluated_episode(tmp_
 def test_init_starts_from_the_policy_and_goes_on(run_dir, tmp_path):
     """--init: the weights (and optimiser states) of the run it starts from; with no update yet
     the policy is that run's best; its algorithm and hyperparameters carry over, --set on top."""
-    from continuum_mj.training import TrainConfig
 
     config = TrainConfig.resolve_from(run_dir, {"learning_starts": 10_000}, total_timesteps=80, backend="mujoco",
-                                      mujoco_preset="friction", eval_freq=10_000, eval_episodes=2)
+                                      rung="friction", eval_freq=10_000, eval_episodes=2)
     assert config.algo == "ddpg" and config.hyperparams["net_arch"] == [32, 32]
     assert config.init_model.endswith("best_model.zip")
     tuned = train(config, tmp_path, progress=False)
@@ -462,7 +474,6 @@ def test_init_starts_from_the_policy_and_goes_on(run_dir, tmp_path):
 
 
 def test_init_refuses_what_does_not_fit(run_dir, tmp_path):
-    from continuum_mj.training import TrainConfig
 
     with pytest.raises(ValueError, match="no config.yaml beside"):
         bare = tmp_path / "bare.zip"
@@ -476,8 +487,8 @@ def test_init_refuses_what_does_not_fit(run_dir, tmp_path):
 
 
 def test_methods_table_aggregates_runs_and_counts_the_training_cost(run_dir, tmp_path):
-    from continuum_mj.methods import run_methods, training_cost, write_methods
-    from continuum_mj.training import TrainConfig
+    from continuum_mj.policies.files import training_cost
+    from continuum_mj.reports.methods import run_methods, write_methods
 
     tuned = train(TrainConfig.resolve_from(run_dir, {"learning_starts": 40}, total_timesteps=80, backend="mujoco",
                                            eval_freq=40, eval_episodes=2), tmp_path / "runs", progress=False)
@@ -500,7 +511,13 @@ def test_methods_table_aggregates_runs_and_counts_the_training_cost(run_dir, tmp
 
 
 def test_methods_are_added_to_a_table_only_under_its_protocol_rungs_and_overrides(run_dir, tmp_path):
-    from continuum_mj.methods import add_methods, check_addable, conditions, run_methods, write_methods
+    from continuum_mj.reports.methods import (
+        add_methods,
+        check_addable,
+        conditions,
+        run_methods,
+        write_methods,
+    )
 
     protocol = EvalProtocol(episodes=4, horizon=10)
     first = run_methods({"a": [str(run_dir)], "b": [str(run_dir)]}, ("default",), protocol, cache=tmp_path / "light")
@@ -540,7 +557,6 @@ def test_methods_are_added_to_a_table_only_under_its_protocol_rungs_and_override
 
 
 def test_critic_warmup_keeps_the_actor_fixed_while_the_critic_learns(run_dir, tmp_path):
-    from continuum_mj.training import TrainConfig
 
     config = TrainConfig.resolve_from(run_dir, {"learning_starts": 20, "critic_warmup": 10_000}, total_timesteps=120,
                                       eval_freq=10_000, eval_episodes=2)

@@ -5,9 +5,13 @@ import pytest
 
 from continuum_mj import RobotSpec, kinematics
 from continuum_mj.backends.batched import KinematicBatch
-from continuum_mj.envs import ContinuumReachEnv
-from continuum_mj.randomization import Randomization, draw, uniforms_per_episode
-from continuum_mj.vector_env import ContinuumReachVectorEnv
+from continuum_mj.backends.randomization import (
+    Randomization,
+    draw,
+    uniforms_per_episode,
+)
+from continuum_mj.envs.env import ContinuumReachEnv
+from continuum_mj.envs.vector import ContinuumReachVectorEnv
 
 FULL = {"actuator_lag": [0.0, 0.15], "rate_gain": [0.8, 1.2], "kappa_offset": [-1.0, 1.0], "backlash": [0.0, 4.0],
         "length_error": [-0.02, 0.02], "tip_noise": [0.0, 1.5], "latency": [0, 2], "commanded_curvature": 0.5}

@@ -5,8 +5,9 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from continuum_mj.baselines import JacobianController
-from continuum_mj.rendering import GHOST_RGBA, GOAL_RGBA, SceneRenderer, episode_frames, write_video
+from continuum_mj.control.baselines import JacobianController
+from continuum_mj.render.episodes import episode_frames
+from continuum_mj.render.scene import GHOST_RGBA, GOAL_RGBA, SceneRenderer, write_video
 
 START = np.array([2.0, 1.0, 0.0])
 GOAL = np.array([-0.12, 0.22])
@@ -29,7 +30,7 @@ def renderer():
 @pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
 def test_episode_video_frames_size_motion_and_colours(renderer, backend, tmp_path):
     frames = episode_frames(JacobianController(), renderer, START, GOAL, backend=backend,
-                            preset="default", horizon=6, frames_per_step=3)
+                            rung="default", horizon=6, frames_per_step=3)
     assert len(frames) == 1 + 6 * 3
     assert frames[0].shape == (240, 320, 3)
     assert all(not np.array_equal(a, b) for a, b in zip(frames[:-1], frames[1:]))  # the robot moves
@@ -82,7 +83,7 @@ def test_cli_render_side_by_side(tmp_path):
 
     from stable_baselines3 import DDPG
 
-    from continuum_mj.sb3_vec import Sb3VecEnv
+    from continuum_mj.learning.sb3_vec import Sb3VecEnv
 
     DDPG("MlpPolicy", Sb3VecEnv(1), policy_kwargs={"net_arch": [8]}).save(tmp_path / "p.zip")
     out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", "render", str(tmp_path / "p.zip"),
@@ -96,20 +97,31 @@ def test_cli_render_side_by_side(tmp_path):
     assert frames.shape[0] == 1 + 3 * 2 and frames.shape[1:3] == (120, 320)
 
 
-def test_no_gl_is_one_clear_message():
+# A machine without OSMesa (its library made unfindable, so the test cannot skip where it is
+# installed) and a MUJOCO_GL that names no backend: in both, everything but rendering works and
+# rendering says in one message what is wrong and what to install.
+NO_OSMESA = ("import ctypes.util\n_find = ctypes.util.find_library\n"
+             "ctypes.util.find_library = lambda name: None if name == 'OSMesa' else _find(name)\n")
+
+
+@pytest.mark.parametrize("gl, prelude, problem", [
+    ("osmesa", NO_OSMESA, "libOSMesa was not found"),
+    ("nonsense", "", "MUJOCO_GL=nonsense is not one of"),
+])
+def test_no_gl_is_one_clear_message(gl, prelude, problem):
+    import os
     import subprocess
     import sys
 
-    # Everything but rendering still works; rendering says what to install.
-    code = ("import gymnasium as gym, continuum_mj\n"
-            "gym.make('ContinuumReach-v0', backend='mujoco').reset(seed=0)\n"
-            "from continuum_mj.rendering import SceneRenderer\n"
-            "try:\n    SceneRenderer()\nexcept Exception as e:\n    print(type(e).__name__, e)\n")
-    env = {**__import__("os").environ, "MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "osmesa"}
+    code = prelude + ("import gymnasium as gym, continuum_mj\n"
+                      "gym.make('ContinuumReach-v0', backend='mujoco').reset(seed=0)\n"
+                      "from continuum_mj.render.scene import SceneRenderer\n"
+                      "try:\n    SceneRenderer()\nexcept Exception as e:\n    print(type(e).__name__, e)\n")
+    env = {**os.environ, "MUJOCO_GL": gl, "PYOPENGL_PLATFORM": gl}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
-    if "RenderingUnavailable" not in out.stdout:
-        pytest.skip("this machine has OSMesa, so there is no failure to report")
-    assert "apt-get install" in out.stdout and "libOSMesa was not found" in out.stdout
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith("RenderingUnavailable"), out.stdout
+    assert "apt-get install" in out.stdout and problem in out.stdout
     assert "Traceback" not in out.stderr
 
 
@@ -135,7 +147,7 @@ def test_every_overlay_has_its_key_and_the_ghost_is_slighter_than_the_robot(rend
 
 
 def test_a_video_is_checked_after_it_is_written(tmp_path):
-    from continuum_mj.rendering import check_video
+    from continuum_mj.render.scene import check_video
 
     frames = [np.full((48, 64, 3), v, np.uint8) for v in (0, 128, 255)]
     for suffix in (".mp4", ".gif"):

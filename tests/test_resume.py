@@ -6,17 +6,16 @@ import json
 import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
 import torch
+from conftest import TINY, tiny_config
 from stable_baselines3.common.callbacks import BaseCallback
 
-from continuum_mj.policies import load_policy
-from continuum_mj.training import TrainConfig, latest_checkpoint, train
-
-TINY = {"n_envs": 4, "learning_starts": 100, "net_arch": [32, 32], "buffer_size": 5000, "batch_size": 32,
-        "gradient_steps": 1}
+from continuum_mj.learning.training import latest_checkpoint, train
+from continuum_mj.policies.loading import load_policy
 
 
 class StopAt(BaseCallback):
@@ -33,8 +32,7 @@ class StopAt(BaseCallback):
 
 
 def _config(algo, preset, overrides, steps=600):
-    return TrainConfig.resolve(algo, preset, overrides, seed=3, total_timesteps=steps, eval_freq=300,
-                               eval_episodes=4, checkpoint_freq=200)
+    return tiny_config(steps, algo, overrides, preset, seed=3)
 
 
 def _weights(run):
@@ -96,16 +94,16 @@ def test_resume_needs_a_run_directory(tmp_path):
         train(None, resume=tmp_path, progress=False)
 
 
-@pytest.mark.parametrize("backend,preset,randomize", [
+@pytest.mark.parametrize("backend,rung,randomize", [
     ("kinematic", None, None), ("mujoco", "realistic", None),
     ("kinematic", None, {"backlash": [0.0, 4.0], "actuator_lag": [0.0, 0.15], "latency": [0, 2]})])
-def test_an_env_state_continues_bit_for_bit_in_a_fresh_env(backend, preset, randomize):
+def test_an_env_state_continues_bit_for_bit_in_a_fresh_env(backend, rung, randomize):
     """The checkpointed env state: a fresh env set to it steps exactly as the original goes on
     (robots, goals, episode clocks and autoresets, goal generators, sensor noise and latency)."""
-    from continuum_mj.sb3_vec import Sb3VecEnv
     from continuum_mj.io import _from_plain, _to_plain
+    from continuum_mj.learning.sb3_vec import Sb3VecEnv
 
-    kwargs = dict(backend=backend, preset=preset, max_episode_steps=7, randomize=randomize,
+    kwargs = dict(backend=backend, rung=rung, max_episode_steps=7, randomize=randomize,
                   sensing={"tip_noise": 0.5, "latency": 1})
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (40, 3, 3))
@@ -158,7 +156,7 @@ def _temporaries(folder):
 
 def _check_file(path):
     """Complete and valid, by kind."""
-    from continuum_mj.evaluation import EvaluationResult
+    from continuum_mj.evaluation.protocol import EvaluationResult
     from continuum_mj.io import read_state
 
     if path.suffix == ".json":
@@ -198,6 +196,7 @@ def _check_file(path):
         raise AssertionError(f"unexpected output {path}")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", ["evaluate", "gap", "render"])
 def test_a_killed_command_leaves_its_outputs_absent_or_complete(tmp_path, command):
     out = tmp_path / "out"
@@ -221,14 +220,17 @@ def test_a_killed_command_leaves_its_outputs_absent_or_complete(tmp_path, comman
     assert not _temporaries(out)  # the killed writers' temporaries are cleaned up
 
 
+@pytest.mark.slow
 def test_a_training_killed_again_and_again_resumes_to_the_uninterrupted_run(tmp_path):
     from continuum_mj.io import read_state
 
+    began = time.perf_counter()
     assert subprocess.run(CLI + TRAIN + ["--out", str(tmp_path / "whole")], capture_output=True).returncode == 0
+    took = time.perf_counter() - began  # the kills fall at shares of it: as busy a machine, as far in
     (whole,) = (tmp_path / "whole").iterdir()
     runs = tmp_path / "cut"
     kills, resumed_from = 0, []
-    for delay in np.random.default_rng(3).uniform(2.5, 5.0, 4):
+    for delay in np.random.default_rng(3).uniform(0.45, 0.85, 4) * took:
         started = sorted(runs.iterdir()) if runs.exists() else []
         if started and latest_checkpoint(started[0]) is not None:
             resumed_from.append(int(latest_checkpoint(started[0]).stem.split("_")[1]))

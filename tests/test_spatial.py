@@ -12,8 +12,9 @@ import scipy.linalg
 import continuum_mj  # noqa: F401  (registers the env ids)
 from continuum_mj import RobotSpec, kinematics
 from continuum_mj.backends.mujoco_backend import MujocoBackend
-from continuum_mj.backends.mujoco_model import PRESETS, preset_config
+from continuum_mj.backends.mujoco_model import rung_config
 from continuum_mj.kinematics import planar, spatial
+from continuum_mj.ladder import NAMES as RUNG_NAMES
 
 SPATIAL = RobotSpec(spatial=True)
 LENGTHS = np.array([0.1, 0.12, 0.08])
@@ -123,7 +124,7 @@ def test_spec_sizes_and_bad_input():
 
 # -- the MuJoCo chain ------------------------------------------------------------------
 def static_tip_errors(links: int, shapes: np.ndarray, joints: str = "alternating") -> np.ndarray:
-    backend = MujocoBackend(SPATIAL, preset_config("default", links_per_section=links, spatial_joints=joints))
+    backend = MujocoBackend(SPATIAL, rung_config("default", links_per_section=links, spatial_joints=joints))
     errors = []
     for kappa in shapes:
         backend.reset(kappa)
@@ -153,7 +154,7 @@ def test_hinge_arrangements_trade_accuracy_for_joints(rng):
                                      for joints in ("fixed", "alternating", "symmetric"))
     assert fixed.max() > 5 * alternating.max()
     assert symmetric.max() < 0.5e-3 and symmetric.mean() < 0.6 * alternating.mean()
-    assert MujocoBackend(SPATIAL, preset_config("default", spatial_joints="symmetric")).model.nv == 99
+    assert MujocoBackend(SPATIAL, rung_config("default", spatial_joints="symmetric")).model.nv == 99
 
 
 def test_mujoco_holds_a_commanded_shape(rng):
@@ -168,7 +169,7 @@ def test_mujoco_holds_a_commanded_shape(rng):
 
 
 def test_mujoco_jacobian_agrees_with_closed_form(rng):
-    backend = MujocoBackend(SPATIAL, preset_config("default", links_per_section=40))
+    backend = MujocoBackend(SPATIAL, rung_config("default", links_per_section=40))
     m, d = backend.model, backend.data
     jacp = np.zeros((3, m.nv))
     for kappa in random_shapes(rng, 10):
@@ -191,9 +192,9 @@ def test_in_plane_commands_move_the_spatial_chain_as_the_planar_one(rng):
     assert abs(bent.tip_position[2]) < 1e-12
 
 
-@pytest.mark.parametrize("preset", PRESETS)
-def test_every_ladder_rung_builds_and_runs_on_the_spatial_robot(preset, rng):
-    backend = MujocoBackend(SPATIAL, preset, raise_on_failure=True)
+@pytest.mark.parametrize("rung", RUNG_NAMES)
+def test_every_ladder_rung_builds_and_runs_on_the_spatial_robot(rung, rng):
+    backend = MujocoBackend(SPATIAL, rung, raise_on_failure=True)
     backend.reset(rng.uniform(-4, 16, 6))
     for action in rng.uniform(-1, 1, (20, 6)):
         backend.step(action)
@@ -223,8 +224,8 @@ def test_reach3d_refuses_the_planar_robot():
 
 
 def test_randomised_spatial_robots_are_the_same_on_the_single_and_the_vectorised_env():
-    from continuum_mj.randomization import draw, uniforms_per_episode
-    from continuum_mj.vector_env import ContinuumVectorEnv
+    from continuum_mj.backends.randomization import draw, uniforms_per_episode
+    from continuum_mj.envs.vector import ContinuumVectorEnv
 
     randomize = {"rate_gain": [0.8, 1.2], "kappa_offset": [-1, 1], "backlash": [0, 2], "length_error": [-0.03, 0.03],
                  "actuator_lag": [0, 0.1], "tip_noise": [0, 1], "latency": [0, 1]}
@@ -248,8 +249,8 @@ def test_randomised_spatial_robots_are_the_same_on_the_single_and_the_vectorised
 
 
 def test_jacobian_baseline_reaches_in_3d():
-    from continuum_mj.baselines import JacobianController
-    from continuum_mj.evaluation import EvalProtocol, evaluate_policy
+    from continuum_mj.control.baselines import JacobianController
+    from continuum_mj.evaluation.protocol import EvalProtocol, evaluate_policy
 
     result = evaluate_policy(JacobianController(SPATIAL), EvalProtocol(episodes=50), task="reach3d")
     assert result.tip.shape[-1] == 3
@@ -257,8 +258,9 @@ def test_jacobian_baseline_reaches_in_3d():
 
 
 def test_render_draws_the_3d_scene_in_perspective():
-    from continuum_mj.baselines import JacobianController
-    from continuum_mj.rendering import GHOST_RGBA, GOAL_RGBA, SceneRenderer, episode_frames
+    from continuum_mj.control.baselines import JacobianController
+    from continuum_mj.render.episodes import episode_frames
+    from continuum_mj.render.scene import GHOST_RGBA, GOAL_RGBA, SceneRenderer
 
     def pixels(image, rgba, tolerance=40):
         return int((np.abs(image.astype(int) - np.array(rgba[:3]) * 255).max(axis=-1) < tolerance).sum())
@@ -266,7 +268,7 @@ def test_render_draws_the_3d_scene_in_perspective():
     renderer = SceneRenderer(SPATIAL, width=480, height=360)
     goal = spatial.forward(np.array([6, 2, 4, 3, 5, -2.0]), SPATIAL.lengths_array)
     frames = episode_frames(JacobianController(SPATIAL), renderer, np.zeros(6), goal, backend="mujoco",
-                            preset="default", horizon=4, frames_per_step=2, env_kwargs={"task": "reach3d"})
+                            rung="default", horizon=4, frames_per_step=2, env_kwargs={"task": "reach3d"})
     assert len(frames) == 9 and frames[0].shape == (360, 480, 3)
     assert all(not np.array_equal(a, b) for a, b in zip(frames[:-1], frames[1:]))  # the robot moves
     assert pixels(frames[-1], GOAL_RGBA) > 5 and pixels(frames[-1], GHOST_RGBA, 45) > 20

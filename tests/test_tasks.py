@@ -5,15 +5,24 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import cli_ok
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import continuum_mj
 from continuum_mj import kinematics
-from continuum_mj.baselines import JacobianController
-from continuum_mj.evaluation import EvalProtocol, EvaluationResult, evaluate_policy
+from continuum_mj.control.baselines import JacobianController
+from continuum_mj.evaluation.protocol import (
+    EvalProtocol,
+    EvaluationResult,
+    evaluate_policy,
+)
 from continuum_mj.tasks import ENV_IDS, ObstaclesTask, PoseTask, TrackTask, make_task
-from continuum_mj.tasks.obstacles import COLLISION_PENALTY, WITNESS_SHARE, segment_distance
+from continuum_mj.tasks.obstacles import (
+    COLLISION_PENALTY,
+    WITNESS_SHARE,
+    segment_distance,
+)
 from continuum_mj.tasks.track import RATE_MARGIN, SPEED, START_SPREAD, WARMUP_STEPS
 
 LENGTHS = np.full(3, 0.1)
@@ -24,7 +33,7 @@ def test_every_task_is_registered_on_the_one_generic_env():
                                          "ContinuumObstacles-v0", "ContinuumReach3D-v0"}
     for env_id, task in ENV_IDS.items():
         spec = gym.spec(env_id)
-        assert spec.entry_point == "continuum_mj.envs:ContinuumEnv" and spec.kwargs["task"] == task
+        assert spec.entry_point == "continuum_mj.envs.env:ContinuumEnv" and spec.kwargs["task"] == task
         assert spec.max_episode_steps == 200
 
 
@@ -342,20 +351,15 @@ def test_evaluation_keeps_the_task_and_its_records(tmp_path):
 
 
 # -- every command per task id ----------------------------------------------------------------------
-def _cli(cwd, *args, timeout=600):
-    import subprocess
-    import sys
-
-    out = subprocess.run([sys.executable, "-m", "continuum_mj.cli", *args], capture_output=True, text=True,
-                         cwd=cwd, timeout=timeout)
-    assert out.returncode == 0, out.stderr
-    return out.stdout
+def _cli(cwd, *args):
+    return cli_ok(*args, cwd=cwd)
 
 
 PPO_TINY = ["--algo", "ppo", "--set", "n_envs=4", "--set", "n_steps=64", "--set", "batch_size=64",
             "--set", "net_arch=[16]", "--set", "n_epochs=1"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("env_id", ["ContinuumPose-v0", "ContinuumTrack-v0", "ContinuumReach3D-v0"])
 def test_train_evaluate_gap_and_render_run_per_task_id(env_id, tmp_path):
     _cli(tmp_path, "train", "--env", env_id, "--steps", "256", *PPO_TINY, "--out", "runs", "--no-progress",
@@ -376,10 +380,10 @@ def test_train_evaluate_gap_and_render_run_per_task_id(env_id, tmp_path):
     assert len(list((run / "videos").glob("*.gif"))) == 1
 
 
+@pytest.mark.slow
 def test_the_benchmark_runs_on_another_task(tmp_path):
     text = _cli(tmp_path, "benchmark", "--env", "ContinuumTrack-v0", "--algos", "ppo", "--seeds", "1", "--steps", "256",
-                *PPO_TINY[2:], "--episodes", "5", "--rungs", "default", "--workers", "2", "--out", "bench",
-                timeout=900)
+                *PPO_TINY[2:], "--episodes", "5", "--rungs", "default", "--workers", "2", "--out", "bench")
     assert "| jacobian |" in text and "| dls_nullspace |" in text and "tracking error mean mm" in text
     import json
 
@@ -390,7 +394,7 @@ def test_the_benchmark_runs_on_another_task(tmp_path):
 
 
 def test_a_baseline_that_does_not_apply_to_the_task_is_one_line():
-    from continuum_mj.leaderboard import plan_trials
+    from continuum_mj.reports.leaderboard import plan_trials
 
     with pytest.raises(ValueError, match="baseline 'oracle' does not apply to ContinuumPose-v0"):
         plan_trials(["ppo"], 1, baselines=["oracle"], env_id="ContinuumPose-v0")
@@ -400,7 +404,7 @@ def test_a_baseline_that_does_not_apply_to_the_task_is_one_line():
                                           ("ppo_obstacles", "ContinuumObstacles-v0"),
                                           ("ppo_reach3d", "ContinuumReach3D-v0")])
 def test_each_task_ships_a_policy_that_loads_without_pickle_and_does_its_task(name, env_id):
-    from continuum_mj.policies import load_policy
+    from continuum_mj.policies.loading import load_policy
 
     policy = load_policy(f"shipped:{name}")
     assert policy.config["env_id"] == env_id and policy.env_kwargs["task"] == ENV_IDS[env_id]

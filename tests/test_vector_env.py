@@ -4,8 +4,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from continuum_mj.sb3_vec import Sb3VecEnv
-from continuum_mj.vector_env import ContinuumReachVectorEnv
+from continuum_mj.envs.vector import ContinuumReachVectorEnv
+from continuum_mj.learning.sb3_vec import Sb3VecEnv
 
 KEYS = ("tip", "goal", "kappa", "kappa_cmd", "distance", "is_success", "reward_distance")
 
@@ -44,7 +44,7 @@ def test_matches_single_envs_step_by_step_with_autoreset(env_id, backend, horizo
     n = 3
     kwargs = dict(backend=backend, terminate_on_success=False)
     if backend == "mujoco":
-        kwargs["preset"] = "default"
+        kwargs["rung"] = "default"
     vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=horizon,
                        **kwargs).unwrapped
     singles = [gym.make(env_id, max_episode_steps=horizon, **kwargs) for _ in range(n)]

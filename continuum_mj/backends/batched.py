@@ -19,9 +19,13 @@ from typing import Any
 
 import mujoco
 import numpy as np
+from mujoco import rollout
 
 from continuum_mj import kinematics
 from continuum_mj.backends.base import CommandIntegrator, planar_only
+from continuum_mj.backends.mujoco_backend import MujocoBackend
+from continuum_mj.backends.mujoco_model import build_model, config_from
+from continuum_mj.backends.plant import Plant
 from continuum_mj.spec import RobotSpec
 
 
@@ -49,14 +53,12 @@ class KinematicBatch:
     With ``plant=True`` each robot is a randomised one (`continuum_mj.backends.plant`):
     ``kappa_cmd`` is the command the policy integrated, ``kappa`` the shape the plant took,
     the tip that shape's with the robot's own section lengths; `reset` then takes each
-    robot's drawn parameters (`continuum_mj.randomization.draw`).
+    robot's drawn parameters (`continuum_mj.backends.randomization.draw`).
     """
 
     name = "kinematic"
 
     def __init__(self, spec: RobotSpec, num_robots: int, plant: bool = False):
-        from continuum_mj.backends.plant import Plant
-
         self.spec = spec
         self.num_robots = int(num_robots)
         self._integrator = CommandIntegrator(spec)
@@ -166,11 +168,6 @@ class MujocoBatch:
     _STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
     def __init__(self, spec: RobotSpec, num_robots: int, config: Any = None, threads: int | None = None):
-        from mujoco import rollout
-
-        from continuum_mj.backends.mujoco_backend import MujocoBackend
-        from continuum_mj.backends.mujoco_model import build_model, config_from
-
         self.spec = spec
         self.num_robots = int(num_robots)
         self.config = config_from(config)

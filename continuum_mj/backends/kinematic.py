@@ -6,6 +6,12 @@ import numpy as np
 
 from continuum_mj import kinematics
 from continuum_mj.backends.base import CommandIntegrator, check_kappa_rate, planar_only
+from continuum_mj.backends.batched import KinematicBatch
+from continuum_mj.backends.randomization import (
+    Randomization,
+    draw,
+    uniforms_per_episode,
+)
 from continuum_mj.spec import RobotSpec
 
 
@@ -86,14 +92,11 @@ class KinematicBackend:
 
 
 class RandomizedKinematic(KinematicBackend):
-    """The single env's randomised robot (`continuum_mj.randomization`): a `KinematicBatch` of
+    """The single env's randomised robot (`continuum_mj.backends.randomization`): a `KinematicBatch` of
     one with a plant behind the one-robot contract, so the single and the vectorised env share
     one plant.  ``kappa`` is the shape the plant took, ``kappa_cmd`` the policy's command."""
 
     def __init__(self, spec: RobotSpec | None = None):
-        from continuum_mj.backends.batched import KinematicBatch
-        from continuum_mj.randomization import Randomization, draw, uniforms_per_episode
-
         spec = spec or RobotSpec()
         self.batch = KinematicBatch(spec, 1, plant=True)
         # Until the env gives a robot its parameters: the nominal robot.

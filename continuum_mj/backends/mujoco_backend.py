@@ -8,8 +8,13 @@ import mujoco
 import numpy as np
 
 from continuum_mj.backends.base import CommandIntegrator, check_kappa_rate, planar_only
+from continuum_mj.backends.mujoco_model import (
+    JointLayout,
+    MujocoConfig,
+    build_model,
+    config_from,
+)
 from continuum_mj.kinematics.planar import checked_points
-from continuum_mj.backends.mujoco_model import JointLayout, MujocoConfig, build_model, config_from
 from continuum_mj.spec import RobotSpec
 
 # Warnings that mean the simulation state can no longer be trusted.
@@ -121,7 +126,7 @@ class MujocoBackend:
     def hold(self, kappa) -> None:
         """Command ``kappa`` at once (a step, past the rate limit), keeping the present shape.
 
-        For static studies (`continuum_mj.reachability`): the next `step` calls with zero
+        For static studies (`continuum_mj.control.reachability`): the next `step` calls with zero
         rate let the robot settle under the new command."""
         kappa = self.spec.check_kappa(kappa)
         self._kappa_cmd = kappa

@@ -27,7 +27,7 @@ Every modelling choice is recorded in ``assets/README.md``; in short:
   with kappa_meas = tendon length / l (feed-forward of the elastic moment plus
   PD feedback on the measured section curvature).  Unloaded, the equilibrium
   is exactly the commanded constant-curvature shape.  ``joint`` actuation (the
-  ``ideal`` preset): a stiff position servo on every hinge, target = the
+  ``ideal`` rung): a stiff position servo on every hinge, target = the
   hinge's share of the commanded curvature.
 * The spatial robot (``RobotSpec(spatial=True)``): every hinge above is a pair
   of orthogonal hinges at the same point, about the body's z axis (u_z, the
@@ -53,9 +53,9 @@ import mujoco
 import numpy as np
 
 from continuum_mj.backends.materials import MATERIALS, expand_material
-from continuum_mj.ladder import LADDER, rung
-from continuum_mj.validation import check_field
+from continuum_mj.ladder import Rung, as_rung
 from continuum_mj.spec import RobotSpec
+from continuum_mj.validation import check_field
 
 GRAVITY = 9.81
 NOSLIP_ITERATIONS = 20
@@ -156,7 +156,7 @@ class MujocoConfig:
             hinge point's bending about z and x is split into hinges (module docstring).
 
     ``material=`` (a name from `continuum_mj.backends.materials.MATERIALS`) is
-    accepted by `config_from` / `preset_config` and fills in the material's
+    accepted by `config_from` / `rung_config` and fills in the material's
     fields.  Every field is checked on construction (type and range); a bad
     value raises one ValueError naming the field and its allowed range.
     """
@@ -223,14 +223,10 @@ class MujocoConfig:
         return self.from_fields({**self.to_dict(), **expand_material(changes)})
 
 
-# The fidelity presets are the rungs of the gap ladder (`continuum_mj.ladder`), in order.
-PRESETS: dict[str, dict[str, Any]] = {r.name: dict(r.physics) for r in LADDER}
-PRESET_DOCS = {r.name: r.doc for r in LADDER}
-
-
-def preset_config(name: str = "default", **overrides: Any) -> MujocoConfig:
-    """The named fidelity preset, with any field overridden (``material=`` expands first)."""
-    base = expand_material(dict(rung(name).physics))
+def rung_config(rung: Rung | str | None = None, **overrides: Any) -> MujocoConfig:
+    """The physics of a rung of the gap ladder (`continuum_mj.ladder`: a name, a `Rung`, None for
+    ``default``), with any field overridden (``material=`` expands first)."""
+    base = expand_material(dict(as_rung(rung).physics))
     return MujocoConfig.from_fields({**base, **expand_material(overrides)})
 
 
@@ -536,12 +532,9 @@ def build_model(robot: RobotSpec | None = None, config: MujocoConfig | None = No
     return build_model_spec(robot, config).compile()
 
 
-def config_from(preset: str | MujocoConfig | Mapping[str, Any] | None, **overrides: Any) -> MujocoConfig:
-    """A MujocoConfig from a preset name, a mapping of fields, or a config."""
-    if preset is None:
-        return preset_config("default", **overrides)
-    if isinstance(preset, MujocoConfig):
-        return preset.replace(**overrides) if overrides else preset
-    if isinstance(preset, str):
-        return preset_config(preset, **overrides)
-    return MujocoConfig.from_fields({**expand_material(dict(preset)), **expand_material(overrides)})
+def config_from(rung: Rung | str | MujocoConfig | Mapping[str, Any] | None, **overrides: Any) -> MujocoConfig:
+    """A MujocoConfig from a rung (its name, a `Rung`, None for ``default``), a mapping of fields,
+    or a config, with ``overrides`` on top."""
+    if isinstance(rung, MujocoConfig):
+        return rung.replace(**overrides) if overrides else rung
+    return rung_config(rung, **overrides)

@@ -2,7 +2,7 @@
 
 `Plant` keeps, for B robots and N sections (sections-first, (N, B), the layout of
 `KinematicBatch`; on the spatial robot one row per curvature component, 2N), what lies between the command the policy integrates and the shape the
-robot takes (`continuum_mj.randomization` lists the effects and their ranges):
+robot takes (`continuum_mj.backends.randomization` lists the effects and their ranges):
 
     plant command  p <- clip(p + rate_gain * rate * dt, limits)       (the rate limit still holds)
     target         t  = clip(p + kappa_offset, limits)
@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from continuum_mj.backends.base import CommandIntegrator
-from continuum_mj.friction_band import lag_factor, play_step
+from continuum_mj.backends.friction_band import lag_factor, play_step
 from continuum_mj.spec import RobotSpec
 
 

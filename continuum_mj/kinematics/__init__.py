@@ -22,8 +22,16 @@ The planar names stay importable from here (``kinematics.forward`` is the planar
 from __future__ import annotations
 
 from continuum_mj.kinematics import planar, spatial
-from continuum_mj.kinematics.planar import (backbone, forward, forward_columns, forward_one, jacobian,
-                                            section_ends, sinc, sinc_derivative)
+from continuum_mj.kinematics.planar import (
+    backbone,
+    forward,
+    forward_columns,
+    forward_one,
+    jacobian,
+    section_ends,
+    sinc,
+    sinc_derivative,
+)
 from continuum_mj.kinematics.solve import inverse, refine
 
 

@@ -30,8 +30,8 @@ from __future__ import annotations
 
 import math
 import os
-from typing import NamedTuple
 from concurrent.futures import ThreadPoolExecutor
+from typing import NamedTuple
 
 import numpy as np
 
@@ -170,7 +170,7 @@ def forward_columns(kappa_cols: np.ndarray, lengths, *, angle: bool = True) -> n
 
     The layout batched backends keep their state in: every row is contiguous,
     so nothing is transposed per step.  ``lengths`` is (N,), or (N, B): each robot its own
-    section lengths (a randomised robot, `continuum_mj.randomization`).
+    section lengths (a randomised robot, `continuum_mj.backends.randomization`).
     """
     kappa_cols = np.asarray(kappa_cols, dtype=np.float64)
     if kappa_cols.ndim != 2:

@@ -10,7 +10,7 @@ env id                     task       what the tip must do
 ``ContinuumReach3D-v0``    reach3d    reach a goal point in 3-D (the spatial robot)
 =========================  =========  ==============================================
 
-Every env id is the one generic env (`continuum_mj.envs.ContinuumEnv`) and its
+Every env id is the one generic env (`continuum_mj.envs.env.ContinuumEnv`) and its
 vectorised twin over its task; a new task is a new module here and a line in
 `TASKS`, nothing else (training, evaluation, the gap ladder, rendering and the
 benchmark read everything from the task).
@@ -18,6 +18,7 @@ benchmark read everything from the task).
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, Mapping
 
 from continuum_mj.spec import RobotSpec
@@ -49,8 +50,6 @@ def reach_task(spec: RobotSpec | None = None, **fields: Any) -> Task:
 
 def own_fields(task: str) -> set[str]:
     """The task's own fields (its ``task_options``), beyond the shared ones."""
-    import dataclasses
-
     cls = TASKS[task_name(task)]
     return {f.name for f in dataclasses.fields(cls)} - {f.name for f in dataclasses.fields(Task)}
 

@@ -35,7 +35,6 @@ New tasks live beside this module and are registered in `continuum_mj.tasks`.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 import warnings
 from typing import Any, ClassVar
@@ -43,6 +42,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from continuum_mj import kinematics
+from continuum_mj.defaults import TOLERANCE
 from continuum_mj.spec import RobotSpec
 from continuum_mj.validation import check_tolerance, unit_warnings
 
@@ -97,7 +97,7 @@ class Task:
     spec: RobotSpec = dataclasses.field(default_factory=RobotSpec)
     observation: str = "default"
     reward: str = "distance"
-    tolerance: float = 0.01
+    tolerance: float = TOLERANCE
 
     name: ClassVar[str] = ""
     env_id: ClassVar[str] = ""
@@ -137,16 +137,12 @@ class Task:
         for line in unit_warnings(self.spec, tolerance=self.tolerance):
             warnings.warn(line, stacklevel=2)
 
-    @functools.cached_property
+    @property
     def point(self):
         """The reach task with this task's modes: the observation of (tip, a target point,
-        curvatures) and the point rewards that tasks with a point to reach build on."""
-        from continuum_mj.tasks import reach_task
-        from continuum_mj.tasks.reach import ReachTask
-
-        if isinstance(self, ReachTask):
-            return self
-        return reach_task(self.spec, observation=self.observation, reward=self.reward, tolerance=self.tolerance)
+        curvatures) and the point rewards that tasks with a point to reach build on.  A reach
+        task is its own; the other point tasks set theirs to `continuum_mj.tasks.reach.point_of`."""
+        return self
 
     # -- the episode -----------------------------------------------------
     @property
@@ -229,7 +225,7 @@ class Task:
         ``tip`` (..., 2) m, ``goal`` the goal rows, ``kappa`` / ``kappa_cmd`` (..., N) 1/m;
         ``angle`` (...) rad the tip angle (passed when ``needs_angle``); ``elapsed`` (...) the
         control steps since the episode began; ``sensed`` the (tip, curvatures) a sensor model
-        shows the policy (`continuum_mj.sensing`): the observation is built from them, while the
+        shows the policy (`continuum_mj.envs.sensing`): the observation is built from them, while the
         reward and ``info`` keep the true values.
         """
         raise NotImplementedError
@@ -237,7 +233,7 @@ class Task:
     def servo(self, observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(curvatures (..., N), error (..., E), Jacobian (..., E, N)) from an observation: the
         error a resolved-rate controller drives to zero and d(tip)/d(kappa) of its components
-        (the classical baselines, `continuum_mj.baselines`, read the observation through this)."""
+        (the classical baselines, `continuum_mj.control.baselines`, read the observation through this)."""
         raise NotImplementedError(f"the {self.name} task has no resolved-rate error")
 
     def shaped_error(self, distance, scale: float):

@@ -41,9 +41,14 @@ import functools
 from typing import ClassVar
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from continuum_mj import kinematics
+from continuum_mj.backends.mujoco_model import MujocoConfig
+from continuum_mj.defaults import HORIZON
+from continuum_mj.seeding import noise_seed
 from continuum_mj.tasks.base import ERROR_GAIN, Task
+from continuum_mj.tasks.reach import point_of
 
 OFFSET = 0.01            # m: the standard deviation of an obstacle's offset from the path's backbone
 PLAN_STEP = 0.1          # 1/m: the planner's check spacing along a segment (max norm)
@@ -62,7 +67,6 @@ PROXIMITY_WEIGHT = 0.5   # reward_proximity at contact, per obstacle
 
 def default_robot_radius() -> float:
     """The default MuJoCo model's backbone radius (the elastomer rod's, m): the robot's radius."""
-    from continuum_mj.backends.mujoco_model import MujocoConfig
 
     return MujocoConfig().radius
 
@@ -111,10 +115,12 @@ class ObstaclesTask(Task):
         MuJoCo model's backbone radius, 5 mm).
     """
 
+    point = functools.cached_property(point_of)  # the reach task with this task's modes
+
     obstacles: int = 3
     obstacle_radius: float = 0.015
     robot_radius: float = dataclasses.field(default_factory=default_robot_radius)
-    horizon: int = 200
+    horizon: int = HORIZON
 
     name: ClassVar[str] = "obstacles"
     env_id: ClassVar[str] = "ContinuumObstacles-v0"
@@ -207,8 +213,6 @@ class ObstaclesTask(Task):
     def layout(self, start: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """(goal row, witness path (3, N): start, via, witness) for the start shape ``start`` (N,)
         from ``rng`` (the module docstring)."""
-        from scipy.spatial import cKDTree
-
         spec, k = self.spec, self.obstacles
         lengths = spec.lengths_array
         # A centre this far from every checked backbone point of the witness path stays clear of
@@ -251,7 +255,6 @@ class ObstaclesTask(Task):
     # -- the episode -----------------------------------------------------
     def episode(self, start_unit, goal_unit):
         """A uniform start shape; the goal and the obstacles from the goal draw (its generator's seed)."""
-        from continuum_mj.sensing import noise_seed
 
         start_unit, goal_unit = np.asarray(start_unit), np.asarray(goal_unit)
         starts = self.kappa_from_unit(start_unit)

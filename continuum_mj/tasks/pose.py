@@ -25,7 +25,7 @@ from typing import ClassVar
 import numpy as np
 
 from continuum_mj.tasks.base import ERROR_GAIN, PRECISION_SCALE, Task, log_scaled
-from continuum_mj.tasks.reach import REACHABLE_WITHIN
+from continuum_mj.tasks.reach import REACHABLE_WITHIN, point_of
 
 OBSERVATIONS = ("default", "precise")
 
@@ -47,6 +47,8 @@ class PoseTask(Task):
         ``reward_distance``, ``reward_angle``, ``reward_success``.
     tolerance (m), angle_tolerance (rad, default 5 degrees): success when both hold.
     """
+
+    point = functools.cached_property(point_of)  # the reach task with this task's modes
 
     observation: str = "default"
     angle_tolerance: float = math.radians(5.0)

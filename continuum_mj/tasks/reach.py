@@ -15,9 +15,17 @@ from typing import ClassVar, Literal
 import numpy as np
 
 from continuum_mj import kinematics
-from continuum_mj.tasks.base import (ERROR_GAIN, PRECISION_SCALE, REWARDS as _SHARED_REWARDS, SUCCESS_BONUS,
-                                     Task, components_first as _components_first,
-                                     curvature_affine, error_columns as _error_columns, log_scaled)
+from continuum_mj.tasks.base import (
+    ERROR_GAIN,
+    PRECISION_SCALE,
+    SUCCESS_BONUS,
+    Task,
+    curvature_affine,
+    log_scaled,
+)
+from continuum_mj.tasks.base import REWARDS as _SHARED_REWARDS
+from continuum_mj.tasks.base import components_first as _components_first
+from continuum_mj.tasks.base import error_columns as _error_columns
 
 ObservationMode = Literal["default", "precise", "paper"]
 RewardMode = Literal["distance", "bonus", "precise", "precise_bonus", "paper"]
@@ -235,7 +243,7 @@ class ReachTask(Task):
         arrays they never modify afterwards); ``goal``, which an env keeps for
         the whole episode, is copied (Gymnasium: infos of two calls share no data).
         ``sensed``: the (tip, curvatures) a sensor model shows the policy
-        (`continuum_mj.sensing`); the observation is built from them, while the
+        (`continuum_mj.envs.sensing`); the observation is built from them, while the
         reward and ``info`` keep the true values.
         """
         seen_tip, seen_kappa = sensed if sensed is not None else (tip, kappa)
@@ -265,3 +273,9 @@ class ReachTask(Task):
             value = -distance * distance
             return value, {"reward_distance": value}
         return super().reward_terms(distance, success)
+
+
+def point_of(task) -> ReachTask:
+    """The planar reach task with ``task``'s modes (observation, reward, tolerance): the `point`
+    of the pose, tracking and obstacle tasks, whose observations and rewards build on it."""
+    return ReachTask(task.spec, observation=task.observation, reward=task.reward, tolerance=task.tolerance)

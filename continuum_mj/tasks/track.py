@@ -30,13 +30,17 @@ its mean and p95 and the fraction of steps within each tolerance.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from typing import ClassVar
 
 import numpy as np
 
 from continuum_mj import kinematics
+from continuum_mj.defaults import HORIZON
+from continuum_mj.seeding import noise_seed
 from continuum_mj.tasks.base import Task
+from continuum_mj.tasks.reach import point_of
 
 PATHS = ("circle", "figure8", "curve")
 # A goal row: kind, centre (2), amplitudes (2), omega, phi, then kappa0, A, Omega, Phi (N each).
@@ -66,8 +70,10 @@ class TrackTask(Task):
     horizon: control steps over which a drawn path's witness is checked (the episode length).
     """
 
+    point = functools.cached_property(point_of)  # the reach task with this task's modes
+
     paths: tuple[str, ...] = PATHS
-    horizon: int = 200
+    horizon: int = HORIZON
 
     name: ClassVar[str] = "track"
     env_id: ClassVar[str] = "ContinuumTrack-v0"
@@ -224,8 +230,6 @@ class TrackTask(Task):
         return self._paths(np.asarray(unit))[0]
 
     def _paths(self, unit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        from continuum_mj.sensing import noise_seed
-
         paths, first = self.sample_paths(noise_seed(unit[..., 0]).reshape(-1))
         batch = unit.shape[:-1]
         return paths.reshape(batch + (self.goal_size,)), first.reshape(batch + (self.spec.n_sections,))

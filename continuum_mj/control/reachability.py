@@ -1,0 +1,138 @@
+"""Which goals can the physical robot reach at all?  A static search on MuJoCo.
+
+Goals are tips of random curvatures on the kinematic model.  A loaded or
+open-loop physical robot does not take the commanded shape, so some goals
+might be out of its reach, and then no controller could succeed there: the
+gap would measure reach, not control.  `physical_reach` answers, for each
+goal, whether some curvature command within the limits puts the *settled*
+tip of the MuJoCo model within ``within`` of it:
+
+* the physics is the rung's, made static: tendon friction and actuator lag
+  off (every frictionless equilibrium is an equilibrium with friction too,
+  so this is a lower bound on what the rung can reach) and no time limit;
+* from the goal's kinematic witness (the curvatures it was sampled from),
+  each iteration commands the curvatures, lets all robots settle together
+  (`MujocoBatch`, one `mujoco.rollout` call per control period), and takes a
+  damped least-squares step on the tip error with a Broyden estimate of the
+  physical Jacobian (starting from the closed-form kinematic one), projected
+  onto the curvature limits (sections at a limit that the step would push
+  out are frozen for that step).
+
+The verdict is a measurement of the model, reported beside success on every
+rung (`continuum_mj.reports.gap`); it never changes which episodes are run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+
+from continuum_mj import kinematics
+from continuum_mj.backends.batched import MujocoBatch
+from continuum_mj.spec import RobotSpec
+
+REACH_WITHIN = 1e-3  # m: a tenth of the success tolerance
+SETTLE_PERIODS = 10  # control periods (1 s) of settling per iteration
+FINAL_SETTLE_PERIODS = 30
+MAX_ITERATIONS = 25
+MAX_STEP = 4.0  # 1/m: largest change of a section's command per iteration
+
+
+@dataclasses.dataclass(frozen=True)
+class ReachResult:
+    reachable: np.ndarray   # (G,) bool
+    residual: np.ndarray    # (G,) m, settled tip to goal
+    kappa: np.ndarray       # (G, N) the commands found
+
+    @property
+    def fraction(self) -> float:
+        return float(self.reachable.mean()) if len(self.reachable) else float("nan")
+
+
+def static_config(config):
+    """The rung's physics for the static search: friction and lag off, no settling at reset."""
+    return config.replace(tendon_friction=0.0, actuator_lag=0.0, settle_time=0.0)
+
+
+def physical_reach(robot: RobotSpec, config, goals: np.ndarray, witnesses: np.ndarray, *,
+                   within: float = REACH_WITHIN, threads: int | None = None) -> ReachResult:
+    """The static search described in the module docstring, for all goals at once."""
+    goals = np.asarray(goals, dtype=np.float64).reshape(-1, 2)
+    kappa = np.asarray(witnesses, dtype=np.float64).reshape(len(goals), robot.n_sections).copy()
+    if len(goals) == 0:
+        return ReachResult(np.zeros(0, bool), np.zeros(0), kappa)
+    return _search(robot, static_config(config), goals, kappa, within, threads)
+
+
+def _search(robot, config, goals, kappa, within, threads) -> ReachResult:
+    lengths = robot.lengths_array
+    low, high = robot.kappa_min, robot.kappa_max
+    batch = MujocoBatch(robot, len(goals), config, threads=threads)
+    try:
+        batch.reset(np.arange(len(goals)), kappa)
+        zero = np.zeros_like(kappa)
+
+        def settle(periods: int) -> np.ndarray:
+            for _ in range(periods):
+                batch.step(zero)
+            return batch.tip_position
+
+        tip = settle(SETTLE_PERIODS)
+        jac = kinematics.jacobian(kappa, lengths)                     # (G, 2, N)
+        active = np.ones(len(goals), dtype=bool)
+        for _ in range(MAX_ITERATIONS):
+            error = goals - tip
+            active &= np.linalg.norm(error, axis=1) >= 0.5 * within
+            if not active.any():
+                break
+            step = _box_step(jac, error, kappa, low, high)
+            step[~active] = 0.0
+            new = np.clip(kappa + step, low, high)
+            batch.hold(new)
+            new_tip = settle(SETTLE_PERIODS)
+            moved = new - kappa
+            norm2 = np.einsum("gi,gi->g", moved, moved)
+            ok = norm2 > 1e-18
+            # Broyden's update: the Jacobian estimate now maps this step onto the tip's move.
+            surprise = (new_tip - tip) - np.einsum("gij,gj->gi", jac, moved)
+            jac[ok] += surprise[ok, :, None] * moved[ok, None, :] / norm2[ok, None, None]
+            kappa, tip = new, new_tip
+        tip = settle(FINAL_SETTLE_PERIODS)  # the verdict on a robot at rest
+        residual = np.linalg.norm(goals - tip, axis=1)
+        failed = batch.failed
+    finally:
+        batch.close()
+    return ReachResult(reachable=(residual < within) & ~failed, residual=residual, kappa=kappa)
+
+
+def _box_step(jac: np.ndarray, error: np.ndarray, kappa: np.ndarray, low: float, high: float,
+              damping: float = 1e-3) -> np.ndarray:
+    """Least-norm curvature step with J step = error, damped, with blocked sections frozen."""
+    free = np.ones(kappa.shape, dtype=bool)
+    step = np.zeros_like(kappa)
+    for _ in range(2):  # solve, freeze the sections the step pushes through a limit, solve again
+        j = jac * free[:, None, :]
+        jjt = j @ np.swapaxes(j, 1, 2) + damping**2 * np.eye(2)
+        step = np.einsum("gji,gj->gi", j, np.linalg.solve(jjt, error[..., None])[..., 0])
+        blocked = ((kappa <= low) & (step < 0)) | ((kappa >= high) & (step > 0))
+        if not (blocked & free).any():
+            break
+        free &= ~blocked
+    biggest = np.abs(step).max(axis=1, keepdims=True)
+    return step * np.minimum(1.0, MAX_STEP / np.maximum(biggest, 1e-300))
+
+
+@functools.lru_cache(maxsize=32)
+def _cached(robot: RobotSpec, config, goals: bytes, witnesses: bytes, within: float) -> ReachResult:
+    g = np.frombuffer(goals).reshape(-1, 2)
+    w = np.frombuffer(witnesses).reshape(len(g), robot.n_sections)
+    return _search(robot, config, g, w.copy(), within, None)
+
+
+def protocol_reach(robot: RobotSpec, config, protocol, within: float = REACH_WITHIN) -> ReachResult:
+    """`physical_reach` for the goals of an evaluation protocol, cached per static physics
+    (rungs that differ only in friction, lag or sensing share one search)."""
+    _, goals, witnesses = protocol.episodes_with_witnesses(robot)
+    return _cached(robot, static_config(config), goals.tobytes(), witnesses.tobytes(), within)

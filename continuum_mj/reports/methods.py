@@ -1,0 +1,171 @@
+"""The methods table: ways of training a policy, against model fidelity.
+
+    continuum-mj methods --method kinematic=shipped,RUN1,RUN2 --method dr=RUN3,RUN4,RUN5 \\
+        --episodes 500 --out results/methods
+
+A method is a name and its runs (one per seed).  Every run is evaluated on the held-out
+protocol on the kinematic model and every MuJoCo rung (the gap report's `run_gap`); each
+cell of the table is the method's mean success over its runs with a 95 % t-interval
+(`continuum_mj.reports.gap.aggregate_runs`), and each row says what the training cost: wall time
+and env steps on each backend, a fine-tuned run's counted with the run it started from
+(``--init``, followed back to the first).  A run may be an ensemble (``continuum-mj
+ensemble``): its cost is its members', trained one per core.  Written: ``methods.json`` (everything) and
+``methods.md`` (the table); ``runs/`` keeps each run's report, so adding a method to the
+table evaluates only its runs.
+
+``--add`` keeps the rows of the table already in ``--out`` and adds the named methods to it (one
+of the same name is replaced in place), for a table whose older rows' runs are not on this
+machine.  The table records what its numbers depend on besides the runs (`conditions`: the
+protocol, the rungs, ``--physics`` and ``--sensing``), and a method is added only under the same
+ones; a table written before these were all recorded (only episodes, seed and horizon) is taken
+to have the default tolerance and no overrides, the only ones its command could use.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from pathlib import Path
+from typing import Any, Sequence
+
+from continuum_mj.evaluation.protocol import EvalProtocol, model_label, summary_label
+from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
+from continuum_mj.ladder import in_ladder_order
+from continuum_mj.policies.files import training_cost
+from continuum_mj.policies.loading import load_policy
+from continuum_mj.reports.gap import (
+    GAP_RUNGS,
+    aggregate_runs,
+    gap_report,
+    run_gap,
+    t_interval_text,
+)
+
+
+def parse_method(text: str) -> tuple[str, list[str]]:
+    """``NAME=RUN[,RUN...]`` into (name, runs); one ValueError line otherwise."""
+    name, sep, runs = text.partition("=")
+    runs = [r.strip() for r in runs.split(",") if r.strip()]
+    if not sep or not name.strip() or not runs:
+        raise ValueError(f"--method takes NAME=RUN[,RUN...], got {text!r}")
+    return name.strip(), runs
+
+
+def conditions(rungs: Sequence[str] = GAP_RUNGS, protocol: EvalProtocol | None = None,
+               physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None) -> dict[str, Any]:
+    """What a table's numbers depend on besides its runs, as the table records it: the protocol,
+    the rungs (its columns) and the overrides of every MuJoCo rung (``physics``) and every model
+    (``sensing``)."""
+    protocol = protocol or EvalProtocol()
+    recorded = {"protocol": {"episodes": protocol.episodes, "seed": protocol.seed, "horizon": protocol.horizon,
+                             "tolerance": protocol.tolerance},
+                "rungs": ["kinematic"] + [model_label("mujoco", p) for p in in_ladder_order(rungs)],
+                "physics": dict(physics or {}), "sensing": dict(sensing or {})}
+    return json.loads(json.dumps(recorded))  # as read back from methods.json
+
+
+def table_conditions(table: dict[str, Any]) -> dict[str, Any]:
+    """`conditions` of a written table; one written before they were all recorded has the
+    default tolerance and no overrides (see the module docstring)."""
+    default = EvalProtocol()
+    rungs = table.get("rungs") or list(next(iter(table["methods"].values()))["success_final"])
+    return {"protocol": {"tolerance": default.tolerance, **table["protocol"]}, "rungs": rungs,
+            "physics": table.get("physics", {}), "sensing": table.get("sensing", {})}
+
+
+def check_addable(existing: dict[str, Any], recorded: dict[str, Any], where: str) -> None:
+    """One ValueError line naming the first condition under which the table ``where`` was made
+    that differs from ``recorded`` (`conditions`): its rows and the new ones would not compare."""
+    def flat(made: dict[str, Any]) -> dict[str, Any]:  # each protocol field, then rungs, physics, sensing
+        return {**made["protocol"], **{key: made[key] for key in ("rungs", "physics", "sensing")}}
+
+    made = flat(table_conditions(existing))
+    for key, value in flat(recorded).items():
+        if made.get(key) != value:
+            raise ValueError(f"--add: {where} was made with {key} {made.get(key)!r}, not {value!r}; a method is added "
+                             "to a table only under the protocol, rungs and overrides it was made with")
+
+
+def add_methods(existing: dict[str, Any], table: dict[str, Any]) -> dict[str, Any]:
+    """``existing``'s rows with ``table``'s added (a row of the same name replaced in place);
+    the conditions are ``table``'s, checked equal by `check_addable`."""
+    rows = dict(existing["methods"])
+    rows.update(table["methods"])
+    return {**table, "methods": rows}
+
+
+def run_methods(methods: dict[str, list[str]], rungs: Sequence[str] = GAP_RUNGS,
+                protocol: EvalProtocol | None = None, progress=None, cache: str | Path | None = None,
+                physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Every run of every method through the ladder; the table's numbers (see the module docstring).
+
+    ``cache``: a folder keeping each run's report, keyed by the model file's digest, the rungs,
+    the protocol and the overrides, so a table re-made with one more method evaluates only the
+    new runs.  ``physics``/``sensing``: as `continuum_mj.reports.gap.run_gap`'s."""
+    protocol = protocol or EvalProtocol()
+    policies = {name: [load_policy(run) for run in runs] for name, runs in methods.items()}  # all loadable first
+    table = {**conditions(rungs, protocol, physics, sensing), "methods": {}}
+    for name, loaded in policies.items():
+        reports = []
+        for run, policy in zip(methods[name], loaded):
+            key = _cache_key(policy.path, rungs, protocol, physics, sensing)
+            cached = Path(cache) / f"{key}.json" if cache else None
+            if cached is not None and cached.is_file():
+                reports.append(json.loads(cached.read_text()))
+                continue
+            if progress:
+                progress(f"{name}: {run}")
+            reports.append(gap_report(run_gap(policy.model, rungs, protocol, policy.env_kwargs,
+                                              physics=physics, sensing=sensing, reachability=False)))
+            if cached is not None:
+                atomic_write_json(cached, reports[-1])
+        aggregate = aggregate_runs(reports)
+        costs = [training_cost(run) for run in methods[name]]
+        table["methods"][name] = {
+            "runs": methods[name], "success_final": aggregate["success_final"],
+            "per_run": [{summary_label(s): s["success_final"]["value"]
+                         for s in report["summaries"]} for report in reports],
+            "wall_s": sum(c["wall_s"] for c in costs) / len(costs),
+            "steps": {backend: sum(c["steps"][backend] for c in costs) // len(costs) for backend in costs[0]["steps"]},
+        }
+    return table
+
+
+def _cache_key(model: Path, rungs: Sequence[str], protocol: EvalProtocol,
+               physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None) -> str:
+    digest = hashlib.sha256(Path(model).read_bytes())
+    overrides = [physics or {}, sensing or {}] if physics or sensing else []  # none: the keys written before them
+    digest.update(json.dumps([list(rungs), dataclasses.asdict(protocol)] + overrides, sort_keys=True).encode())
+    return digest.hexdigest()[:24]
+
+
+def markdown_table(table: dict[str, Any]) -> str:
+    methods = table["methods"]
+    columns = list(next(iter(methods.values()))["success_final"])
+    made = table_conditions(table)
+    protocol = made["protocol"]
+    overrides = "".join(f"; {name} {', '.join(f'{k}={v}' for k, v in made[name].items())} on every "
+                        f"{'MuJoCo rung' if name == 'physics' else 'model'}"
+                        for name in ("physics", "sensing") if made[name])
+    lines = [f"Final-step success (within {protocol['tolerance'] * 100:g} cm{overrides}) on {protocol['episodes']} "
+             f"held-out episodes (seed {protocol['seed']}), mean over "
+             "each method's runs [95% t-interval, clipped to 0-100%]; cost per run: training wall time on 2 CPU cores and env steps "
+             "per backend (a fine-tuned run's include the run it started from; an ensemble's are its members', "
+             "trained one per core).", "",
+             "| method | runs | " + " | ".join(columns) + " | wall time | kinematic steps | MuJoCo steps |",
+             "|---|---|" + "---|" * len(columns) + "---|---|---|"]
+    for name, row in methods.items():
+        cells = [t_interval_text(row["success_final"][column]) for column in columns]
+        lines.append(f"| {name} | {len(row['runs'])} | " + " | ".join(cells) +
+                     f" | {row['wall_s'] / 60:.1f} min | {row['steps']['kinematic']:,} | {row['steps']['mujoco']:,} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_methods(table: dict[str, Any], out_dir: str | Path) -> dict[str, Path]:
+    out_dir = Path(out_dir)
+    paths = {"md": out_dir / "methods.md", "json": out_dir / "methods.json"}
+    with folder_lock(out_dir):
+        atomic_write_text(paths["md"], "# Methods against model fidelity\n\n" + markdown_table(table))
+        atomic_write_json(paths["json"], table)  # last: the index
+    return paths

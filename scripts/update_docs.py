@@ -28,6 +28,7 @@ RESULTS = ROOT / "assets" / "reports"
 # block name -> (report file, which tables of it: indices of the markdown tables in the file)
 BLOCKS = {
     "headline": ("leaderboard/leaderboard.md", (0,)),
+    "cosserat": ("cosserat/cosserat.md", (0,)),
     "ladder": ("ladder/gap.md", (0, 1)),
     "sweep_tip_mass": ("sweep_tip_mass/sweep.md", (0,)),
     "sweep_latency": ("sweep_latency/sweep.md", (0,)),

@@ -17,6 +17,7 @@ LAYERS = [  # (name, module prefixes), lowest first
     ("foundation", ["spec", "validation", "io", "progress", "fastmath", "gl", "ladder", "seeding", "defaults"]),
     ("kinematics", ["kinematics"]),
     ("backends", ["backends", "assets_io"]),
+    ("reference", ["reference"]),
     ("tasks", ["tasks"]),
     ("envs", ["envs", "dm_env"]),
     ("control", ["control"]),

@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 
 from continuum_mj.backends.base import CommandIntegrator, check_kappa_rate, planar_only
+from continuum_mj.backends.chain import ChainFrames
 from continuum_mj.backends.mujoco_model import (
     JointLayout,
     MujocoConfig,
@@ -74,9 +75,8 @@ class MujocoBackend:
         self._dims = self.spec.dims
         self._tip_site = self.model.site("tip").id
         n = self.config.links_per_section
-        self._frame_bodies = np.array(
-            [self.model.body(f"s{k}_link{i}").id for k in range(self.spec.n_sections) for i in range(n)]
-            + [self.model.body("tip").id])
+        self.chain = ChainFrames(self.model, self.spec, n)  # where things are along the chain
+        self._frame_bodies = self.chain.bodies
         self._joint_actuation = self.config.actuation == "joint"
         self._lagged = self.config.actuator_lag > 0
         self._kappa_cmd = np.zeros(self.spec.n_curvatures)
@@ -244,14 +244,10 @@ class MujocoBackend:
     def backbone(self, points_per_section: int = 20) -> np.ndarray:
         """Points at equal arc-length fractions of each section, on the link chords."""
         points_per_section = checked_points(points_per_section)
-        frames = self.frame_points()
-        n = self.config.links_per_section
-        # Arc length of each link frame along the chain, and the wanted arc lengths.
-        link_s = np.concatenate([[0.0], np.cumsum(np.repeat(self._lengths / n, n))])
         starts = np.concatenate([[0.0], np.cumsum(self._lengths)[:-1]])
         frac = np.arange(1, int(points_per_section) + 1) / int(points_per_section)
         wanted = np.concatenate([[0.0], (starts[:, None] + self._lengths[:, None] * frac).ravel()])
-        return np.stack([np.interp(wanted, link_s, frames[:, c]) for c in range(self._dims)], -1)
+        return self.chain.points(self.data, np.minimum(wanted, self.chain.length))[:, :self._dims]
 
     def close(self) -> None:
         pass

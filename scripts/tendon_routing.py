@@ -73,7 +73,10 @@ def main() -> None:
             qpos = held_shape(model, layout, robot, f"pull_s{section}{side}", tension)
             kappa = layout.section_curvature(qpos, robot.curvature_lengths)
             entry = section + (robot.n_sections if "z" in side else 0)
-            full = qpos[[j for j, e in enumerate(layout.section) if e == entry]][1:-1]  # the full hinges
+            hinges = [j for j, e in enumerate(layout.section) if e == entry]
+            per_point = len(hinges) // (config.links_per_section + 1)  # ("symmetric" splits z in halves)
+            hinges = hinges[per_point:-per_point]  # the full hinge points: without the section's two ends
+            full = qpos[hinges] / np.asarray(layout.fractions)[hinges]  # each point's bending
             ideal = RADIUS * tension / config.bending_stiffness
             others = np.delete(np.abs(kappa), entry).max()
             rows.append([f"s{section} {side}", f"{tension:g}", f"{ideal:.2f}", f"{abs(kappa[entry]):.3f}",

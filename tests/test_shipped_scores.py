@@ -1,7 +1,8 @@
 """The shipped policies score as they did before the package was rearranged into wings: the final
 distances of a few held-out episodes of each, on the kinematic model and on MuJoCo `realistic`,
 measured with the flat layout of commit 74a0c50 (`continuum_mj.policies.load_policy`,
-`continuum_mj.evaluation.evaluate_policy`, ``preset="realistic"``)."""
+`continuum_mj.evaluation.evaluate_policy`, ``preset="realistic"``), when the spatial chain's
+hinges were "alternating" (its default since is "symmetric")."""
 
 import numpy as np
 import pytest
@@ -29,5 +30,8 @@ def test_shipped_policies_score_as_before_the_move(case):
     name, backend = case.split("/")
     policy = load_policy(f"shipped:{name}")
     rung = "realistic" if backend == "mujoco" else None
-    result = evaluate_policy(policy.model, PROTOCOL, backend=backend, rung=rung, **policy.env_kwargs)
+    kwargs = dict(policy.env_kwargs)
+    if backend == "mujoco" and name == "ppo_reach3d":  # the spatial chain's hinges as they were then
+        kwargs["mujoco_options"] = {"spatial_joints": "alternating"}
+    result = evaluate_policy(policy.model, PROTOCOL, backend=backend, rung=rung, **kwargs)
     np.testing.assert_allclose(result.final_distance, BEFORE[case], atol=1e-6)

@@ -32,12 +32,14 @@ Every modelling choice is recorded in ``assets/README.md``; in short:
 * The spatial robot (``RobotSpec(spatial=True)``): every hinge above is a pair
   of orthogonal hinges at the same point, about the body's z axis (u_z, the
   planar bending) and its x axis (u_x, out of the plane), each with its share
-  and spring (``spatial_joints``): "alternating" (the default) turns the pair's
-  order from one hinge point to the next (z then x, x then z), which cancels
-  the pair's second-order twist about the tangent between neighbours; "fixed"
-  keeps z then x everywhere (kept to show what the alternation buys);
-  "symmetric" puts three hinges at each point, z by half, x, z by half (more
-  exact, a third more joints; measured in ``assets/README.md``).  Each
+  and spring (``spatial_joints``): "symmetric" (the default) puts three hinges
+  at each point, z by half, x, z by half, a symmetric splitting of the point's
+  rotation whose static shape is within 0.5 mm of the exact one at 3 x 10
+  links; "alternating" (two hinges, a third fewer joints, about twice as fast,
+  1.1 mm) turns the pair's order from one hinge point to the next (z then x,
+  x then z), which cancels the pair's second-order twist about the tangent
+  between neighbours; "fixed" keeps z then x everywhere (kept to show what the
+  alternation buys; all measured in ``assets/README.md``).  Each
   curvature component has its fixed tendon and actuator, as above: the two
   bending moments of the section, which is what its pull-only tendons apply
   together (the two-moment equivalent, ``assets/README.md`` says why).
@@ -152,7 +154,7 @@ class MujocoConfig:
             robot's links and the obstacles (never between links), so the physics
             pushes back.
     The spatial robot's hinges (ignored by the planar robot):
-        spatial_joints: "alternating" (default), "fixed" or "symmetric": how each
+        spatial_joints: "symmetric" (default), "alternating" or "fixed": how each
             hinge point's bending about z and x is split into hinges (module docstring).
 
     ``material=`` (a name from `continuum_mj.backends.materials.MATERIALS`) is
@@ -181,7 +183,7 @@ class MujocoConfig:
     gravity: Literal["none", "vertical"] = "none"
     tip_mass: float = 0.0
     settle_time: float = 0.0
-    spatial_joints: Literal["alternating", "fixed", "symmetric"] = "alternating"
+    spatial_joints: Literal["alternating", "fixed", "symmetric"] = "symmetric"
     obstacles: int = 0
     obstacle_radius: float = 0.0
 
@@ -250,7 +252,7 @@ class JointLayout:
     fractions: tuple[float, ...] = ()
 
     @classmethod
-    def build(cls, robot: RobotSpec, links_per_section: int, spatial_joints: str = "alternating") -> "JointLayout":
+    def build(cls, robot: RobotSpec, links_per_section: int, spatial_joints: str = "symmetric") -> "JointLayout":
         rows, sections, names, axes, fractions = [], [], [], [], []
         n_sections = robot.n_sections
         point = 0  # hinge points so far: the alternating pair's order turns with it

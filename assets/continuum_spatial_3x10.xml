@@ -22,162 +22,195 @@
     <light name="key" castshadow="false" pos="0.3 0.9 0.6" dir="-0.249136 -0.830455 -0.498273" type="directional"/>
     <body name="s0_link0">
       <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-      <joint name="s0_start" stiffness="4" armature="1e-06" damping="0.4"/>
+      <joint name="s0_start" stiffness="8" armature="1e-06" damping="0.8"/>
       <joint name="s0_start_x" stiffness="4" armature="1e-06" damping="0.4" axis="1 0 0"/>
+      <joint name="s0_start_z2" stiffness="8" armature="1e-06" damping="0.8"/>
       <geom name="s0_geom0" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
       <body name="s0_link1" pos="0 0.01 0">
         <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+        <joint name="s0_hinge1" stiffness="4" armature="1e-06" damping="0.4"/>
         <joint name="s0_hinge1_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-        <joint name="s0_hinge1" stiffness="2" armature="1e-06" damping="0.2"/>
+        <joint name="s0_hinge1_z2" stiffness="4" armature="1e-06" damping="0.4"/>
         <geom name="s0_geom1" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
         <body name="s0_link2" pos="0 0.01 0">
           <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-          <joint name="s0_hinge2" stiffness="2" armature="1e-06" damping="0.2"/>
+          <joint name="s0_hinge2" stiffness="4" armature="1e-06" damping="0.4"/>
           <joint name="s0_hinge2_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+          <joint name="s0_hinge2_z2" stiffness="4" armature="1e-06" damping="0.4"/>
           <geom name="s0_geom2" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
           <body name="s0_link3" pos="0 0.01 0">
             <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+            <joint name="s0_hinge3" stiffness="4" armature="1e-06" damping="0.4"/>
             <joint name="s0_hinge3_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-            <joint name="s0_hinge3" stiffness="2" armature="1e-06" damping="0.2"/>
+            <joint name="s0_hinge3_z2" stiffness="4" armature="1e-06" damping="0.4"/>
             <geom name="s0_geom3" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
             <body name="s0_link4" pos="0 0.01 0">
               <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-              <joint name="s0_hinge4" stiffness="2" armature="1e-06" damping="0.2"/>
+              <joint name="s0_hinge4" stiffness="4" armature="1e-06" damping="0.4"/>
               <joint name="s0_hinge4_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+              <joint name="s0_hinge4_z2" stiffness="4" armature="1e-06" damping="0.4"/>
               <geom name="s0_geom4" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
               <body name="s0_link5" pos="0 0.01 0">
                 <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                <joint name="s0_hinge5" stiffness="4" armature="1e-06" damping="0.4"/>
                 <joint name="s0_hinge5_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-                <joint name="s0_hinge5" stiffness="2" armature="1e-06" damping="0.2"/>
+                <joint name="s0_hinge5_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                 <geom name="s0_geom5" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
                 <body name="s0_link6" pos="0 0.01 0">
                   <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-                  <joint name="s0_hinge6" stiffness="2" armature="1e-06" damping="0.2"/>
+                  <joint name="s0_hinge6" stiffness="4" armature="1e-06" damping="0.4"/>
                   <joint name="s0_hinge6_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+                  <joint name="s0_hinge6_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                   <geom name="s0_geom6" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
                   <body name="s0_link7" pos="0 0.01 0">
                     <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                    <joint name="s0_hinge7" stiffness="4" armature="1e-06" damping="0.4"/>
                     <joint name="s0_hinge7_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-                    <joint name="s0_hinge7" stiffness="2" armature="1e-06" damping="0.2"/>
+                    <joint name="s0_hinge7_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                     <geom name="s0_geom7" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
                     <body name="s0_link8" pos="0 0.01 0">
                       <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-                      <joint name="s0_hinge8" stiffness="2" armature="1e-06" damping="0.2"/>
+                      <joint name="s0_hinge8" stiffness="4" armature="1e-06" damping="0.4"/>
                       <joint name="s0_hinge8_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+                      <joint name="s0_hinge8_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                       <geom name="s0_geom8" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
                       <body name="s0_link9" pos="0 0.01 0">
                         <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                        <joint name="s0_hinge9" stiffness="4" armature="1e-06" damping="0.4"/>
                         <joint name="s0_hinge9_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-                        <joint name="s0_hinge9" stiffness="2" armature="1e-06" damping="0.2"/>
+                        <joint name="s0_hinge9_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                         <geom name="s0_geom9" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.9 0.35 0.2 1"/>
                         <body name="s1_link0" pos="0 0.01 0">
                           <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-                          <joint name="s0_end" stiffness="4" armature="1e-06" damping="0.4"/>
+                          <joint name="s0_end" stiffness="8" armature="1e-06" damping="0.8"/>
                           <joint name="s0_end_x" stiffness="4" armature="1e-06" damping="0.4" axis="1 0 0"/>
+                          <joint name="s0_end_z2" stiffness="8" armature="1e-06" damping="0.8"/>
+                          <joint name="s1_start" stiffness="8" armature="1e-06" damping="0.8"/>
                           <joint name="s1_start_x" stiffness="4" armature="1e-06" damping="0.4" axis="1 0 0"/>
-                          <joint name="s1_start" stiffness="4" armature="1e-06" damping="0.4"/>
+                          <joint name="s1_start_z2" stiffness="8" armature="1e-06" damping="0.8"/>
                           <geom name="s1_geom0" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                           <body name="s1_link1" pos="0 0.01 0">
                             <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-                            <joint name="s1_hinge1" stiffness="2" armature="1e-06" damping="0.2"/>
+                            <joint name="s1_hinge1" stiffness="4" armature="1e-06" damping="0.4"/>
                             <joint name="s1_hinge1_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+                            <joint name="s1_hinge1_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                             <geom name="s1_geom1" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                             <body name="s1_link2" pos="0 0.01 0">
                               <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                              <joint name="s1_hinge2" stiffness="4" armature="1e-06" damping="0.4"/>
                               <joint name="s1_hinge2_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-                              <joint name="s1_hinge2" stiffness="2" armature="1e-06" damping="0.2"/>
+                              <joint name="s1_hinge2_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                               <geom name="s1_geom2" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                               <body name="s1_link3" pos="0 0.01 0">
                                 <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-                                <joint name="s1_hinge3" stiffness="2" armature="1e-06" damping="0.2"/>
+                                <joint name="s1_hinge3" stiffness="4" armature="1e-06" damping="0.4"/>
                                 <joint name="s1_hinge3_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+                                <joint name="s1_hinge3_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                 <geom name="s1_geom3" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                 <body name="s1_link4" pos="0 0.01 0">
                                   <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                  <joint name="s1_hinge4" stiffness="4" armature="1e-06" damping="0.4"/>
                                   <joint name="s1_hinge4_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-                                  <joint name="s1_hinge4" stiffness="2" armature="1e-06" damping="0.2"/>
+                                  <joint name="s1_hinge4_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                   <geom name="s1_geom4" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                   <body name="s1_link5" pos="0 0.01 0">
                                     <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-                                    <joint name="s1_hinge5" stiffness="2" armature="1e-06" damping="0.2"/>
+                                    <joint name="s1_hinge5" stiffness="4" armature="1e-06" damping="0.4"/>
                                     <joint name="s1_hinge5_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+                                    <joint name="s1_hinge5_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                     <geom name="s1_geom5" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                     <body name="s1_link6" pos="0 0.01 0">
                                       <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                      <joint name="s1_hinge6" stiffness="4" armature="1e-06" damping="0.4"/>
                                       <joint name="s1_hinge6_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-                                      <joint name="s1_hinge6" stiffness="2" armature="1e-06" damping="0.2"/>
+                                      <joint name="s1_hinge6_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                       <geom name="s1_geom6" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                       <body name="s1_link7" pos="0 0.01 0">
                                         <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-                                        <joint name="s1_hinge7" stiffness="2" armature="1e-06" damping="0.2"/>
+                                        <joint name="s1_hinge7" stiffness="4" armature="1e-06" damping="0.4"/>
                                         <joint name="s1_hinge7_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+                                        <joint name="s1_hinge7_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                         <geom name="s1_geom7" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                         <body name="s1_link8" pos="0 0.01 0">
                                           <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                          <joint name="s1_hinge8" stiffness="4" armature="1e-06" damping="0.4"/>
                                           <joint name="s1_hinge8_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-                                          <joint name="s1_hinge8" stiffness="2" armature="1e-06" damping="0.2"/>
+                                          <joint name="s1_hinge8_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                           <geom name="s1_geom8" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                           <body name="s1_link9" pos="0 0.01 0">
                                             <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-                                            <joint name="s1_hinge9" stiffness="2" armature="1e-06" damping="0.2"/>
+                                            <joint name="s1_hinge9" stiffness="4" armature="1e-06" damping="0.4"/>
                                             <joint name="s1_hinge9_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+                                            <joint name="s1_hinge9_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                             <geom name="s1_geom9" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.2 0.55 0.9 1"/>
                                             <body name="s2_link0" pos="0 0.01 0">
                                               <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                              <joint name="s1_end" stiffness="8" armature="1e-06" damping="0.8"/>
                                               <joint name="s1_end_x" stiffness="4" armature="1e-06" damping="0.4" axis="1 0 0"/>
-                                              <joint name="s1_end" stiffness="4" armature="1e-06" damping="0.4"/>
-                                              <joint name="s2_start" stiffness="4" armature="1e-06" damping="0.4"/>
+                                              <joint name="s1_end_z2" stiffness="8" armature="1e-06" damping="0.8"/>
+                                              <joint name="s2_start" stiffness="8" armature="1e-06" damping="0.8"/>
                                               <joint name="s2_start_x" stiffness="4" armature="1e-06" damping="0.4" axis="1 0 0"/>
+                                              <joint name="s2_start_z2" stiffness="8" armature="1e-06" damping="0.8"/>
                                               <geom name="s2_geom0" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                               <body name="s2_link1" pos="0 0.01 0">
                                                 <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                <joint name="s2_hinge1" stiffness="4" armature="1e-06" damping="0.4"/>
                                                 <joint name="s2_hinge1_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-                                                <joint name="s2_hinge1" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                <joint name="s2_hinge1_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                                 <geom name="s2_geom1" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                 <body name="s2_link2" pos="0 0.01 0">
                                                   <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-                                                  <joint name="s2_hinge2" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                  <joint name="s2_hinge2" stiffness="4" armature="1e-06" damping="0.4"/>
                                                   <joint name="s2_hinge2_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+                                                  <joint name="s2_hinge2_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                                   <geom name="s2_geom2" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                   <body name="s2_link3" pos="0 0.01 0">
                                                     <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                    <joint name="s2_hinge3" stiffness="4" armature="1e-06" damping="0.4"/>
                                                     <joint name="s2_hinge3_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-                                                    <joint name="s2_hinge3" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                    <joint name="s2_hinge3_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                                     <geom name="s2_geom3" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                     <body name="s2_link4" pos="0 0.01 0">
                                                       <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-                                                      <joint name="s2_hinge4" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                      <joint name="s2_hinge4" stiffness="4" armature="1e-06" damping="0.4"/>
                                                       <joint name="s2_hinge4_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+                                                      <joint name="s2_hinge4_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                                       <geom name="s2_geom4" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                       <body name="s2_link5" pos="0 0.01 0">
                                                         <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                        <joint name="s2_hinge5" stiffness="4" armature="1e-06" damping="0.4"/>
                                                         <joint name="s2_hinge5_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-                                                        <joint name="s2_hinge5" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                        <joint name="s2_hinge5_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                                         <geom name="s2_geom5" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                         <body name="s2_link6" pos="0 0.01 0">
                                                           <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-                                                          <joint name="s2_hinge6" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                          <joint name="s2_hinge6" stiffness="4" armature="1e-06" damping="0.4"/>
                                                           <joint name="s2_hinge6_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+                                                          <joint name="s2_hinge6_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                                           <geom name="s2_geom6" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                           <body name="s2_link7" pos="0 0.01 0">
                                                             <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                            <joint name="s2_hinge7" stiffness="4" armature="1e-06" damping="0.4"/>
                                                             <joint name="s2_hinge7_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-                                                            <joint name="s2_hinge7" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                            <joint name="s2_hinge7_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                                             <geom name="s2_geom7" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                             <body name="s2_link8" pos="0 0.01 0">
                                                               <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
-                                                              <joint name="s2_hinge8" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                              <joint name="s2_hinge8" stiffness="4" armature="1e-06" damping="0.4"/>
                                                               <joint name="s2_hinge8_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
+                                                              <joint name="s2_hinge8_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                                               <geom name="s2_geom8" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                               <body name="s2_link9" pos="0 0.01 0">
                                                                 <inertial pos="0 0.005 0" mass="0.000981748" diaginertia="1.43172e-08 1.22718e-08 1.43172e-08"/>
+                                                                <joint name="s2_hinge9" stiffness="4" armature="1e-06" damping="0.4"/>
                                                                 <joint name="s2_hinge9_x" stiffness="2" armature="1e-06" damping="0.2" axis="1 0 0"/>
-                                                                <joint name="s2_hinge9" stiffness="2" armature="1e-06" damping="0.2"/>
+                                                                <joint name="s2_hinge9_z2" stiffness="4" armature="1e-06" damping="0.4"/>
                                                                 <geom name="s2_geom9" size="0.005 0.005" pos="0 0.005 0" quat="0.707107 0.707107 0 0" type="capsule" contype="0" conaffinity="0" group="1" rgba="0.3 0.75 0.35 1"/>
                                                                 <body name="tip" pos="0 0.01 0">
                                                                   <inertial pos="0 0 0" mass="1e-09" diaginertia="1e-15 1e-15 1e-15"/>
-                                                                  <joint name="s2_end" stiffness="4" armature="1e-06" damping="0.4"/>
+                                                                  <joint name="s2_end" stiffness="8" armature="1e-06" damping="0.8"/>
                                                                   <joint name="s2_end_x" stiffness="4" armature="1e-06" damping="0.4" axis="1 0 0"/>
+                                                                  <joint name="s2_end_z2" stiffness="8" armature="1e-06" damping="0.8"/>
                                                                   <geom name="tip_cap" size="0.005" contype="0" conaffinity="0" group="1" rgba="0.15 0.15 0.15 1"/>
                                                                   <site name="tip" size="0.0025" rgba="0 0 0 0"/>
                                                                   <camera name="tip_follow" pos="0 0 0.36" mode="trackcom"/>
@@ -217,42 +250,75 @@
   <tendon>
     <fixed name="s0_bend" springlength="0">
       <joint joint="s0_start" coef="1"/>
+      <joint joint="s0_start_z2" coef="1"/>
       <joint joint="s0_hinge1" coef="1"/>
+      <joint joint="s0_hinge1_z2" coef="1"/>
       <joint joint="s0_hinge2" coef="1"/>
+      <joint joint="s0_hinge2_z2" coef="1"/>
       <joint joint="s0_hinge3" coef="1"/>
+      <joint joint="s0_hinge3_z2" coef="1"/>
       <joint joint="s0_hinge4" coef="1"/>
+      <joint joint="s0_hinge4_z2" coef="1"/>
       <joint joint="s0_hinge5" coef="1"/>
+      <joint joint="s0_hinge5_z2" coef="1"/>
       <joint joint="s0_hinge6" coef="1"/>
+      <joint joint="s0_hinge6_z2" coef="1"/>
       <joint joint="s0_hinge7" coef="1"/>
+      <joint joint="s0_hinge7_z2" coef="1"/>
       <joint joint="s0_hinge8" coef="1"/>
+      <joint joint="s0_hinge8_z2" coef="1"/>
       <joint joint="s0_hinge9" coef="1"/>
+      <joint joint="s0_hinge9_z2" coef="1"/>
       <joint joint="s0_end" coef="1"/>
+      <joint joint="s0_end_z2" coef="1"/>
     </fixed>
     <fixed name="s1_bend" springlength="0">
       <joint joint="s1_start" coef="1"/>
+      <joint joint="s1_start_z2" coef="1"/>
       <joint joint="s1_hinge1" coef="1"/>
+      <joint joint="s1_hinge1_z2" coef="1"/>
       <joint joint="s1_hinge2" coef="1"/>
+      <joint joint="s1_hinge2_z2" coef="1"/>
       <joint joint="s1_hinge3" coef="1"/>
+      <joint joint="s1_hinge3_z2" coef="1"/>
       <joint joint="s1_hinge4" coef="1"/>
+      <joint joint="s1_hinge4_z2" coef="1"/>
       <joint joint="s1_hinge5" coef="1"/>
+      <joint joint="s1_hinge5_z2" coef="1"/>
       <joint joint="s1_hinge6" coef="1"/>
+      <joint joint="s1_hinge6_z2" coef="1"/>
       <joint joint="s1_hinge7" coef="1"/>
+      <joint joint="s1_hinge7_z2" coef="1"/>
       <joint joint="s1_hinge8" coef="1"/>
+      <joint joint="s1_hinge8_z2" coef="1"/>
       <joint joint="s1_hinge9" coef="1"/>
+      <joint joint="s1_hinge9_z2" coef="1"/>
       <joint joint="s1_end" coef="1"/>
+      <joint joint="s1_end_z2" coef="1"/>
     </fixed>
     <fixed name="s2_bend" springlength="0">
       <joint joint="s2_start" coef="1"/>
+      <joint joint="s2_start_z2" coef="1"/>
       <joint joint="s2_hinge1" coef="1"/>
+      <joint joint="s2_hinge1_z2" coef="1"/>
       <joint joint="s2_hinge2" coef="1"/>
+      <joint joint="s2_hinge2_z2" coef="1"/>
       <joint joint="s2_hinge3" coef="1"/>
+      <joint joint="s2_hinge3_z2" coef="1"/>
       <joint joint="s2_hinge4" coef="1"/>
+      <joint joint="s2_hinge4_z2" coef="1"/>
       <joint joint="s2_hinge5" coef="1"/>
+      <joint joint="s2_hinge5_z2" coef="1"/>
       <joint joint="s2_hinge6" coef="1"/>
+      <joint joint="s2_hinge6_z2" coef="1"/>
       <joint joint="s2_hinge7" coef="1"/>
+      <joint joint="s2_hinge7_z2" coef="1"/>
       <joint joint="s2_hinge8" coef="1"/>
+      <joint joint="s2_hinge8_z2" coef="1"/>
       <joint joint="s2_hinge9" coef="1"/>
+      <joint joint="s2_hinge9_z2" coef="1"/>
       <joint joint="s2_end" coef="1"/>
+      <joint joint="s2_end_z2" coef="1"/>
     </fixed>
     <fixed name="s0_bend_x" springlength="0">
       <joint joint="s0_start_x" coef="1"/>

@@ -91,6 +91,7 @@ from continuum_mj.reports.outputs import (
     record_owner,
 )
 from continuum_mj.reports.sweep import resolve_sweep, run_sweep, write_sweep
+from continuum_mj.robots.description import shipped_robots
 from continuum_mj.spec import RobotSpec
 from continuum_mj.validation import parse_pairs, parse_value
 
@@ -134,7 +135,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
 
     envs = sorted(env_id for env_id in gymnasium.registry if env_id in continuum_mj.ENV_IDS)
     info = {"versions": versions, "robot_spec": robot.to_dict(), "env_ids": envs,
-            "shipped_policies": shipped_names(), "rungs": RUNG_DOCS,
+            "shipped_policies": shipped_names(), "robots": shipped_robots(), "rungs": RUNG_DOCS,
             "mujoco_presets": RUNG_DOCS,  # the old name of "rungs", kept for one version
             "materials": MATERIAL_DOCS,
             "physics_keys": list(MujocoConfig.field_names()) + ["material"],
@@ -148,6 +149,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
     print("robot spec: " + ", ".join(f"{k}={v}" for k, v in robot.to_dict().items()))
     print("env ids:    " + ", ".join(envs))
     print("shipped policies (shipped:NAME): " + ", ".join(info["shipped_policies"]))
+    print("robot descriptions (assets/robots/NAME.yaml): " + ", ".join(info["robots"]))
     print("rungs (the gap ladder of MuJoCo models, easiest first; --rung NAME):")
     for name, doc in RUNG_DOCS.items():
         print(f"  {name:10s} {doc}")

@@ -18,6 +18,7 @@ LAYERS = [  # (name, module prefixes), lowest first
     ("kinematics", ["kinematics"]),
     ("backends", ["backends", "assets_io"]),
     ("reference", ["reference"]),
+    ("robots", ["robots"]),
     ("tasks", ["tasks"]),
     ("envs", ["envs", "dm_env"]),
     ("control", ["control"]),

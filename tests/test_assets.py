@@ -21,7 +21,7 @@ def test_shipped_spatial_mjcf_equals_regenerated_and_loads():
 
     assert default_mjcf_path(spatial=True).read_text() == export_mjcf(robot=RobotSpec(spatial=True))
     model = mujoco.MjModel.from_xml_path(str(default_mjcf_path(spatial=True)))
-    assert model.nu == 6 and model.ntendon == 6 and model.nq == 66
+    assert model.nu == 6 and model.ntendon == 6 and model.nq == 99  # 3 x 11 hinge points, 3 hinges each ("symmetric")
 
 
 def test_assets_resolved_from_the_package_not_the_cwd(tmp_path):

@@ -56,6 +56,13 @@ MATERIAL_DOCS = {
 }
 
 
+def round_rod(radius: float, youngs_modulus: float, density: float) -> dict[str, float]:
+    """A solid round rod's ``bending_stiffness`` EI = E pi r^4 / 4 (N m^2) and ``line_density``
+    rho pi r^2 (kg/m), with its ``radius``: the `MujocoConfig` fields of a backbone of that rod."""
+    return {"bending_stiffness": youngs_modulus * math.pi * radius ** 4 / 4,
+            "line_density": density * math.pi * radius ** 2, "radius": radius}
+
+
 def expand_material(fields: dict[str, Any]) -> dict[str, Any]:
     """``fields`` with a ``material`` key replaced by that material's parameters (explicit fields win)."""
     if "material" not in fields:

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import math
 from pathlib import Path
 from typing import Callable
 
@@ -37,6 +36,7 @@ import numpy as np
 
 from continuum_mj.assets_io import assets_dir
 from continuum_mj.backends.chain import ChainFrames
+from continuum_mj.backends.materials import round_rod
 from continuum_mj.backends.mujoco_model import MujocoConfig, build_model
 from continuum_mj.spec import RobotSpec
 
@@ -61,14 +61,14 @@ class Rod:
     density: float         # kg/m^3
 
     @property
-    def bending_stiffness(self) -> float:
-        """EI (N m^2) of a solid round rod."""
-        return self.youngs_modulus * math.pi * self.radius ** 4 / 4
+    def fields(self) -> dict[str, float]:
+        """Its backbone's `MujocoConfig` fields (EI, line density, radius: `round_rod`)."""
+        return round_rod(self.radius, self.youngs_modulus, self.density)
 
     @property
-    def line_density(self) -> float:
-        """kg/m."""
-        return self.density * math.pi * self.radius ** 2
+    def bending_stiffness(self) -> float:
+        """EI (N m^2)."""
+        return self.fields["bending_stiffness"]
 
 
 RODS = {
@@ -140,8 +140,7 @@ def load_statics(path: str | Path, rod: Rod | None = None) -> Statics:
 def rod_chain(rod: Rod, links: int, spatial_joints: str = "symmetric") -> tuple[RobotSpec, MujocoConfig]:
     """The project's MuJoCo model of ``rod``: two sections of half its length, ``links`` each."""
     robot = RobotSpec(n_sections=2, lengths=rod.length / 2, spatial=True, kappa_min=-1e3, kappa_max=1e3)
-    config = MujocoConfig(links_per_section=links, radius=rod.radius, line_density=rod.line_density,
-                          bending_stiffness=rod.bending_stiffness, damping_time=RELAX_TIME, timestep=RELAX_TIME,
+    config = MujocoConfig(links_per_section=links, **rod.fields, damping_time=RELAX_TIME, timestep=RELAX_TIME,
                           armature=1e-9, feedback_gain=0.0, feedback_damping=0.0, spatial_joints=spatial_joints)
     return robot, config
 

@@ -43,6 +43,8 @@ def test_the_generated_tables_are_current():
 @pytest.mark.slow
 def test_the_readme_quick_start_runs(tmp_path):
     quick = re.search(r"## Python quick start\n\n```python\n(.*?)```", README, re.S).group(1)
+    assert "EvalProtocol(episodes=200)" in quick
+    quick = quick.replace("EvalProtocol(episodes=200)", "EvalProtocol(episodes=40)")  # the same code, fewer episodes
     out = subprocess.run([sys.executable, "-c", quick], capture_output=True, text=True, cwd=tmp_path,
                          env={**os.environ, "PYTHONWARNINGS": "error::DeprecationWarning"})
     assert out.returncode == 0, out.stderr

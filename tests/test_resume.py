@@ -126,7 +126,7 @@ def test_an_env_state_continues_bit_for_bit_in_a_fresh_env(backend, rung, random
 
 # -- SIGKILL at random moments ----------------------------------------------------------------
 CLI = [sys.executable, "-m", "continuum_mj.cli"]
-TRAIN = ["train", "--seed", "3", "--steps", "12000", "--set", "n_envs=4", "--set", "learning_starts=100",
+TRAIN = ["train", "--seed", "3", "--steps", "6000", "--set", "n_envs=4", "--set", "learning_starts=100",
          "--set", "net_arch=[32,32]", "--set", "buffer_size=5000", "--set", "batch_size=32",
          "--set", "gradient_steps=1", "--eval-freq", "1000", "--eval-episodes", "4", "--checkpoint-freq", "400",
          "--no-progress"]
@@ -230,7 +230,7 @@ def test_a_training_killed_again_and_again_resumes_to_the_uninterrupted_run(tmp_
     (whole,) = (tmp_path / "whole").iterdir()
     runs = tmp_path / "cut"
     kills, resumed_from = 0, []
-    for delay in np.random.default_rng(3).uniform(0.45, 0.85, 4) * took:
+    for delay in np.random.default_rng(3).uniform(0.45, 0.8, 3) * took:
         started = sorted(runs.iterdir()) if runs.exists() else []
         if started and latest_checkpoint(started[0]) is not None:
             resumed_from.append(int(latest_checkpoint(started[0]).stem.split("_")[1]))

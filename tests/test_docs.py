@@ -27,7 +27,7 @@ def test_the_readme_is_a_front_door():
     assert "bash scripts/main.sh" in README and "bash scripts/test.sh" in README
     assert README.count("![") >= 1  # one picture
     quick = re.search(r"## Python quick start\n\n```python\n(.*?)```", README, re.S).group(1)
-    assert len(quick.strip().splitlines()) <= 16
+    assert len(quick.strip().splitlines()) <= 15
     assert "Results" not in headings and "round" not in "\n".join(headings).lower()
 
 

@@ -247,7 +247,7 @@ class MujocoBackend:
         starts = np.concatenate([[0.0], np.cumsum(self._lengths)[:-1]])
         frac = np.arange(1, int(points_per_section) + 1) / int(points_per_section)
         wanted = np.concatenate([[0.0], (starts[:, None] + self._lengths[:, None] * frac).ravel()])
-        return self.chain.points(self.data, np.minimum(wanted, self.chain.length))[:, :self._dims]
+        return self.chain.points(self.data, wanted)[:, :self._dims]
 
     def close(self) -> None:
         pass

@@ -12,6 +12,7 @@
     continuum-mj render MODEL_OR_RUN --backend kinematic|mujoco [--episodes N] [--side-by-side]
     continuum-mj figures MODEL_OR_RUN    (training curve and task space of a run or a shipped policy)
     continuum-mj export-mjcf [--spatial] [--out PATH]
+    continuum-mj calibrate --robot ROBOT.yaml --data DIR --out OUT   (a tendon robot fitted to its recordings)
     continuum-mj main                    (train -> evaluate on both -> gap report -> video)
 
 MODEL_OR_RUN is a run directory, a model .zip, an ensemble directory, ``shipped`` (the pretrained
@@ -65,6 +66,7 @@ from continuum_mj.policies.ensemble import make_ensemble
 from continuum_mj.policies.files import shipped_names, training_cost
 from continuum_mj.policies.loading import load_policy
 from continuum_mj.render.episodes import render_videos
+from continuum_mj.reports import calibration as calibration_report
 from continuum_mj.reports import plots
 from continuum_mj.reports.gap import GAP_RUNGS, run_gap, write_gap_report
 from continuum_mj.reports.leaderboard import (
@@ -377,6 +379,17 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_calibrate(args: argparse.Namespace) -> int:
+    report = calibration_report.calibrate(args.robot, args.data, args.out, workers=args.workers,
+                                          progress=not args.no_progress)
+    for name in ("nominal", "calibrated"):
+        _say(f"{name}: tip RMSE train {report[name]['train']['rmse_mm']:.2f} mm, held-out "
+             f"{report[name]['val']['rmse_mm']:.2f} mm (aligned; unaligned {report[name]['val']['rmse_unaligned_mm']:.2f})")
+    _say(f"wrote {Path(args.out) / 'report.json'} (and report.md, robot_calibrated.yaml, figures) in "
+         f"{report['wall_s']:.0f} s")
+    return 0
+
+
 def _cmd_main(args: argparse.Namespace) -> int:
     """Train (or use the shipped policy) -> evaluate on kinematic and MuJoCo -> gap report -> a video."""
 
@@ -605,6 +618,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run", metavar="MODEL_OR_RUN", help="run directory, 'shipped' or 'shipped:NAME'")
     p.add_argument("--out", help="output folder (default RUN/figures, results/NAME/figures for a shipped policy)")
     p.set_defaults(func=_cmd_figures)
+
+    p = sub.add_parser("calibrate", help="fit a tendon robot's MuJoCo model to its motion-capture recordings")
+    p.add_argument("--robot", required=True, help="a robot description: a shipped name or a .yaml path")
+    p.add_argument("--data", required=True, help="folder of the robot's *_tendon_pull.csv, *_train.csv, *_val.csv")
+    p.add_argument("--out", required=True, help="output folder (report.json, report.md, robot_calibrated.yaml, figures)")
+    p.add_argument("--workers", type=int, default=None, help="threads replaying in parallel (default: the cores, at most 4)")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_cmd_calibrate)
 
     p = sub.add_parser("main", help="the whole job: train -> evaluate on both -> gap report -> video")
     p.add_argument("--seed", type=int, default=0)

@@ -29,6 +29,7 @@ RESULTS = ROOT / "assets" / "reports"
 BLOCKS = {
     "headline": ("leaderboard/leaderboard.md", (0,)),
     "cosserat": ("cosserat/cosserat.md", (0,)),
+    "calibration_v4": ("calibration/ftdcr_v4/report.md", (0,)),
     "ladder": ("ladder/gap.md", (0, 1)),
     "sweep_tip_mass": ("sweep_tip_mass/sweep.md", (0,)),
     "sweep_latency": ("sweep_latency/sweep.md", (0,)),

@@ -19,6 +19,7 @@ LAYERS = [  # (name, module prefixes), lowest first
     ("backends", ["backends", "assets_io"]),
     ("reference", ["reference"]),
     ("robots", ["robots"]),
+    ("calibration", ["calibration"]),
     ("tasks", ["tasks"]),
     ("envs", ["envs", "dm_env"]),
     ("control", ["control"]),

@@ -40,6 +40,10 @@ def test_the_shipped_v4_description_is_its_publishers_build():
     ({"segment_lengths": 0.1}, "segment_lengths must be a non-empty list"),
     ({"tendons_per_segment": 2.5}, "tendons_per_segment must be an integer"),
     ({"gravity": [0, 1]}, "gravity must be true, false or a vector of 3 numbers"),
+    ({"disks_per_segment": 4}, "disks_per_segment 4 must divide links_per_segment 6"),
+    ({"tendon_slack": [0.0]}, "tendon_slack needs 8 entries (tendons), got 1"),
+    ({"segment_stiffness": [0.001, -0.001]}, "segment_stiffness[1] must be a number > 0"),
+    ({"servos": ["a"] * 8}, "servos must be 8 different names"),
 ])
 def test_a_bad_description_is_one_line_naming_the_key(change, message):
     data = {**MADE_UP, **change}
@@ -78,7 +82,7 @@ def test_one_pulled_tendon_bends_its_segment_as_the_closed_form_says(pulled):
     d = robot.description
     command = np.full(robot.tendons, -0.01)  # slack (the recordings' released tendons sit near -10 mm)
     command[0] = pulled
-    tip = robot.pose(command)
+    tip = robot.pose(command, settled=1e-7, most=20000)  # static to the closed form's precision
     kp, r, ei, length = d.servo_stiffness, d.tendon_offset, d.bending_stiffness, d.segment_lengths[0]
     expected = kp * pulled * r / (ei / length + kp * r * r)
     assert _bending(robot, 0) == pytest.approx(expected, rel=0.01)
@@ -108,3 +112,36 @@ def test_a_robot_made_up_for_the_test_builds_and_bends_where_its_tendons_run():
     command[4] = 0.0005  # a tendon of the distal segment: it bends both, as it passes through both
     robot.pose(command)
     assert _bending(robot, 0) > 0.01 and _bending(robot, 1) > _bending(robot, 0)
+
+
+@pytest.mark.parametrize("disks", [10, 5, 2])
+def test_a_tendons_length_on_a_bent_segment_is_its_chords(disks):
+    """Segment 0 bent to a constant curvature kappa toward tendon 0 (the others straight): between
+    disks the tendon runs straight, so its path through the segment is n chords of the arc at
+    radius 1/kappa - r, 2 n (1/kappa - r) sin(kappa l / 2 n) for n disks, against l straight.
+    To within the chain's own second-order error: a disk sits on its link's frame, turned by the
+    hinge at its point, half a hinge's bending from the arc's tangent there, which lengthens the
+    path by 0.57 to 0.66 r (kappa ds)^2 whatever the disks (measured at 10 and 20 links: it
+    quarters when ds halves), while the chords' own shortening grows as 1 / n^2 (0.47 mm at
+    2 disks and 15 1/m, 19 um at 10)."""
+    import mujoco
+
+    from continuum_mj.backends.mujoco_model import JointLayout
+
+    robot = TendonRobot(load_robot("ftdcr_v4").replace(disks_per_segment=disks))
+    d, model, data = robot.description, robot.model, robot.data
+    layout = JointLayout.build(robot.spec, d.links_per_segment[0], "symmetric")
+    length = d.segment_lengths[0]
+    straight = data.ten_length[robot._tendons[0]]
+    for kappa in (4.0, 15.0):  # 1/m: 0.24 and 0.9 rad over the segment
+        shortest = np.inf
+        for sign in (1, -1):  # bent toward the tendon is the shorter of the two
+            curvature = np.zeros(2 * d.segments)
+            curvature[0] = sign * kappa
+            data.qpos[:] = layout.share @ curvature
+            mujoco.mj_forward(model, data)
+            shortest = min(shortest, data.ten_length[robot._tendons[0]])
+        radius = 1 / kappa - d.tendon_offset
+        chords = 2 * disks * radius * math.sin(kappa * length / (2 * disks))
+        ds = length / d.links_per_segment[0]
+        assert shortest == pytest.approx(straight - length + chords, abs=0.7 * d.tendon_offset * (kappa * ds) ** 2)

@@ -17,15 +17,27 @@ Keys (every other tool that writes a description writes these):
 | ``tendons_per_segment`` | | tendons ending at each segment's last disk, evenly spaced around the backbone |
 | ``tendon_offset`` | m | each tendon's distance from the backbone |
 
-Optional keys and their defaults (`DEFAULTS`): ``name`` (the file's stem), ``disk_mass`` (kg per
+Optional keys and their defaults (`DEFAULTS`): ``name`` (the file's stem), ``disks_per_segment``
+(spacer disks per segment, evenly spaced, the last at the segment's end; a divisor of
+``links_per_segment``; default one at every link boundary), ``disk_mass`` (kg per
 disk, 0: the disks' mass is unknown), ``first_tendon_angle`` (rad, where segment 0's first tendon
 sits around the backbone; 0), ``segment_twist`` (rad, how far each segment's tendons are turned
 from the previous segment's; default 2 pi / (segments x tendons_per_segment), which spreads all
 tendons evenly around the disks), ``servo_stiffness`` (N/m, the
 tendon and servo in series, pulling the tendon to its commanded length; 2e4), ``max_tension``
-(N, the most a servo pulls; 30), ``marker_offset`` (m, a tip marker this far beyond the tip along
+(N, the most a servo pulls; 100: a hobby servo's 1 to 2 N m on a 10 to 20 mm pulley), ``marker_offset`` (m, a tip marker this far beyond the tip along
 the tip's axis; 0), ``gravity`` (false: the robot in no gravity; true: -9.81 m/s^2 along the
 straight robot's axis, the robot hanging down; or a vector in the robot frame).
+
+What a calibration measures (`continuum_mj.calibration`; each optional, its default the ideal
+robot): ``segment_stiffness`` (N m^2, each segment's bending stiffness EI, a list; default the
+backbone's EI for every segment), ``tendon_slack`` (m, per tendon, a list: how far its servo
+travels before the tendon pulls, negative for a pretensioned tendon; 0), ``tendon_play`` (m, per
+tendon, a list: half the width of the play between its servo and the tendon: a tendon follows its
+servo only once the servo has moved this far past it, so loading and unloading part, as the
+tendons' friction through the disks makes them part on the hardware; 0), ``servos`` (the hardware's name of each tendon's servo, in tendon order, a list; default
+none), ``base_rotation`` (rad, a rotation vector) and ``base_position`` (m): where the robot frame
+sits in the motion-capture frame (default: the same frame).
 
 The robot frame is the model's: the straight robot along +y from the base at the origin; a tendon
 at angle a around the backbone passes each disk at (r cos a, 0, r sin a) in the disk's frame (r =
@@ -49,14 +61,17 @@ ROBOTS_DIR = assets_dir() / "robots"
 
 REQUIRED = ("segment_lengths", "links_per_segment", "backbone_radius", "youngs_modulus", "backbone_density",
             "disk_radius", "tendons_per_segment", "tendon_offset")
-DEFAULTS: dict[str, Any] = {"name": None, "disk_mass": 0.0, "first_tendon_angle": 0.0, "segment_twist": None,
-                            "servo_stiffness": 2.0e4, "max_tension": 30.0, "marker_offset": 0.0, "gravity": False}
+DEFAULTS: dict[str, Any] = {"name": None, "disks_per_segment": None, "disk_mass": 0.0, "first_tendon_angle": 0.0, "segment_twist": None,
+                            "servo_stiffness": 2.0e4, "max_tension": 100.0, "marker_offset": 0.0, "gravity": False,
+                            "segment_stiffness": None, "tendon_slack": None, "tendon_play": None, "servos": None,
+                            "base_rotation": (0.0, 0.0, 0.0), "base_position": (0.0, 0.0, 0.0)}
 _RULES = {
     "backbone_radius": ("float", 0.0, False, 0.05, "m"),
     "youngs_modulus": ("float", 0.0, False, None, "Pa"),
     "backbone_density": ("float", 0.0, False, None, "kg/m^3"),
     "disk_radius": ("float", 0.0, False, 0.1, "m"),
     "tendons_per_segment": ("int", 1, True, 12, ""),
+    "disks_per_segment": ("int", 1, True, 50, ""),
     "tendon_offset": ("float", 0.0, False, 0.1, "m"),
     "disk_mass": ("float", 0.0, True, 1.0, "kg"),
     "first_tendon_angle": ("float", -2 * math.pi, True, 2 * math.pi, "rad"),
@@ -64,6 +79,14 @@ _RULES = {
     "servo_stiffness": ("float", 0.0, False, None, "N/m"),
     "max_tension": ("float", 0.0, False, None, "N"),
     "marker_offset": ("float", 0.0, True, 0.5, "m"),
+}
+# The list-valued keys: (each entry's rule, how many entries the robot needs).
+_LISTS = {
+    "segment_stiffness": (("float", 0.0, False, None, "N m^2"), "segments"),
+    "tendon_slack": (("float", -0.05, True, 0.05, "m"), "tendons"),
+    "tendon_play": (("float", 0.0, True, 0.05, "m"), "tendons"),
+    "base_rotation": (("float", -2 * math.pi, True, 2 * math.pi, "rad"), 3),
+    "base_position": (("float", -10.0, True, 10.0, "m"), 3),
 }
 
 
@@ -80,13 +103,20 @@ class RobotDescription:
     disk_radius: float
     tendons_per_segment: int
     tendon_offset: float
+    disks_per_segment: int | None = None
     disk_mass: float = 0.0
     first_tendon_angle: float = 0.0
     segment_twist: float | None = None
     servo_stiffness: float = 2.0e4
-    max_tension: float = 30.0
+    max_tension: float = 100.0
     marker_offset: float = 0.0
     gravity: bool | tuple[float, float, float] = False
+    segment_stiffness: tuple[float, ...] | None = None
+    tendon_slack: tuple[float, ...] | None = None
+    tendon_play: tuple[float, ...] | None = None
+    servos: tuple[str, ...] | None = None
+    base_rotation: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    base_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     @property
     def segments(self) -> int:
@@ -97,6 +127,11 @@ class RobotDescription:
         return self.segments * self.tendons_per_segment
 
     @property
+    def disks(self) -> int:
+        """Spacer disks per segment: ``disks_per_segment``, or one at every link boundary."""
+        return self.disks_per_segment or self.links_per_segment[0]
+
+    @property
     def backbone(self) -> dict[str, float]:
         """The backbone's `MujocoConfig` fields (EI, line density, radius: `round_rod`)."""
         return round_rod(self.backbone_radius, self.youngs_modulus, self.backbone_density)
@@ -105,6 +140,21 @@ class RobotDescription:
     def bending_stiffness(self) -> float:
         """EI (N m^2) of the solid round backbone."""
         return self.backbone["bending_stiffness"]
+
+    @property
+    def stiffnesses(self) -> tuple[float, ...]:
+        """Each segment's EI (N m^2): ``segment_stiffness``, or the backbone's for every segment."""
+        return self.segment_stiffness or (self.bending_stiffness,) * self.segments
+
+    @property
+    def slacks(self) -> tuple[float, ...]:
+        """Each tendon's slack (m): ``tendon_slack``, or 0 for every tendon."""
+        return self.tendon_slack or (0.0,) * self.tendons
+
+    @property
+    def plays(self) -> tuple[float, ...]:
+        """Each tendon's play (m, half width): ``tendon_play``, or 0 for every tendon."""
+        return self.tendon_play or (0.0,) * self.tendons
 
     @property
     def twist(self) -> float:
@@ -131,8 +181,9 @@ class RobotDescription:
         data = dataclasses.asdict(self)
         data["segment_lengths"] = list(self.segment_lengths)
         data["links_per_segment"] = list(self.links_per_segment)
-        if isinstance(self.gravity, tuple):
-            data["gravity"] = list(self.gravity)
+        for key, value in data.items():
+            if isinstance(value, tuple):
+                data[key] = [float(v) if isinstance(v, (int, float)) else v for v in value]
         return data
 
     def replace(self, **changes: Any) -> "RobotDescription":
@@ -167,6 +218,9 @@ def from_dict(data: Mapping[str, Any], name: str = "robot") -> RobotDescription:
     for key, rule in _RULES.items():
         if fields[key] is not None:
             fields[key] = check_field(owner, key, _number(fields[key]), rule)
+    if fields["disks_per_segment"] is not None and links[0] % fields["disks_per_segment"]:
+        raise ValueError(f"{owner}: disks_per_segment {fields['disks_per_segment']} must divide links_per_segment "
+                         f"{links[0]} (a disk sits on a link boundary)")
     if fields["tendon_offset"] >= fields["disk_radius"] + 1e-12:
         raise ValueError(f"{owner}: tendon_offset {fields['tendon_offset']:g} m must lie within disk_radius "
                          f"{fields['disk_radius']:g} m (the tendons run through the disks)")
@@ -176,6 +230,23 @@ def from_dict(data: Mapping[str, Any], name: str = "robot") -> RobotDescription:
         if len(vector) != 3:
             raise ValueError(f"{owner}: gravity must be true, false or a vector of 3 numbers, got {given(gravity)}")
         fields["gravity"] = tuple(vector)
+    counts = {"segments": len(lengths), "tendons": len(lengths) * fields["tendons_per_segment"]}
+    for key, (rule, count) in _LISTS.items():
+        if fields[key] is None:
+            continue
+        values = _list_of(owner, key, fields[key], rule)
+        needed = counts.get(count, count)
+        if len(values) != needed:
+            raise ValueError(f"{owner}: {key} needs {needed} entries ({count if isinstance(count, str) else 'x, y, z'}), "
+                             f"got {len(values)}")
+        fields[key] = tuple(float(v) for v in values)
+    if fields["servos"] is not None:
+        servos = fields["servos"]
+        if (not isinstance(servos, (list, tuple)) or len(servos) != counts["tendons"]
+                or not all(isinstance(name, str) and name for name in servos) or len(set(servos)) != len(servos)):
+            raise ValueError(f"{owner}: servos must be {counts['tendons']} different names (one per tendon), "
+                             f"got {given(servos)}")
+        fields["servos"] = tuple(servos)
     return RobotDescription(**fields)
 
 

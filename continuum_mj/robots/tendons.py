@@ -9,8 +9,9 @@
 The chain is the project's own (`continuum_mj.backends.mujoco_model`, spatial, symmetric hinges):
 the description's segments as sections, its backbone's EI and line density, its spacer disks
 (``disks_per_segment``, evenly spaced on link boundaries, the last at the segment's end; its
-``disk_mass`` each).  Each tendon is a MuJoCo spatial tendon through the base plate and one site on every disk at ``tendon_offset`` from the backbone at its angle (`RobotDescription.tendon_angles`),
-from an entry point 5 mm below the base to its segment's last disk, where it ends.  Its servo is a
+``disk_mass`` each).  Each tendon is a MuJoCo spatial tendon from an entry point 5 mm below the
+base, through the base plate and one site on every disk at ``tendon_offset`` from the backbone at
+its angle (`RobotDescription.tendon_angles`), to its segment's last disk, where it ends.  Its servo is a
 position actuator on the tendon's length: it pulls the tendon toward the length it had on the
 straight robot minus the commanded displacement, with the stiffness of tendon and servo in series
 (``servo_stiffness``) and at most ``max_tension``; it cannot push, so a tendon given less than its
@@ -26,6 +27,12 @@ u - w, u + w) for the servo's displacement u, so after a reversal the servo trav
 the tendon moves again and loading and unloading part, as the tendons' friction through the
 disks makes them part on the hardware (the hysteresis of a real tendon robot, seen at its
 servos).  The play is state: `reset` takes it back to the straight robot's (y = 0).
+
+Why a play and not MuJoCo's ``frictionloss`` on the tendons: measured on FTDCR v4 at 0.2 N
+with the noslip post-solver that makes it hard (as on the ladder's rungs), the tendons never
+stop creeping through the friction constraint: a settled pose needs 1,200 steps to within
+1e-4 rad/s (181 ms a pose, against 13 ms without friction) and a looser stop moves the poses by
+1.3 mm on average; the play is exact, and costs nothing.
 
 A pose is settled as a quasi-static recording's samples are: the physics runs in chunks of
 `SETTLE_CHUNK` steps until no joint moves faster than `SETTLED` rad/s, `MAX_SETTLE` steps at the

@@ -46,7 +46,7 @@ from scipy.optimize import linear_sum_assignment, minimize
 
 from continuum_mj.calibration.recordings import Recording
 from continuum_mj.robots.description import RobotDescription
-from continuum_mj.robots.tendons import TendonRobot
+from continuum_mj.robots.tendons import TendonRobot, rotation_matrix
 
 GRID = np.radians(np.arange(360))   # the base turn's grid (1 degree)
 MARKER_MAX = 0.05                   # m: the marker offset's fitted range
@@ -93,13 +93,6 @@ def robot_axis(recording: Recording, found: list[Pull]) -> np.ndarray:
     return axis if (moves @ axis).mean() < 0 else -axis
 
 
-def about(axis: np.ndarray, angle: float) -> np.ndarray:
-    """The rotation by ``angle`` (rad, right-handed) about the unit ``axis``."""
-    x, y, z = axis
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
-
-
 def onto(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The least rotation taking unit vector ``a`` onto unit vector ``b``."""
     v, c = np.cross(a, b), float(a @ b)
@@ -107,8 +100,8 @@ def onto(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         if c > 0:
             return np.eye(3)
         other = np.eye(3)[np.argmin(np.abs(a))]
-        return about(np.cross(a, other) / np.linalg.norm(np.cross(a, other)), math.pi)
-    return about(v / np.linalg.norm(v), math.atan2(np.linalg.norm(v), c))
+        return rotation_matrix(np.cross(a, other) / np.linalg.norm(np.cross(a, other)) * math.pi)
+    return rotation_matrix(v / np.linalg.norm(v) * math.atan2(np.linalg.norm(v), c))
 
 
 def identify(description: RobotDescription, recording: Recording) -> Geometry:
@@ -179,7 +172,7 @@ def identify(description: RobotDescription, recording: Recording) -> Geometry:
     for servo, tendon in enumerate(cols):
         servos[tendon] = recording.servos[servo]
     tau = (tau + spacing / 2) % spacing - spacing / 2
-    return Geometry(servos=tuple(servos), twist=tau, rotation=about(axis, psi) @ up, axis=axis,
+    return Geometry(servos=tuple(servos), twist=tau, rotation=rotation_matrix(axis * psi) @ up, axis=axis,
                     mismatch=score, runner_up=runner_up)
 
 

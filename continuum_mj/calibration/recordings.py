@@ -54,12 +54,6 @@ class Recording:
         """Each row's pattern: its label without the ``_hold`` phase and the leading repetition."""
         return [pattern_of(label) for label in self.labels]
 
-    def rows(self, indices) -> "Recording":
-        indices = np.asarray(indices)
-        return dataclasses.replace(self, labels=tuple(self.labels[i] for i in indices),
-                                   timestamps=self.timestamps[indices], commands=self.commands[indices],
-                                   tips=self.tips[indices])
-
     def reorder(self, servos) -> np.ndarray:
         """(T, len(servos)) the commands of the named servos, in that order."""
         missing = [name for name in servos if name not in self.servos]

@@ -53,7 +53,7 @@ from continuum_mj.evaluation.protocol import (
 from continuum_mj.io import atomic_write_text
 from continuum_mj.ladder import DOCS as RUNG_DOCS
 from continuum_mj.ladder import NAMES as RUNG_NAMES
-from continuum_mj.ladder import rung
+from continuum_mj.ladder import TENDON_LADDER, TENDON_NAMES, rung
 from continuum_mj.learning.algorithms import ALGOS
 from continuum_mj.learning.config import (
     PRESETS,
@@ -66,6 +66,7 @@ from continuum_mj.policies.ensemble import make_ensemble
 from continuum_mj.policies.files import shipped_names, training_cost
 from continuum_mj.policies.loading import load_policy
 from continuum_mj.render.episodes import render_videos
+from continuum_mj.render.replay import replay_video
 from continuum_mj.reports import calibration as calibration_report
 from continuum_mj.reports import plots
 from continuum_mj.reports.gap import GAP_RUNGS, run_gap, write_gap_report
@@ -92,8 +93,10 @@ from continuum_mj.reports.outputs import (
     default_out,
     record_owner,
 )
+from continuum_mj.reports.replay import RECORDINGS, replay_recording, write_replay
 from continuum_mj.reports.sweep import resolve_sweep, run_sweep, write_sweep
-from continuum_mj.robots.description import shipped_robots
+from continuum_mj.robots.backend import rung_description, tendon_rung
+from continuum_mj.robots.description import load_robot, shipped_robots
 from continuum_mj.spec import RobotSpec
 from continuum_mj.validation import parse_pairs, parse_value
 
@@ -153,8 +156,11 @@ def _cmd_info(args: argparse.Namespace) -> int:
     print("shipped policies (shipped:NAME): " + ", ".join(info["shipped_policies"]))
     print("robot descriptions (assets/robots/NAME.yaml): " + ", ".join(info["robots"]))
     print("rungs (the gap ladder of MuJoCo models, easiest first; --rung NAME):")
-    for name, doc in RUNG_DOCS.items():
-        print(f"  {name:10s} {doc}")
+    for name in RUNG_NAMES:
+        print(f"  {name:10s} {RUNG_DOCS[name]}")
+    print("a tendon robot's rungs (--robot NAME --rung NAME):")
+    for name in TENDON_NAMES:
+        print(f"  {name:10s} {RUNG_DOCS[name]}")
     print("materials (--physics material=NAME):")
     for name, doc in MATERIAL_DOCS.items():
         print(f"  {name:13s} {doc}")
@@ -184,6 +190,8 @@ def _train_config(args: argparse.Namespace):
 
         SensingConfig.from_fields(sensing)  # checked before the run directory exists
         overrides["env_kwargs"] = {**dict(overrides.get("env_kwargs") or {}), "sensing": sensing}
+    if args.robot:
+        overrides["env_kwargs"] = {**dict(overrides.get("env_kwargs") or {}), "robot": _robot_argument(args.robot)}
     fields = dict(seed=args.seed, backend=args.backend, rung=args.rung,
                   **({"env_id": args.env} if args.env else {}),
                   total_timesteps=args.steps, eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
@@ -196,6 +204,13 @@ def _train_config(args: argparse.Namespace):
     if args.init_buffer:
         raise ValueError("--init-buffer needs --init RUN")
     return TrainConfig.resolve(args.algo or "ddpg", args.preset or "fast", overrides, **fields)
+
+
+def _robot_argument(robot: str) -> str:
+    """``--robot``: a shipped description's name as given, a .yaml path made absolute (a run records
+    it, and is evaluated from anywhere); checked now, before anything is written."""
+    load_robot(robot)
+    return str(Path(robot).resolve()) if Path(robot).suffix in (".yaml", ".yml") else robot
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
@@ -213,16 +228,37 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _overrides(args: argparse.Namespace, rungs) -> tuple[dict, dict]:
-    """(physics, sensing) overrides, checked against every rung they will be used with,
-    before anything runs or is written (the evaluation resolves each rung again, for its env)."""
+def _overrides(args: argparse.Namespace, rungs, robot: str | None = None) -> tuple[dict, dict]:
+    """(physics, sensing) overrides, checked against every rung they will be used with (of the
+    tendon robot ``robot``'s ladder when one is given), before anything runs or is written (the
+    evaluation resolves each rung again, for its env)."""
     physics = parse_pairs(args.physics, "--physics")
     sensing = parse_pairs(args.sensing, "--sensing")
     for name in rungs:
-        rung_config(name, **physics)
-        resolve_sensing(rung(name), sensing)
+        if robot is None:
+            rung_config(name, **physics)
+            resolve_sensing(rung(name), sensing)
+        else:
+            rung_description(robot, name, **physics)
+            resolve_sensing(rung(name, TENDON_LADDER), sensing)
     resolve_sensing(None, sensing)
     return physics, sensing
+
+
+def _robot_of(args: argparse.Namespace, policies) -> str | None:
+    """The tendon robot a command runs the policies on: ``--robot``, or the one they were trained on
+    (the same for all), None for the chain's robot."""
+    if getattr(args, "robot", None):
+        return _robot_argument(args.robot)
+    robots = {p.env_kwargs.get("robot") for p in policies}
+    if len(robots) > 1:
+        raise ValueError(f"the policies were trained on different robots {sorted(map(str, robots))}: give --robot")
+    return robots.pop() if robots else None
+
+
+def _rungs_of(args: argparse.Namespace, robot: str | None) -> list[str]:
+    """``--rungs``, or the robot's whole ladder (the chain's, or the tendon robot's own)."""
+    return list(args.rungs or (TENDON_NAMES if robot else GAP_RUNGS))
 
 
 def _protocol(args: argparse.Namespace):
@@ -245,8 +281,11 @@ def _owned(out: Path, policies) -> None:
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     if args.backend == "kinematic" and (args.rung or args.physics):
         raise ValueError("--rung and --physics apply to the MuJoCo backend (use --backend mujoco)")
-    physics, sensing = _overrides(args, [args.rung or "default"] if args.backend == "mujoco" else [])
     policy = load_policy(args.model, trust_pickle=args.trust_pickle)
+    robot = _robot_of(args, [policy])
+    policy = policy.on_robot(robot)
+    physics, sensing = _overrides(args, [args.rung or _default_rung(robot)] if args.backend == "mujoco" else [],
+                                  robot)
     out = _out_dir(args, [policy], "evaluation")
     protocol = _protocol(args)
     start = time.time()
@@ -261,12 +300,19 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _default_rung(robot: str | None) -> str:
+    return "default" if robot is None else tendon_rung(load_robot(robot), None).name
+
+
 def _cmd_gap(args: argparse.Namespace) -> int:
-    physics, sensing = _overrides(args, args.rungs)
-    protocol = _protocol(args)
     policies = [load_policy(m, trust_pickle=args.trust_pickle) for m in args.models]
+    robot = _robot_of(args, policies)
+    policies = [p.on_robot(robot) for p in policies]
+    rungs = _rungs_of(args, robot)
+    physics, sensing = _overrides(args, rungs, robot)
+    protocol = _protocol(args)
     out = _out_dir(args, policies, "gap")
-    per_run = [run_gap(p.model, args.rungs, protocol, p.env_kwargs, progress=_say, bars=True, physics=physics,
+    per_run = [run_gap(p.model, rungs, protocol, p.env_kwargs, progress=_say, bars=True, physics=physics,
                        sensing=sensing, reachability=not args.no_reachability) for p in policies]
     paths = write_gap_report(per_run, out, [p.name for p in policies])
     _owned(out, policies)
@@ -279,7 +325,9 @@ def _cmd_methods(args: argparse.Namespace) -> int:
     methods = dict(parse_method(m) for m in args.method)
     if len(methods) != len(args.method):
         raise ValueError("--method names must differ")
-    physics, sensing = _overrides(args, args.rungs)
+    robot = _robot_of(args, [load_policy(run) for runs in methods.values() for run in runs])
+    args.rungs = _rungs_of(args, robot)  # (a tendon robot's runs: its own ladder)
+    physics, sensing = _overrides(args, args.rungs, robot)
     protocol = _protocol(args)
     existing = None
     if args.add:  # checked before anything is evaluated
@@ -306,12 +354,15 @@ def _cmd_ensemble(args: argparse.Namespace) -> int:
 
 
 def _cmd_benchmark(args: argparse.Namespace) -> int:
-    physics, sensing = _overrides(args, args.rungs)
+    robot = _robot_argument(args.robot) if args.robot else None
+    rungs = list(args.rungs or (TENDON_NAMES if robot else DEFAULT_RUNGS))
+    physics, sensing = _overrides(args, rungs, robot)
     trials = plan_trials(args.algos, args.seeds, args.train_preset, args.steps,
-                         () if args.no_baselines else args.baselines, parse_overrides(args.set), env_id=args.env)
+                         () if args.no_baselines else args.baselines, parse_overrides(args.set), env_id=args.env,
+                         robot=robot)
     protocol = _protocol(args)
     start = time.time()
-    records = run_benchmark(trials, args.rungs, protocol, args.out, address=args.address, workers=args.workers,
+    records = run_benchmark(trials, rungs, protocol, args.out, address=args.address, workers=args.workers,
                             physics=physics, sensing=sensing, progress=_say)
     command = " ".join(["continuum-mj"] + sys.argv[1:]) if sys.argv[1:2] == ["benchmark"] else "continuum-mj benchmark"
     paths = write_leaderboard(aggregate(records), args.out, header=f"Made by `{command}`.\n\n")
@@ -329,8 +380,10 @@ def _cmd_render(args: argparse.Namespace) -> int:
         raise ValueError(f"--episodes {args.episodes_to_render}: the held-out set has {args.episodes} episodes "
                          "(--protocol-episodes)")
     mujoco_used = args.backend == "mujoco" or args.side_by_side
-    physics, sensing = _overrides(args, [args.rung or "default"] if mujoco_used else [])
     policy = load_policy(args.model, trust_pickle=args.trust_pickle)
+    robot = _robot_of(args, [policy])
+    policy = policy.on_robot(robot)
+    physics, sensing = _overrides(args, [args.rung or _default_rung(robot)] if mujoco_used else [], robot)
     out = _out_dir(args, [policy], "videos")
     written = render_videos(policy, args.backend, args.rung, _protocol(args), args.episodes_to_render,
                             out, args.format, args.side_by_side,
@@ -344,17 +397,20 @@ def _cmd_render(args: argparse.Namespace) -> int:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     values = [parse_value(v) for v in args.values]
-    kind = resolve_sweep(args.param, values, args.backend, args.rung)  # every value checked before running
-    physics, sensing = _overrides(args, [args.rung] if args.backend == "mujoco" else [])
+    policies = [load_policy(m, trust_pickle=args.trust_pickle) for m in args.models]
+    robot = _robot_of(args, policies)
+    policies = [p.on_robot(robot) for p in policies]
+    rung = args.rung or _default_rung(robot)
+    kind = resolve_sweep(args.param, values, args.backend, rung, robot)  # every value checked before running
+    physics, sensing = _overrides(args, [rung] if args.backend == "mujoco" else [], robot)
     if kind == "physics" and args.param in physics or kind == "sensing" and args.param in sensing:
         raise ValueError(f"--{kind} sets {args.param}, the swept parameter; leave it out")
     protocol = _protocol(args)
-    policies = [load_policy(m, trust_pickle=args.trust_pickle) for m in args.models]
     out = _out_dir(args, policies, f"sweep_{args.param}")
-    runs = {p.name: run_sweep(p.model, args.param, values, protocol, backend=args.backend, rung=args.rung,
+    runs = {p.name: run_sweep(p.model, args.param, values, protocol, backend=args.backend, rung=rung,
                               env_kwargs=p.env_kwargs, physics=physics, sensing=sensing,
                               reachability=not args.no_reachability, progress=_say) for p in policies}
-    paths = write_sweep(runs, args.param, values, out, meta={"backend": args.backend, "rung": args.rung,
+    paths = write_sweep(runs, args.param, values, out, meta={"backend": args.backend, "rung": rung,
                                                      "physics": physics, "sensing": sensing})
     _owned(out, policies)
     print(paths["md"].read_text())
@@ -372,7 +428,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     folder = Path(policy.path).parent
     written = plots.training_curve(folder / "monitor.csv", out / "training_curve",
                                    validation_csv=folder / "evaluations.csv")
-    written += plots.task_space(out / "task_space", robot_from(None, policy.env_kwargs["task"]))
+    written += plots.task_space(out / "task_space", robot_from(policy.env_kwargs.get("robot"), policy.env_kwargs["task"]))
     _owned(out, [policy])
     for path in written:
         _say(f"wrote {path}")
@@ -390,40 +446,77 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_main(args: argparse.Namespace) -> int:
-    """Train (or use the shipped policy) -> evaluate on kinematic and MuJoCo -> gap report -> a video."""
+def _cmd_replay(args: argparse.Namespace) -> int:
+    _positive(args, "every", "width", "height")
+    robot = _robot_argument(args.robot)
+    out = Path(args.out)
+    video = out / f"replay_{args.recording}.{args.format}"
+    if args.video:
+        done, _ = replay_video(robot, args.data, video, args.recording, args.rung, every=args.every,
+                               width=args.width, height=args.height, progress=not args.no_progress)
+    else:
+        done = replay_recording(robot, args.data, args.recording, args.rung)
+    paths = write_replay(done, out)
+    report = done.report
+    _say(f"{report['robot']} ({report['rung']}) replaying {report['recording']} ({report['rows']} poses): tip RMSE "
+         f"{report['rmse_mm']:.2f} mm aligned, {report['rmse_unaligned_mm']:.2f} mm unaligned")
+    _say(f"wrote {paths['json']}, {paths['csv']}, {paths['figure']}" + (f" and {video}" if args.video else ""))
+    return 0
 
-    physics, sensing = _overrides(args, args.rungs)
+
+def _cmd_main(args: argparse.Namespace) -> int:
+    """Train (or use the shipped policy) -> evaluate on kinematic and MuJoCo -> gap report -> a video.
+
+    On the chain's robot: DDPG (fast) on planar reach, the paper's job.  With ``--robot``: PPO (fast)
+    on the spatial reach task on that tendon robot's kinematic twin, its gap over the robot's ladder."""
+
+    robot = _robot_argument(args.robot) if args.robot else None
+    rungs = _rungs_of(args, robot)
+    physics, sensing = _overrides(args, rungs, robot)
     out = Path(args.out)
     if (out / "gap.json").is_file():
         _say(f"{out} holds an earlier main job's report: this one replaces it (its training runs stay in "
              f"{out / 'runs'}; pass --out to keep both)")
-    out.mkdir(parents=True, exist_ok=True)
+    algo, env_id = ("ddpg", "ContinuumReach-v0") if robot is None else ("ppo", "ContinuumReach3D-v0")
     if args.use_shipped:
-        model = "shipped"
-        _say("using the shipped pretrained policy (assets/policies/ddpg_fast)")
+        model = "shipped" if robot is None else f"shipped:{_shipped_for(robot)}"
+        out.mkdir(parents=True, exist_ok=True)
+        _say(f"using the shipped pretrained policy ({model})")
     else:
-        config = TrainConfig.resolve("ddpg", "fast", seed=args.seed, total_timesteps=args.steps)
-        _say(f"1/4 training DDPG (fast preset, {config.total_timesteps} steps) on the kinematic model")
+        overrides = {} if robot is None else {"env_kwargs": {"robot": robot}}
+        config = TrainConfig.resolve(algo, "fast", overrides, seed=args.seed, total_timesteps=args.steps,
+                                     env_id=env_id)
+        out.mkdir(parents=True, exist_ok=True)
+        where = "the kinematic model" if robot is None else f"{Path(robot).stem}'s kinematic twin ({env_id})"
+        _say(f"1/4 training {algo.upper()} (fast preset, {config.total_timesteps} steps) on {where}")
         start = time.time()
         model = train(config, out / "runs", progress=not args.no_progress,
                       command=["continuum-mj"] + sys.argv[1:])
         _say(f"trained in {time.time() - start:.0f} s: {model}")
         plots.training_curve(Path(model) / "monitor.csv", out / "figures" / "training_curve",
                              validation_csv=Path(model) / "evaluations.csv")
-    policy = load_policy(model)
+    policy = load_policy(model).on_robot(robot)
     protocol = _protocol(args)
-    _say(f"2/4 evaluating on the kinematic model and the MuJoCo rungs {', '.join(args.rungs)}")
-    results = run_gap(policy.model, args.rungs, protocol, policy.env_kwargs, progress=_say,
+    _say(f"2/4 evaluating on the kinematic model and the MuJoCo rungs {', '.join(rungs)}")
+    results = run_gap(policy.model, rungs, protocol, policy.env_kwargs, progress=_say,
                       bars=not args.no_progress, physics=physics, sensing=sensing)
     _say("3/4 writing the gap report")
     paths = write_gap_report([results], out, [policy.name])
     print(paths["md"].read_text())
-    _say("4/4 rendering a side-by-side video of held-out episode 0 (kinematic | MuJoCo default)")
-    videos = render_videos(policy, "mujoco", "default", protocol, 1, out / "videos", "mp4", side_by_side=True,
+    video_rung = _default_rung(robot)
+    _say(f"4/4 rendering a side-by-side video of held-out episode 0 (kinematic | MuJoCo {video_rung})")
+    videos = render_videos(policy, "mujoco", video_rung, protocol, 1, out / "videos", "mp4", side_by_side=True,
                            progress=not args.no_progress, physics=physics, sensing=sensing)
     _say(f"done: report {paths['md']}, figures {out / 'figures'}, video {videos[0]}")
     return 0
+
+
+def _shipped_for(robot: str) -> str:
+    """The shipped policy trained on ``robot`` (its env_kwargs name it), or one line saying there is none."""
+    for name in shipped_names():
+        if load_policy(f"shipped:{name}").env_kwargs.get("robot") == robot:
+            return name
+    raise ValueError(f"no shipped policy was trained on robot {robot!r}: drop --use-shipped to train one")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -455,14 +548,23 @@ def _option(p: argparse.ArgumentParser, new: str, *old: str, **kwargs) -> None:
 
 
 def _add_rung(p: argparse.ArgumentParser, default=None, old: str = "--preset") -> None:
-    _option(p, "--rung", old, default=default, choices=list(RUNG_NAMES),
-            help="the MuJoCo model, a rung of the gap ladder (`continuum-mj info` lists them; "
+    _option(p, "--rung", old, default=default, choices=list(RUNG_NAMES) + list(TENDON_NAMES),
+            help="the MuJoCo model, a rung of the gap ladder (a tendon robot's: its own; `continuum-mj info` lists them; "
                  + ("default %(default)s)" if default else "default: default)"))
 
 
-def _add_rungs(p: argparse.ArgumentParser, default) -> None:
-    _option(p, "--rungs", "--presets", nargs="+", default=list(default), choices=list(RUNG_NAMES),
-            help="MuJoCo rungs of the gap ladder (default: %(default)s; reported in ladder order)")
+def _add_robot(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--robot", default=None, metavar="ROBOT",
+                   help="a tendon robot's description: a shipped name (e.g. ftdcr_v4) or a .yaml path: its kinematic "
+                        "twin and its MuJoCo model, its own rungs (nominal, calibrated, sensed); default the task's robot")
+
+
+def _add_rungs(p: argparse.ArgumentParser, default, robot: bool = False) -> None:
+    """``--rungs``; on a command that takes ``--robot`` the default (None) is the robot's ladder (`_rungs_of`)."""
+    _option(p, "--rungs", "--presets", nargs="+", default=None if robot else list(default),
+            choices=list(RUNG_NAMES) + list(TENDON_NAMES) if robot else list(RUNG_NAMES),
+            help=f"MuJoCo rungs of the gap ladder (default: {' '.join(default)}"
+                 + ("; a tendon robot's: all of its own" if robot else "") + "; reported in ladder order)")
 
 
 def _add_protocol_args(p: argparse.ArgumentParser, out_default: str | None = None, loads_files: bool = True,
@@ -520,6 +622,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", type=int, default=None, help="environment steps (default: the preset's)")
     p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
     _add_rung(p, old="--mujoco-preset")
+    _add_robot(p)
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a hyperparameter (repeatable)")
     p.add_argument("--sensing", action="append", metavar="KEY=VALUE",
                    help="train with a sensor model, e.g. latency=1 (repeatable; kept in the run's env_kwargs, "
@@ -538,6 +641,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("model", help="run directory, model .zip, or 'shipped'")
     p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
     _add_rung(p)
+    _add_robot(p)
     p.add_argument("--no-reachability", action="store_true",
                    help="skip the search for which goals the MuJoCo model can reach")
     _add_protocol_args(p)
@@ -545,7 +649,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("gap", help="sim-to-sim gap report: kinematic vs every MuJoCo rung")
     p.add_argument("models", nargs="+", help="run directories / model files / 'shipped' (several: seeds)")
-    _add_rungs(p, GAP_RUNGS)
+    _add_rungs(p, GAP_RUNGS, robot=True)
+    _add_robot(p)
     p.add_argument("--no-reachability", action="store_true",
                    help="skip the search for which goals each MuJoCo rung can reach")
     _add_protocol_args(p)
@@ -554,7 +659,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("methods", help="the methods table: training methods (several runs each) on every rung")
     p.add_argument("--method", action="append", required=True, metavar="NAME=RUN[,RUN...]",
                    help="a method and its runs, one per seed (repeatable)")
-    _add_rungs(p, GAP_RUNGS)
+    _add_rungs(p, GAP_RUNGS, robot=True)
     p.add_argument("--add", action="store_true",
                    help="keep the rows of the table already in --out and add these methods to it (one of the same "
                         "name is replaced); the protocol, rungs and overrides must be the table's")
@@ -573,7 +678,8 @@ def build_parser() -> argparse.ArgumentParser:
     _option(p, "--preset", "--train-preset", dest="train_preset", default="fast", choices=PRESETS,
             help="hyperparameter preset (default fast)")
     p.add_argument("--steps", type=int, default=None, help="training steps per trial (default: the preset's)")
-    _add_rungs(p, DEFAULT_RUNGS)
+    _add_rungs(p, DEFAULT_RUNGS, robot=True)
+    _add_robot(p)
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a hyperparameter of every trained algorithm (repeatable)")
     p.add_argument("--baselines", nargs="+", default=None, choices=BASELINE_ROWS,
@@ -593,7 +699,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--param", required=True, help="a physics key (e.g. tip_mass) or a sensing key (e.g. latency)")
     p.add_argument("--values", nargs="+", required=True, help="the parameter's values")
     p.add_argument("--backend", default="mujoco", choices=("kinematic", "mujoco"))
-    _add_rung(p, default="default")
+    _add_rung(p)
+    _add_robot(p)
     p.add_argument("--no-reachability", action="store_true", help="skip the reachability search per value")
     _add_protocol_args(p)
     p.set_defaults(func=_cmd_sweep)
@@ -602,6 +709,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("model", help="run directory, model .zip, or 'shipped'")
     p.add_argument("--backend", default="kinematic", choices=("kinematic", "mujoco"))
     _add_rung(p)
+    _add_robot(p)
     _option(p, "--episodes", "--render-episodes", dest="episodes_to_render", type=int, default=1,
             help="how many videos: held-out episodes 0 ... N-1 (default %(default)s)")
     p.add_argument("--format", default="mp4", choices=("mp4", "gif"))
@@ -627,11 +735,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_cmd_calibrate)
 
+    p = sub.add_parser("replay", help="drive the env with a real robot's recorded servo commands: the measured and "
+                       "the simulated tip paths (report, figure, video)")
+    p.add_argument("--robot", required=True, help="a tendon robot's description: a shipped name or a .yaml path")
+    p.add_argument("--data", required=True, help="folder of the robot's *_tendon_pull.csv, *_train.csv, *_val.csv")
+    p.add_argument("--recording", default="val", choices=RECORDINGS, help="which recording (default %(default)s, "
+                   "the held-out one)")
+    _add_rung(p)
+    p.add_argument("--out", required=True, help="output folder (replay.json, paths.csv, figures/paths.png, the video)")
+    p.add_argument("--video", action="store_true", help="also a video of the replay")
+    p.add_argument("--format", default="mp4", choices=("mp4", "gif"))
+    p.add_argument("--every", type=int, default=2, help="a video frame every N poses (default %(default)s)")
+    p.add_argument("--width", type=int, default=640)
+    p.add_argument("--height", type=int, default=480)
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_cmd_replay)
+
     p = sub.add_parser("main", help="the whole job: train -> evaluate on both -> gap report -> video")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=None, help="training steps (default: the fast preset's)")
     p.add_argument("--use-shipped", action="store_true", help="skip training; use the shipped policy")
-    _add_rungs(p, GAP_RUNGS)
+    _add_rungs(p, GAP_RUNGS, robot=True)
+    _add_robot(p)
     p.add_argument("--no-progress", action="store_true")
     _add_protocol_args(p, out_default="results/main")
     p.set_defaults(func=_cmd_main)

@@ -67,32 +67,58 @@ REALISTIC_PLANT = {"actuator_lag": [0.1, 0.1], "backlash": [3.0, 3.0], "tip_nois
                    "commanded_curvature": 1.0}
 NAMES: tuple[str, ...] = tuple(RUNGS)
 
+# The ladder of a robot built from its description (`continuum_mj.robots`: a tendon robot, driven
+# by tendon displacements).  Its physics is the description: ``calibrated`` picks the robot's
+# calibrated description (fitted to its motion capture by ``continuum-mj calibrate``) or its
+# nominal one, any other key changes a description key (``--physics max_tension=30``); the chain
+# rungs' effects (the section actuators' feedback, their friction and lag) are not this robot's,
+# its own are in the description (play, slack, stiffness).  Its sensing is the ladder's.
+_REAL_SENSING = dict(tip_noise=1.0, latency=1, curvature="commanded")
+TENDON_LADDER: tuple[Rung, ...] = (
+    Rung("nominal", "the robot's description as built (its nominal stiffness and geometry, no slack, no play), "
+         "its servos given the constant-curvature tendon map's displacements", {"calibrated": False}),
+    Rung("calibrated", "the description calibrated on the robot's motion capture (stiffness per segment, slack "
+         "and play per tendon, tendon geometry, disks)", {"calibrated": True}),
+    Rung("sensed", "calibrated, sensed as the hardware is: tip from motion capture with 1 mm noise, 1 step "
+         "(0.1 s) late; curvatures known only as commanded (no shape sensing)", {"calibrated": True}, _REAL_SENSING),
+)
+TENDON_NAMES: tuple[str, ...] = tuple(r.name for r in TENDON_LADDER)
+DOCS: dict[str, str] = {r.name: r.doc for r in LADDER + TENDON_LADDER}
+
+
+def ladder_of(tendon: bool = False) -> tuple[Rung, ...]:
+    """The ladder of a robot: the chain's (`LADDER`), or a tendon robot's (`TENDON_LADDER`)."""
+    return TENDON_LADDER if tendon else LADDER
+
 
 DEFAULT_RUNG = RUNGS["default"]
-DOCS: dict[str, str] = {r.name: r.doc for r in LADDER}
 
 
-def rung(name: str) -> Rung:
-    """The ladder's rung of that name; an unknown name is one ValueError line listing the rungs."""
-    if name not in RUNGS:
-        raise ValueError(f"unknown rung {name!r}; choose one of {list(NAMES)}")
-    return RUNGS[name]
+def rung(name: str, ladder: tuple[Rung, ...] = LADDER) -> Rung:
+    """The rung of that name in ``ladder``; an unknown name is one ValueError line listing its rungs."""
+    for candidate in ladder:
+        if candidate.name == name:
+            return candidate
+    which = "" if ladder is LADDER else " of a tendon robot"
+    raise ValueError(f"unknown rung {name!r}{which}; choose one of {[r.name for r in ladder]}")
 
 
-def as_rung(value: Rung | str | Mapping[str, Any] | None) -> Rung:
-    """A `Rung` from what ``rung=`` takes: None (``default``), a ladder name, a `Rung`, or physics
-    fields (a mapping, or a config with ``to_dict()``: a rung named ``custom`` with no sensing)."""
+def as_rung(value: Rung | str | Mapping[str, Any] | None, ladder: tuple[Rung, ...] = LADDER,
+            default: str = "default") -> Rung:
+    """A `Rung` from what ``rung=`` takes: None (``default``), a name of ``ladder``'s, a `Rung`, or
+    physics fields (a mapping, or a config with ``to_dict()``: a rung named ``custom`` with no sensing)."""
     if value is None:
-        return DEFAULT_RUNG
+        return rung(default, ladder)
     if isinstance(value, Rung):
         return value
     if isinstance(value, str):
-        return rung(value)
+        return rung(value, ladder)
     if hasattr(value, "to_dict"):
         value = value.to_dict()
     if isinstance(value, Mapping):
         return Rung("custom", "custom physics", dict(value))
-    raise ValueError(f"rung must be a rung's name {list(NAMES)}, a Rung or None, got {type(value).__name__} {value!r}")
+    names = [r.name for r in ladder]
+    raise ValueError(f"rung must be a rung's name {names}, a Rung or None, got {type(value).__name__} {value!r}")
 
 
 def rung_argument(rung: Any = None, preset: Any = None, *, stacklevel: int = 3) -> Any:
@@ -108,8 +134,11 @@ def rung_argument(rung: Any = None, preset: Any = None, *, stacklevel: int = 3) 
 
 
 def in_ladder_order(names) -> list[str]:
-    """``names`` (each checked) sorted easiest first, duplicates removed."""
+    """``names`` (each a rung of the chain's ladder or of the tendon robot's) sorted easiest first,
+    duplicates removed.  The two ladders' names differ, so one order serves both."""
     names = list(dict.fromkeys(names))
+    order = [r.name for r in LADDER + TENDON_LADDER]
     for name in names:
-        rung(name)
-    return sorted(names, key=NAMES.index)
+        if name not in order:
+            raise ValueError(f"unknown rung {name!r}; choose one of {list(NAMES)} (a tendon robot's: {list(TENDON_NAMES)})")
+    return sorted(names, key=order.index)

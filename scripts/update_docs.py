@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 
 from continuum_mj.evaluation.protocol import rung_of, summary_label
-from continuum_mj.ladder import LADDER
+from continuum_mj.ladder import LADDER, TENDON_LADDER
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "assets" / "reports"
@@ -43,6 +43,8 @@ BLOCKS = {
     "ladder_obstacles": ("tasks/obstacles/gap.md", (0,)),
     "leaderboard_obstacles": ("tasks/obstacles/leaderboard.md", (0, 1)),
     "ladder_reach3d": ("tasks/reach3d/gap.md", (0,)),
+    "gap_ftdcr_v4": ("robots/ftdcr_v4/gap/gap.md", (0,)),
+    "methods_ftdcr_v4": ("robots/ftdcr_v4/methods/methods.md", (0,)),
 }
 
 
@@ -124,7 +126,14 @@ def reports_index() -> str:
     return "\n".join(lines)
 
 
-CODE_BLOCKS = {"rungs": rungs_table, "reports": reports_index}
+def tendon_rungs_table() -> str:
+    """A tendon robot's rungs, from `continuum_mj.ladder.TENDON_LADDER` itself."""
+    return "\n".join(["| rung | what it models | sensing |", "|---|---|---|"]
+                     + [f"| `{rung.name}` | {rung.doc} | {', '.join(f'{k}={v}' for k, v in rung.sensing.items()) or 'perfect'} |"
+                        for rung in TENDON_LADDER])
+
+
+CODE_BLOCKS = {"rungs": rungs_table, "tendon_rungs": tendon_rungs_table, "reports": reports_index}
 
 
 def tables(markdown: str) -> list[str]:

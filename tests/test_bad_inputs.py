@@ -81,8 +81,8 @@ API = [
     ("vector goal shape", lambda: ContinuumReachVectorEnv(2).reset(options={"goal": np.zeros((3, 2))}),
      "reset option 'goal' must have shape"),
     # A newcomer's mistakes (issue 35): the argument, what it takes and the value given.
-    ("robot as a number", lambda: make(robot=5), "robot must be a RobotSpec, a dict of its fields or None, got 5 (int)"),
-    ("robot as a name", lambda: make(robot="something"), "got 'something' (str)"),
+    ("robot as a number", lambda: make(robot=5), "robot must be a robot description (a shipped name, a .yaml path), a RobotSpec, a dict of its fields or None, got 5 (int)"),
+    ("robot as a name", lambda: make(robot="something"), "unknown robot 'something'; shipped: ['ftdcr_v4'"),
     ("tolerance as text", lambda: make(tolerance="1cm"), "tolerance must be a number of metres (1 cm is 0.01), "
                                                           "got '1cm' (str)"),
     ("tolerance in cm", lambda: make(tolerance=1), "tolerance 1 m is not below the robot's length 0.3 m"),
@@ -94,7 +94,7 @@ API = [
     ("render width zero", lambda: make(render_mode="rgb_array", width=0), "width must be a whole number of pixels"),
     ("observation as a number", lambda: make(observation=3), "observation must be a string, got 3 (int)"),
     ("rung as a number", lambda: make(backend="mujoco", rung=7), "rung must be the name of a rung"),
-    ("vector robot", lambda: ContinuumReachVectorEnv(2, robot=5), "robot must be a RobotSpec"),
+    ("vector robot", lambda: ContinuumReachVectorEnv(2, robot=5), "robot must be a robot description"),
     ("step before reset", lambda: ContinuumReachEnv().step(np.zeros(3)), "call reset() before step()"),
     ("vector step before reset", lambda: gym.make_vec("ContinuumReach-v0", num_envs=2,
                                                       vectorization_mode="vector_entry_point").step(np.zeros((2, 3))),

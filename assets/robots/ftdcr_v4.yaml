@@ -12,3 +12,5 @@ tendon_offset: 0.0045                     # m from the backbone
 disk_mass: 0.0016                         # kg per disk: with the backbone (0.9 g) about 49 g (given: ~50 g)
 marker_offset: 0.008                      # m: the mocap marker beyond the tip along its axis
 gravity: false                            # the published model runs without gravity
+tendon_travel: 0.0125                     # m: the servos' range (the recordings pull up to 12.4 mm)
+calibrated: ftdcr_v4_calibrated           # its description fitted to the motion capture (continuum-mj calibrate)

@@ -1,7 +1,8 @@
 """Many robots at once, behind one batched contract.
 
 `KinematicBatch` advances B constant-curvature robots in one numpy call per
-step (no per-robot Python loop).  `MujocoBatch` holds B `MujocoBackend`s and
+step (no per-robot Python loop).  `MujocoBatch` holds B `MujocoBackend`s (or B of any
+backend built on it with one model, ``robots=``: the tendon robots of `continuum_mj.robots.backend`) and
 runs their physics together with `mujoco.rollout` on native threads, which
 is how evaluation runs many MuJoCo episodes together.
 
@@ -167,13 +168,19 @@ class MujocoBatch:
     name = "mujoco"
     _STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
-    def __init__(self, spec: RobotSpec, num_robots: int, config: Any = None, threads: int | None = None):
+    def __init__(self, spec: RobotSpec, num_robots: int, config: Any = None, threads: int | None = None, *,
+                 robots: list[MujocoBackend] | None = None):
         self.spec = spec
         self.num_robots = int(num_robots)
         self.config = config_from(config)
-        self.model = model = build_model(spec, self.config)
-        self.robots = [MujocoBackend(spec, self.config, model=model, data=mujoco.MjData(model))
-                       for _ in range(self.num_robots)]
+        if robots is None:
+            model = build_model(spec, self.config)
+            robots = [MujocoBackend(spec, self.config, model=model, data=mujoco.MjData(model))
+                      for _ in range(self.num_robots)]
+        elif len(robots) != self.num_robots or any(robot.model is not robots[0].model for robot in robots):
+            raise ValueError(f"robots= must be {self.num_robots} backends of one model")
+        self.model = model = robots[0].model
+        self.robots = robots
         self.threads = max(1, threads or min(self.num_robots, os.cpu_count() or 1))
         self._rollout = rollout.Rollout(nthread=self.threads)
         self._scratch = [mujoco.MjData(model) for _ in range(self.threads)]  # rollout's working data
@@ -239,6 +246,11 @@ class MujocoBatch:
             raise ValueError(f"a state of {len(state['robots'])} robots for a batch of {self.num_robots}")
         for robot, robot_state in zip(self.robots, state["robots"]):
             robot.set_state(robot_state)
+
+    @property
+    def physics(self) -> dict[str, Any]:
+        """The physics the robots run (`MujocoBackend.physics`)."""
+        return self.robots[0].physics
 
     @property
     def failures(self) -> np.ndarray:

@@ -221,6 +221,11 @@ class MujocoBackend:
         return self._kappa_cmd.copy()
 
     @property
+    def physics(self) -> dict[str, Any]:
+        """The physics the model was built from (what an evaluation records): the config's fields."""
+        return self.config.to_dict()
+
+    @property
     def tip_position(self) -> np.ndarray:
         return self.data.site_xpos[self._tip_site, :self._dims].copy()
 

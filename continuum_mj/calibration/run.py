@@ -89,7 +89,7 @@ def run_calibration(robot: str | Path | RobotDescription, data: str | Path, work
     nominal, _ = physics.framed(description.replace(servos=list(geometry.servos), segment_twist=geometry.twist),
                                 recordings["train"])
     fitted = physics.fit_physics(nominal, recordings["train"], workers=workers, progress=say)
-    calibrated = fitted.description.replace(name=f"{description.name}_calibrated")
+    calibrated = fitted.description.replace(name=f"{description.name}_calibrated", calibrated=None)
     found_pulls = pulls(recordings["pull"])
     results, markers = {}, {}
     for name, model in (("nominal", nominal), ("calibrated", calibrated)):

@@ -9,14 +9,18 @@ tip of the MuJoCo model within ``within`` of it:
 
 * the physics is the rung's, made static: tendon friction and actuator lag
   off (every frictionless equilibrium is an equilibrium with friction too,
-  so this is a lower bound on what the rung can reach) and no time limit;
+  so this is a lower bound on what the rung can reach) and no time limit; on
+  a tendon robot (`continuum_mj.robots`) its description's, the tendons' play
+  off (the same argument: a tendon with no play holds the servo's displacement,
+  one of those the play allows);
 * from the goal's kinematic witness (the curvatures it was sampled from),
   each iteration commands the curvatures, lets all robots settle together
   (`MujocoBatch`, one `mujoco.rollout` call per control period), and takes a
   damped least-squares step on the tip error with a Broyden estimate of the
   physical Jacobian (starting from the closed-form kinematic one), projected
-  onto the curvature limits (sections at a limit that the step would push
-  out are frozen for that step).
+  onto the curvature limits (curvatures at a limit that the step would push
+  out are frozen for that step).  The planar robot and the spatial one alike
+  (2 or 3 tip coordinates, N or 2N curvatures).
 
 The verdict is a measurement of the model, reported beside success on every
 rung (`continuum_mj.reports.gap`); it never changes which episodes are run.
@@ -31,6 +35,8 @@ import numpy as np
 
 from continuum_mj import kinematics
 from continuum_mj.backends.batched import MujocoBatch
+from continuum_mj.robots.backend import tendon_backend
+from continuum_mj.robots.description import RobotDescription
 from continuum_mj.spec import RobotSpec
 
 REACH_WITHIN = 1e-3  # m: a tenth of the success tolerance
@@ -51,25 +57,35 @@ class ReachResult:
         return float(self.reachable.mean()) if len(self.reachable) else float("nan")
 
 
-def static_config(config):
-    """The rung's physics for the static search: friction and lag off, no settling at reset."""
-    return config.replace(tendon_friction=0.0, actuator_lag=0.0, settle_time=0.0)
+def static_config(physics):
+    """The rung's physics for the static search: a chain's `MujocoConfig` with friction and lag off
+    and no settling at reset, or a tendon robot's `RobotDescription` with no play."""
+    if isinstance(physics, RobotDescription):
+        return physics.replace(tendon_play=None)
+    return physics.replace(tendon_friction=0.0, actuator_lag=0.0, settle_time=0.0)
 
 
-def physical_reach(robot: RobotSpec, config, goals: np.ndarray, witnesses: np.ndarray, *,
+def physical_reach(robot: RobotSpec, physics, goals: np.ndarray, witnesses: np.ndarray, *,
                    within: float = REACH_WITHIN, threads: int | None = None) -> ReachResult:
-    """The static search described in the module docstring, for all goals at once."""
-    goals = np.asarray(goals, dtype=np.float64).reshape(-1, 2)
-    kappa = np.asarray(witnesses, dtype=np.float64).reshape(len(goals), robot.n_sections).copy()
+    """The static search described in the module docstring, for all goals at once; ``physics`` a
+    chain's `MujocoConfig` or a tendon robot's `RobotDescription` (its rung's)."""
+    goals = np.asarray(goals, dtype=np.float64).reshape(-1, robot.dims)
+    kappa = np.asarray(witnesses, dtype=np.float64).reshape(len(goals), robot.n_curvatures).copy()
     if len(goals) == 0:
         return ReachResult(np.zeros(0, bool), np.zeros(0), kappa)
-    return _search(robot, static_config(config), goals, kappa, within, threads)
+    return _search(robot, static_config(physics), goals, kappa, within, threads)
 
 
-def _search(robot, config, goals, kappa, within, threads) -> ReachResult:
+def _batch(robot: RobotSpec, physics, size: int, threads: int | None):
+    if isinstance(physics, RobotDescription):
+        return tendon_backend(physics, "nominal", spec=robot, batch=size, threads=threads)  # (nominal: as given)
+    return MujocoBatch(robot, size, physics, threads=threads)
+
+
+def _search(robot, physics, goals, kappa, within, threads) -> ReachResult:
     lengths = robot.lengths_array
     low, high = robot.kappa_min, robot.kappa_max
-    batch = MujocoBatch(robot, len(goals), config, threads=threads)
+    batch = _batch(robot, physics, len(goals), threads)
     try:
         batch.reset(np.arange(len(goals)), kappa)
         zero = np.zeros_like(kappa)
@@ -80,7 +96,7 @@ def _search(robot, config, goals, kappa, within, threads) -> ReachResult:
             return batch.tip_position
 
         tip = settle(SETTLE_PERIODS)
-        jac = kinematics.jacobian(kappa, lengths)                     # (G, 2, N)
+        jac = kinematics.model_of(robot).jacobian(kappa, lengths)     # (G, D, N)
         active = np.ones(len(goals), dtype=bool)
         for _ in range(MAX_ITERATIONS):
             error = goals - tip
@@ -114,7 +130,7 @@ def _box_step(jac: np.ndarray, error: np.ndarray, kappa: np.ndarray, low: float,
     step = np.zeros_like(kappa)
     for _ in range(2):  # solve, freeze the sections the step pushes through a limit, solve again
         j = jac * free[:, None, :]
-        jjt = j @ np.swapaxes(j, 1, 2) + damping**2 * np.eye(2)
+        jjt = j @ np.swapaxes(j, 1, 2) + damping**2 * np.eye(jac.shape[1])
         step = np.einsum("gji,gj->gi", j, np.linalg.solve(jjt, error[..., None])[..., 0])
         blocked = ((kappa <= low) & (step < 0)) | ((kappa >= high) & (step > 0))
         if not (blocked & free).any():
@@ -125,14 +141,14 @@ def _box_step(jac: np.ndarray, error: np.ndarray, kappa: np.ndarray, low: float,
 
 
 @functools.lru_cache(maxsize=32)
-def _cached(robot: RobotSpec, config, goals: bytes, witnesses: bytes, within: float) -> ReachResult:
-    g = np.frombuffer(goals).reshape(-1, 2)
-    w = np.frombuffer(witnesses).reshape(len(g), robot.n_sections)
-    return _search(robot, config, g, w.copy(), within, None)
+def _cached(robot: RobotSpec, physics, goals: bytes, witnesses: bytes, within: float) -> ReachResult:
+    g = np.frombuffer(goals).reshape(-1, robot.dims)
+    w = np.frombuffer(witnesses).reshape(len(g), robot.n_curvatures)
+    return _search(robot, physics, g, w.copy(), within, None)
 
 
-def protocol_reach(robot: RobotSpec, config, protocol, within: float = REACH_WITHIN) -> ReachResult:
+def protocol_reach(robot: RobotSpec, physics, protocol, within: float = REACH_WITHIN) -> ReachResult:
     """`physical_reach` for the goals of an evaluation protocol, cached per static physics
     (rungs that differ only in friction, lag or sensing share one search)."""
     _, goals, witnesses = protocol.episodes_with_witnesses(robot)
-    return _cached(robot, static_config(config), goals.tobytes(), witnesses.tobytes(), within)
+    return _cached(robot, static_config(physics), goals.tobytes(), witnesses.tobytes(), within)

@@ -8,6 +8,7 @@ one implementation both envs use.
 
 from __future__ import annotations
 
+import os
 from typing import Any, Mapping
 
 import gymnasium as gym
@@ -24,6 +25,9 @@ from continuum_mj.defaults import HORIZON, TOLERANCE
 from continuum_mj.envs.history import make_history
 from continuum_mj.envs.sensing import SensingConfig, Sensor, resolve_sensing
 from continuum_mj.ladder import Rung, as_rung, rung_argument
+from continuum_mj.robots.backend import is_tendon_robot, tendon_backend, tendon_rung
+from continuum_mj.robots.description import RobotDescription, load_robot
+from continuum_mj.robots.tendon_map import kinematic_twin
 from continuum_mj.seeding import noise_seed
 from continuum_mj.spec import RobotSpec
 from continuum_mj.tasks import TASKS, Task, make_task, task_name
@@ -34,16 +38,40 @@ DEFAULT_MAX_EPISODE_STEPS = HORIZON
 
 
 def robot_from(robot: RobotSpec | Mapping[str, Any] | None, task: str = "reach") -> RobotSpec:
-    """The robot: a `RobotSpec`, or fields that update the task's own robot (planar, or
-    spatial for ``ContinuumReach3D-v0``), or None for that robot."""
+    """The robot's `RobotSpec`: a `RobotSpec`; fields that update the task's own robot (planar, or
+    spatial for ``ContinuumReach3D-v0``); None for that robot; or a robot description (a shipped
+    name, a .yaml path, a `RobotDescription`: its kinematic twin, `continuum_mj.robots.tendon_map`)."""
+    return robot_of(robot, task)[0]
 
+
+def robot_of(robot: Any, task: str = "reach") -> tuple[RobotSpec, RobotDescription | None]:
+    """(the robot's `RobotSpec`, its description or None) for ``robot=`` (`robot_from`).  A described
+    robot is a tendon robot, spatial: a planar task on it is one ValueError line."""
+    check_kind("robot", robot, (RobotSpec, Mapping, str, os.PathLike, RobotDescription, type(None)),
+               "a robot description (a shipped name, a .yaml path), a RobotSpec, a dict of its fields or None")
     default = TASKS[task_name(task)].default_robot()
-    check_kind("robot", robot, (RobotSpec, Mapping, type(None)), "a RobotSpec, a dict of its fields or None")
+    if is_tendon_robot(robot):
+        description = load_robot(robot)
+        if not default.spatial:
+            spatial = [t.env_id for t in TASKS.values() if t.robot == "spatial"]
+            raise ValueError(f"robot {description.name} is a tendon robot, which bends in 3-D: it runs the spatial "
+                             f"tasks ({', '.join(spatial)}), not {task_name(task)!r}")
+        return kinematic_twin(description), description
     if robot is None:
-        return default
+        return default, None
     if isinstance(robot, RobotSpec):
-        return robot
-    return RobotSpec.from_dict({**default.to_dict(), **dict(robot)})
+        return robot, None
+    return RobotSpec.from_dict({**default.to_dict(), **dict(robot)}), None
+
+
+def env_backend(backend: str | Backend, spec: RobotSpec, rung: Rung | None, description: RobotDescription | None,
+                **options: Any):
+    """The env's backend (`continuum_mj.backends.make_backend`); a described robot's MuJoCo model is its
+    tendon robot (`continuum_mj.robots.backend.tendon_backend`), ``options`` then its description keys."""
+    if description is None or backend != "mujoco":
+        return make_backend(backend, spec, rung, **options)
+    options.pop("plant", None)  # (refused before: randomize is the kinematic backend's)
+    return tendon_backend(description, rung, spec=spec, **options)
 
 
 # The env arguments that take a mapping of fields (or None), and what each is.
@@ -158,13 +186,17 @@ def episode_from(task: Task, unit: np.ndarray, given: tuple[np.ndarray | None, n
     return kappa, goal
 
 
-def env_rung(backend: str | Backend, rung: Rung | str | None) -> Rung | None:
+def env_rung(backend: str | Backend, rung: Rung | str | None, description: RobotDescription | None = None
+             ) -> Rung | None:
     """The env's rung, resolved once (`continuum_mj.ladder.as_rung`) for its backend and its
-    sensor: None on the kinematic model (which takes none), ``default`` on MuJoCo unless given."""
+    sensor: None on the kinematic model (which takes none), ``default`` on MuJoCo unless given;
+    on a described robot a rung of its own ladder (`continuum_mj.robots.backend.tendon_rung`)."""
     if backend == "kinematic":
         if rung is not None:
             raise ValueError(f"rung={rung!r} is a rung of the MuJoCo model; the kinematic backend takes none")
         return None
+    if description is not None and isinstance(backend, str):
+        return tendon_rung(description, rung)
     if isinstance(backend, str):
         return as_rung(rung)
     return None if rung is None else as_rung(rung)  # a Backend object brings its own physics
@@ -333,7 +365,15 @@ class ContinuumEnv(gym.Env):
     lag, rate gain, offsets, backlash, length errors, sensor noise and latency drawn from
     ranges (`continuum_mj.backends.randomization`); ``info`` and the reward stay the true values.
     ``robot`` is a `RobotSpec` or its fields as a dict (they update the task's own robot: the
-    planar one, or the spatial one for ``ContinuumReach3D-v0``); ``rung`` (a rung of
+    planar one, or the spatial one for ``ContinuumReach3D-v0``), or a tendon robot's description
+    (a shipped name such as ``"ftdcr_v4"``, a .yaml path or a `RobotDescription`,
+    `continuum_mj.robots.description`; the spatial tasks only): the kinematic backend is then its
+    kinematic twin (its segment lengths, the curvature box its servos' travel allows,
+    `continuum_mj.robots.tendon_map`) and the MuJoCo backend its model with routed tendons, the
+    commanded curvatures turned into servo displacements by the constant-curvature tendon map, as
+    its hardware is driven (`continuum_mj.robots.backend`); its rungs are its own
+    (`continuum_mj.ladder.TENDON_LADDER`: ``nominal``, ``calibrated``, the default when its
+    description names a calibration, ``sensed``) and ``mujoco_options`` change description keys; ``rung`` (a rung of
     the gap ladder by name, or your own `continuum_mj.ladder.Rung`; None is ``default``) and
     ``mujoco_options`` (fields of `MujocoConfig`, or ``material=``, on top of the rung's) apply
     to the MuJoCo backend; ``sensing`` (fields of `SensingConfig`) applies to both and updates the
@@ -343,7 +383,8 @@ class ContinuumEnv(gym.Env):
     ## Version History
     * v0: initial release; the gap ladder's rungs and ``sensing`` added without changing
       the default behaviour; ContinuumPose-v0, ContinuumTrack-v0 and ContinuumObstacles-v0
-      added on the same env; ContinuumReach3D-v0 (the spatial robot) added on the same env.
+      added on the same env; ContinuumReach3D-v0 (the spatial robot) added on the same env;
+      ``robot=`` takes a tendon robot's description.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -363,13 +404,13 @@ class ContinuumEnv(gym.Env):
                         sensing=sensing, observation=observation, reward=reward, tolerance=tolerance,
                         terminate_on_success=terminate_on_success, randomize=randomize, history=history,
                         width=width, height=height, camera=camera)
-        spec = robot_from(robot, task) if isinstance(backend, str) else backend.spec
+        spec, self.description = robot_of(robot, task) if isinstance(backend, str) else (backend.spec, None)
         self.task = make_task(task, spec, task_options=task_options, observation=observation, reward=reward,
                               tolerance=tolerance)
         self.randomization = make_randomization(backend, randomize)
-        self.rung = env_rung(backend, rung)
-        self.backend = make_backend(backend, spec, self.rung, plant=self.randomization is not None,
-                                    **model_options(self.task, backend, mujoco_options))
+        self.rung = env_rung(backend, rung, self.description)
+        self.backend = env_backend(backend, spec, self.rung, self.description, plant=self.randomization is not None,
+                                   **model_options(self.task, backend, mujoco_options))
         self.robot = self.backend.spec
         self.terminate_on_success = bool(terminate_on_success)
         n = self.robot.n_curvatures

@@ -29,7 +29,6 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from continuum_mj.backends import make_backend
 from continuum_mj.backends.randomization import draw, uniforms_per_episode
 from continuum_mj.defaults import TOLERANCE
 from continuum_mj.envs.env import (
@@ -38,6 +37,7 @@ from continuum_mj.envs.env import (
     check_arguments,
     check_reset_options,
     drawn_episode,
+    env_backend,
     env_rung,
     episode_from,
     given_episode,
@@ -45,7 +45,7 @@ from continuum_mj.envs.env import (
     make_sensor,
     model_options,
     observation_layout,
-    robot_from,
+    robot_of,
     sensor_parameters,
     task_readouts,
 )
@@ -225,14 +225,14 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         if int(max_episode_steps) < 1:
             raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
         self.num_envs = int(num_envs)
-        self.robot = robot_from(robot, task)
+        self.robot, self.description = robot_of(robot, task)
         self.task = make_task(task, self.robot, task_options=task_options, observation=observation, reward=reward,
                               tolerance=tolerance)
         self.randomization = make_randomization(backend, randomize)
-        self.rung = env_rung(backend, rung)
-        self.backend = make_backend(backend, self.robot, self.rung, batch=self.num_envs, threads=threads,
-                                    plant=self.randomization is not None,
-                                    **model_options(self.task, backend, mujoco_options))
+        self.rung = env_rung(backend, rung, self.description)
+        self.backend = env_backend(backend, self.robot, self.rung, self.description, batch=self.num_envs,
+                                   threads=threads, plant=self.randomization is not None,
+                                   **model_options(self.task, backend, mujoco_options))
         self.terminate_on_success = bool(terminate_on_success)
         self.max_episode_steps = int(max_episode_steps)
         self.autoreset_mode = _autoreset_mode(autoreset_mode)

@@ -42,7 +42,7 @@ import numpy as np
 from continuum_mj import kinematics
 from continuum_mj.control.reachability import protocol_reach
 from continuum_mj.defaults import HORIZON, PROTOCOL_EPISODES, PROTOCOL_SEED, TOLERANCE
-from continuum_mj.envs.env import env_rung, robot_from
+from continuum_mj.envs.env import env_rung, robot_of
 from continuum_mj.envs.vector import ContinuumVectorEnv
 from continuum_mj.io import atomic_write_bytes, atomic_write_json, folder_lock
 from continuum_mj.ladder import Rung, rung_argument
@@ -86,8 +86,10 @@ class EvalProtocol:
         return starts, goals
 
     def episodes_with_witnesses(self, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The reach task's (starts, goals, witnesses): each goal with the curvatures whose tip it is."""
-        starts, goals, options = self.draw(make_task("reach", robot, tolerance=self.tolerance))
+        """The reach task's (starts, goals, witnesses) on ``robot`` (planar reach, or the spatial
+        reach on the spatial robot): each goal with the curvatures whose tip it is."""
+        task = "reach3d" if robot.spatial else "reach"
+        starts, goals, options = self.draw(make_task(task, robot, tolerance=self.tolerance))
         return starts, goals, options["goal_kappa"]
 
     def draw(self, task: Task) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
@@ -396,10 +398,11 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
     ``rung`` (MuJoCo only; a name, a `Rung`, None for ``default``) is resolved once and the
     result records the physics and sensing the env ran with.  ``preset=`` is its old name.
     """
-    resolved = env_rung(backend, rung_argument(rung, preset))
     protocol = protocol or EvalProtocol()
-    robot = robot or robot_from(None, env_kwargs.get("task", "reach"))
-    task, env_kwargs = protocol_task(protocol, env_kwargs, robot)
+    spec, description = robot_of(robot, env_kwargs.get("task", "reach"))
+    resolved = env_rung(backend, rung_argument(rung, preset), description)
+    robot = spec if robot is None else robot  # (a description stays one: the env builds its MuJoCo model)
+    task, env_kwargs = protocol_task(protocol, env_kwargs, spec)
     starts, goals, goal_options = protocol.draw(task)
     batch = min(batch_size or protocol.episodes, protocol.episodes)
     label = model_label(backend, None if resolved is None else resolved.name)
@@ -419,15 +422,17 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
     stacked = {key: np.concatenate([c[key] for c in chunks]) for key in chunks[0]}
     extras = {key: stacked.pop(key) for key in task.record}
     setup = {"sensing": env.sensing.to_dict()}
+    if description is not None:
+        setup["robot"] = description.name
     reachable = None
     if backend == "mujoco":
-        config = env.backend.config
-        setup["physics"] = config.to_dict()
-        if reachability and task.name == "reach":  # (a point goal's reach; the other tasks have none yet)
-            reachable = protocol_reach(robot, config, protocol).reachable
+        setup["physics"] = env.backend.physics
+        if reachability and task.name in ("reach", "reach3d"):  # (a point goal's reach; the other tasks have none yet)
+            physics = env.backend.robots[0].description if description is not None else env.backend.config
+            reachable = protocol_reach(spec, physics, protocol).reachable
     return EvaluationResult(backend=backend, rung=None if resolved is None else resolved.name, protocol=protocol, goal=goals,
-                            lengths=robot.lengths_array, reachable=reachable, setup=setup,
-                            task={**env.task.to_kwargs(), "robot": robot.to_dict()}, extras=extras, **stacked)
+                            lengths=spec.lengths_array, reachable=reachable, setup=setup,
+                            task={**env.task.to_kwargs(), "robot": spec.to_dict()}, extras=extras, **stacked)
 
 
 def _run_batch(policy, env: ContinuumVectorEnv, starts, goal_options: Mapping[str, np.ndarray], horizon: int,

@@ -18,7 +18,7 @@ from typing import Any, Mapping
 import yaml
 
 from continuum_mj.backends.randomization import Randomization
-from continuum_mj.envs.env import ENV_ID
+from continuum_mj.envs.env import ENV_ID, robot_from
 from continuum_mj.envs.history import history_lengths
 from continuum_mj.envs.sensing import SensingConfig
 from continuum_mj.learning import checkpoints
@@ -71,7 +71,8 @@ _HYPER_RULES: dict[str, tuple] = {
 
 
 
-_ENV_KEYS = ("observation", "reward", "tolerance", "terminate_on_success", "sensing", "history", "task_options")
+_ENV_KEYS = ("observation", "reward", "tolerance", "terminate_on_success", "sensing", "history", "task_options",
+             "robot")
 
 
 
@@ -125,7 +126,8 @@ def _check_env_kwargs(value: Any, env_id: str = ENV_ID) -> None:
         raise ValueError(f"unknown env_kwargs key(s) {unknown}; known: {list(_ENV_KEYS)}")
     tolerance = value.get("tolerance", 0.01)
     check_field("env_kwargs", "tolerance", tolerance, ("float", 0.0, False, None, "m"))
-    make_task(env_id, observation=value.get("observation", "default"), reward=value.get("reward", "distance"),
+    make_task(env_id, robot_from(value.get("robot"), task_name(env_id)), observation=value.get("observation", "default"),
+              reward=value.get("reward", "distance"),
               tolerance=tolerance, task_options=value.get("task_options"))
     SensingConfig.from_fields(value.get("sensing"))
 

@@ -4,6 +4,7 @@ ensemble of several (`Ensemble`: the mean of their actions; made by `continuum_m
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 import zipfile
@@ -44,6 +45,15 @@ class LoadedPolicy:
     @property
     def name(self) -> str:
         return self.path.parent.name if self.path.name in POLICY_FILES else self.path.stem
+
+    def on_robot(self, robot: str | None) -> "LoadedPolicy":
+        """This policy run on another robot (``--robot``: a description's name or path; None: its own)."""
+        if robot is None:
+            return self
+        config = copy.deepcopy(self.config)
+        hyper = config.setdefault("hyperparams", {})
+        hyper["env_kwargs"] = {**dict(hyper.get("env_kwargs") or {}), "robot": robot}
+        return dataclasses.replace(self, config=config)
 
 
 

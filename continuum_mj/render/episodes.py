@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from continuum_mj.defaults import HORIZON, TOLERANCE
-from continuum_mj.envs.env import ContinuumEnv, robot_from
+from continuum_mj.envs.env import ContinuumEnv, env_rung, robot_of
 from continuum_mj.evaluation.protocol import protocol_task, with_overrides
 from continuum_mj.policies.actions import EpisodeActions
 from continuum_mj.progress import progress_bar
@@ -26,8 +26,8 @@ def episode_frames(policy, renderer: SceneRenderer, start: np.ndarray, goal: np.
     ``seed`` seeds the env (its sensor noise): the evaluation protocol seeds episode e with
     protocol.seed + e, so a video shows exactly that evaluated episode."""
 
-    env = ContinuumEnv(backend, rung=rung if backend == "mujoco" else None, robot=renderer.robot,
-                       tolerance=tolerance, **dict(env_kwargs or {}))
+    kwargs = {"robot": renderer.robot, **dict(env_kwargs or {})}  # (a tendon robot's description, when given)
+    env = ContinuumEnv(backend, rung=rung if backend == "mujoco" else None, tolerance=tolerance, **kwargs)
     try:
         obs, _ = env.reset(seed=seed, options={"kappa": start, "goal": goal})
         renderer.reset()
@@ -55,12 +55,13 @@ def render_videos(policy, backend, rung, protocol, count, out_dir: Path, fmt="mp
     with the same sensor noise), written to ``out_dir`` as ``fmt`` (mp4 or gif): ``backend`` on
     ``rung`` (MuJoCo; None: ``default``), or kinematic beside MuJoCo with ``side_by_side``.
     ``physics`` applies to the MuJoCo side, ``sensing`` to both."""
-    robot = robot_from(None, policy.env_kwargs.get("task", "reach"))
+    robot, description = robot_of(policy.env_kwargs.get("robot"), policy.env_kwargs.get("task", "reach"))
     task, task_kwargs = protocol_task(protocol, policy.env_kwargs, robot)
     starts, goals = protocol.episodes_for(robot, task)
     count = min(count, protocol.episodes)
     renderer = SceneRenderer(robot, width=width, height=height, camera=camera)
-    rung = rung or ("default" if backend == "mujoco" or side_by_side else None)
+    if rung is None and (backend == "mujoco" or side_by_side):
+        rung = env_rung("mujoco", None, description).name
     written = []
     try:
         kinematic_env = with_overrides(task_kwargs, "kinematic", physics, sensing)

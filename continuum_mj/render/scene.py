@@ -97,9 +97,11 @@ class SceneRenderer:
 
     def reset(self) -> None:
         self.trail = []
-        self.path = None  # (P, 2): a moving target's path, drawn as a dotted line
+        self.path = None  # (P, 2) or (P, 3): a moving target's path (a recording's), drawn as a dotted line
         self.goal_angle = None  # rad: a pose goal's orientation, drawn as an arrow at the goal
         self.discs = np.zeros((0, 3))  # (K, 3): obstacles (x, y, radius), drawn as grey discs
+        # What the legend calls the goal, the trail and the path (a replay draws a recording with them).
+        self.names = {"goal": None, "trail": "tip trail", "path": "target path"}
 
     def set_tolerance(self, tolerance: float) -> None:
         self.model.geom("goal_tolerance").size[0] = tolerance
@@ -151,13 +153,14 @@ class SceneRenderer:
     def legend(self, ghost: bool) -> list[tuple[tuple[float, ...], str]]:
         """(colour, words) of each overlay drawn in the frame, for the key at its foot."""
         cm = self.model.geom("goal_tolerance").size[0] * 100
-        items = [(GOAL_RGBA, f"goal, {cm:g} cm tolerance {'ball' if self.robot.spatial else 'disc'}")]
+        goal = self.names["goal"] or f"goal, {cm:g} cm tolerance {'ball' if self.robot.spatial else 'disc'}"
+        items = [(GOAL_RGBA, goal)]
         if self.trail:
-            items.append((TRAIL_RGBA, "tip trail"))
+            items.append((TRAIL_RGBA, self.names["trail"]))
         if ghost:
             items.append((GHOST_RGBA, "commanded shape (constant curvature)"))
         if self.path is not None:
-            items.append((PATH_RGBA, "target path"))
+            items.append((PATH_RGBA, self.names["path"]))
         if len(self.discs):
 
             items.append((OBSTACLE_RGBA, "obstacles"))
@@ -192,8 +195,10 @@ class SceneRenderer:
         points = self.path
         if len(points) > TRAIL_SEGMENTS + 1:
             points = points[np.linspace(0, len(points) - 1, TRAIL_SEGMENTS + 1).round().astype(int)]
+        if points.shape[1] == 2:  # a planar path, drawn just above the plane
+            points = np.concatenate([points, np.full((len(points), 1), 0.002)], axis=1)
         for a, b in zip(points[:-1:2], points[1::2]):  # every other segment: a dotted line
-            self._add_segment(scene, [*a, 0.002], [*b, 0.002], 1.5, PATH_RGBA, kind=mujoco.mjtGeom.mjGEOM_LINE)
+            self._add_segment(scene, a, b, 1.5, PATH_RGBA, kind=mujoco.mjtGeom.mjGEOM_LINE)
 
     def _add_discs(self, scene) -> None:
         for x, y, radius in self.discs:

@@ -66,7 +66,7 @@ def write_calibration(done: Calibration, out: str | Path) -> Path:
     with folder_lock(out):
         for name, image in images.items():
             atomic_write_bytes(out / "figures" / name, image)
-        atomic_write_text(out / "robot_nominal.yaml", HEADER + done.nominal.to_yaml())
+        atomic_write_text(out / "robot_nominal.yaml", HEADER + done.nominal.replace(calibrated="robot_calibrated.yaml").to_yaml())
         atomic_write_text(out / "robot_calibrated.yaml", HEADER + done.calibrated.to_yaml())
         atomic_write_text(out / "report.md", markdown(done.report))
         atomic_write_json(out / "report.json", done.report)
@@ -134,10 +134,19 @@ def _png(figure) -> bytes:
 def paths_figure(done: Calibration) -> bytes:
     """The held-out recording's tip path, measured and simulated, seen from above and from the side."""
     val = done.recordings["val"]
+    paths = {"measured": val.tips, **{n: done.markers[n]["val"] for n in ("nominal", "calibrated")}}
+    return tip_paths_figure(paths, "held-out recording",
+                            f"{done.report['robot']}: tip paths, held-out aligned RMSE nominal "
+                            f"{done.report['nominal']['val']['rmse_mm']:.1f} mm, calibrated "
+                            f"{done.report['calibrated']['val']['rmse_mm']:.1f} mm")
+
+
+def tip_paths_figure(paths: dict[str, np.ndarray], what: str, title: str) -> bytes:
+    """Tip paths ({name: (T, 3) m}, the measured one named "measured") from above and from the side."""
     figure, axes = plt.subplots(1, 2, figsize=(11, 5))
-    for name, points in (("measured", val.tips), *((n, done.markers[n]["val"]) for n in ("nominal", "calibrated"))):
+    for name, points in paths.items():
         mm = points * 1000
-        style = dict(color=COLOURS[name], lw=1.6 if name == "measured" else 1.0, label=name)
+        style = dict(color=COLOURS.get(name, "tab:blue"), lw=1.6 if name == "measured" else 1.0, label=name)
         axes[0].plot(mm[:, 0], mm[:, 1], **style)
         axes[1].plot(mm[:, 0], mm[:, 2], **style)
     for ax, (x, y) in zip(axes, (("x", "y"), ("x", "z"))):
@@ -145,12 +154,10 @@ def paths_figure(done: Calibration) -> bytes:
         ax.set_ylabel(f"{y} (mm)")
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
-    axes[0].set_title("held-out recording, from above")
+    axes[0].set_title(f"{what}, from above")
     axes[1].set_title("from the side")
     axes[0].legend()
-    figure.suptitle(f"{done.report['robot']}: tip paths, held-out aligned RMSE nominal "
-                    f"{done.report['nominal']['val']['rmse_mm']:.1f} mm, calibrated "
-                    f"{done.report['calibrated']['val']['rmse_mm']:.1f} mm")
+    figure.suptitle(title)
     return _png(figure)
 
 

@@ -28,7 +28,7 @@ from continuum_mj.evaluation.protocol import (
     with_overrides,
 )
 from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
-from continuum_mj.ladder import NAMES, RUNGS, in_ladder_order
+from continuum_mj.ladder import DOCS, NAMES, in_ladder_order
 from continuum_mj.reports import plots
 
 GAP_RUNGS = NAMES
@@ -72,7 +72,8 @@ def run_gap(policy, rungs: Sequence[str] = GAP_RUNGS, protocol: EvalProtocol | N
     results = []
     for backend, rung in [("kinematic", None)] + [("mujoco", p) for p in in_ladder_order(rungs)]:
         if progress:
-            progress(f"evaluating on {backend}{':' + rung if rung else ''} ({protocol.episodes} episodes)")
+            search = ", then the static search for the goals it can reach" if reachability and rung else ""
+            progress(f"evaluating on {backend}{':' + rung if rung else ''} ({protocol.episodes} episodes{search})")
         results.append(evaluate_policy(policy, protocol, backend=backend, rung=rung, progress=bars,
                                        reachability=reachability and backend == "mujoco", threads=threads,
                                        **with_overrides(env_kwargs, backend, physics, sensing)))
@@ -124,7 +125,7 @@ def _other_tolerances(summary: dict[str, Any]) -> list[str]:
 def _rung_lines(summaries: list[dict[str, Any]]) -> list[str]:
     """One line per MuJoCo rung in the report: what it models (`continuum_mj.ladder`)."""
 
-    lines = [f"- `{rung_of(s)}`: {RUNGS[rung_of(s)].doc}" for s in summaries if rung_of(s) in RUNGS]
+    lines = [f"- `{rung_of(s)}`: {DOCS[rung_of(s)]}" for s in summaries if rung_of(s) in DOCS]
     return ["Rungs, easiest first:", "", *lines, ""] if lines else []
 
 

@@ -46,6 +46,7 @@ import numpy as np
 import torch
 
 from continuum_mj.control.baselines import BASELINES, ORACLE_MARGIN, OracleController
+from continuum_mj.envs.env import robot_from
 from continuum_mj.evaluation.protocol import EvalProtocol, summary_label
 from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
 from continuum_mj.ladder import in_ladder_order
@@ -87,6 +88,7 @@ class Trial:
     steps: int | None = None  # None: the preset's
     overrides: dict[str, Any] = dataclasses.field(default_factory=dict)  # --set, on every trained row
     env_id: str = ENV_ID      # the task
+    robot: str | None = None  # a tendon robot's description (--robot), None for the task's own robot
 
     @property
     def folder(self) -> str:
@@ -102,10 +104,11 @@ class Trial:
 
 def plan_trials(algos: Sequence[str], seeds: int, train_preset: str = "fast", steps: int | None = None,
                 baselines: Sequence[str] | None = None, overrides: dict[str, Any] | None = None,
-                env_id: str = ENV_ID) -> list[Trial]:
+                env_id: str = ENV_ID, robot: str | None = None) -> list[Trial]:
     """Every (algorithm, seed) and baseline of a sweep on ``env_id``'s task, each checked before
     anything runs (an algorithm, preset or override that cannot train is one line here, not a
-    failed trial).  ``baselines`` None: every one that applies to the task (`BASELINES_FOR`)."""
+    failed trial).  ``baselines`` None: every one that applies to the task (`BASELINES_FOR`).
+    ``robot``: a tendon robot's description, trained and evaluated on (its twin and its ladder)."""
 
     task = task_name(env_id)
     env_id = TASKS[task].env_id
@@ -128,18 +131,18 @@ def plan_trials(algos: Sequence[str], seeds: int, train_preset: str = "fast", st
             raise ValueError(f"unknown baseline {name!r}; choose from {list(BASELINE_ROWS)}")
         if name not in applicable:
             raise ValueError(f"baseline {name!r} does not apply to {env_id}; it has {list(applicable)}")
-    trials = [Trial("train", algo, seed, train_preset, steps, dict(overrides or {}), env_id)
+    trials = [Trial("train", algo, seed, train_preset, steps, dict(overrides or {}), env_id, robot)
               for algo in algos for seed in range(seeds)]
     for trial in trials[::max(seeds, 1)]:
         _train_config(trial)  # the preset exists for the algorithm, every override is one of its keys
-    return trials + [Trial("baseline", name, env_id=env_id) for name in baselines]
+    return trials + [Trial("baseline", name, env_id=env_id, robot=robot) for name in baselines]
 
 
-def _baseline(name: str, protocol: EvalProtocol, env_id: str = ENV_ID):
-    """(controller, env kwargs) of a baseline row on ``env_id``'s task."""
+def _baseline(name: str, protocol: EvalProtocol, env_id: str = ENV_ID, robot: str | None = None):
+    """(controller, env kwargs) of a baseline row on ``env_id``'s task (on ``robot``'s twin)."""
 
-    task = make_task(env_id, tolerance=protocol.tolerance)
-    env_kwargs = {"task": task_name(env_id)}
+    task = make_task(env_id, robot_from(robot, task_name(env_id)), tolerance=protocol.tolerance)
+    env_kwargs = {"task": task_name(env_id), **({"robot": robot} if robot else {})}
     if name == "oracle":  # to the nearest curvatures within the tolerance: the fewest steps to reach
         return OracleController(within=ORACLE_MARGIN * protocol.tolerance, task=task), env_kwargs
     if name == "oracle_exact":  # to the nearest exact inverse-kinematics solution
@@ -152,7 +155,10 @@ def _train_config(trial: Trial):
     # Checkpoints (what a retried trial resumes from) and validation at least six times a run.
     every = None if steps is None else max(500, min(25_000, steps // 6))
     fields = {} if every is None else {"checkpoint_freq": every, "eval_freq": every}
-    return TrainConfig.resolve(trial.name, trial.train_preset, dict(trial.overrides), seed=trial.seed,
+    overrides = dict(trial.overrides)
+    if trial.robot:
+        overrides["env_kwargs"] = {**dict(overrides.get("env_kwargs") or {}), "robot": trial.robot}
+    return TrainConfig.resolve(trial.name, trial.train_preset, overrides, seed=trial.seed,
                                total_timesteps=steps, torch_threads=1, env_id=trial.env_id, **fields)
 
 
@@ -161,6 +167,8 @@ def _equivalent_command(trial: Trial, config) -> list[str]:
     command = ["continuum-mj", "train", "--algo", trial.name, "--preset", trial.train_preset, "--seed", str(trial.seed)]
     if trial.env_id != ENV_ID:
         command += ["--env", trial.env_id]
+    if trial.robot:
+        command += ["--robot", trial.robot]
     if trial.steps is not None:
         command += ["--steps", str(trial.steps), "--eval-freq", str(config.eval_freq),
                     "--checkpoint-freq", str(config.checkpoint_freq)]
@@ -217,7 +225,7 @@ def run_trial(trial: dict[str, Any], rungs: Sequence[str], protocol: dict[str, A
         model, env_kwargs, cost = policy.model, policy.env_kwargs, training_cost(run_dir)
         cost["run"] = str(run_dir.relative_to(out_dir))
     else:
-        (model, env_kwargs), cost = (_baseline(trial.name, eval_protocol, trial.env_id),
+        (model, env_kwargs), cost = (_baseline(trial.name, eval_protocol, trial.env_id, trial.robot),
                                      {"wall_s": 0.0, "steps": {"kinematic": 0, "mujoco": 0}})
     results = run_gap(model, rungs, eval_protocol, env_kwargs, reachability=False, threads=1, physics=physics,
                       sensing=sensing)

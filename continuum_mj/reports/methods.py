@@ -116,7 +116,7 @@ def run_methods(methods: dict[str, list[str]], rungs: Sequence[str] = GAP_RUNGS,
                 continue
             if progress:
                 progress(f"{name}: {run}")
-            reports.append(gap_report(run_gap(policy.model, rungs, protocol, policy.env_kwargs,
+            reports.append(gap_report(run_gap(policy.model, rungs, protocol, policy.env_kwargs, progress=progress,
                                               physics=physics, sensing=sensing, reachability=False)))
             if cached is not None:
                 atomic_write_json(cached, reports[-1])

@@ -32,13 +32,27 @@ from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
 from continuum_mj.ladder import as_rung
 from continuum_mj.reports import plots
 from continuum_mj.reports.gap import paired_difference
+from continuum_mj.robots.backend import rung_description, tendon_rung
+from continuum_mj.robots.description import _RULES as DESCRIPTION
+from continuum_mj.robots.description import load_robot
 
 
-def resolve_sweep(param: str, values: Sequence[Any], backend: str, rung: str | None) -> str:
-    """"physics" or "sensing": which kind of parameter ``param`` is; every value is checked first."""
+def resolve_sweep(param: str, values: Sequence[Any], backend: str, rung: str | None, robot: Any = None) -> str:
+    """"physics" or "sensing": which kind of parameter ``param`` is; every value is checked first.
+    On a tendon robot (``robot``: its description) the physics parameters are its description's keys."""
 
     if not values:
         raise ValueError("--values needs at least one value")
+    if robot is not None and param not in SensingConfig().to_dict():
+        if backend != "mujoco":
+            raise ValueError(f"{param} is a physics parameter of the tendon robot: sweep it with --backend mujoco")
+        for value in values:
+            rung_description(robot, rung, **{param: value})
+        return "physics"
+    if robot is not None:
+        for value in values:
+            resolve_sensing(tendon_rung(load_robot(robot), rung) if backend == "mujoco" else None, {param: value})
+        return "sensing"
     if param in MujocoConfig.field_names() or param == "material":
         if backend != "mujoco":
             raise ValueError(f"{param} is a MuJoCo physics parameter: sweep it with --backend mujoco")
@@ -56,7 +70,7 @@ def resolve_sweep(param: str, values: Sequence[Any], backend: str, rung: str | N
 def axis_label(param: str) -> str:
     """``param (unit)`` from the field tables of the physics and the sensor."""
 
-    rule = PHYSICS.get(param) or SENSING.get(param) or ()
+    rule = PHYSICS.get(param) or SENSING.get(param) or DESCRIPTION.get(param) or ()
     unit = rule[4].split(",")[0] if len(rule) == 5 and rule[4] else ""
     return f"{param} ({unit})" if unit else param
 
@@ -67,7 +81,7 @@ def run_sweep(policy, param: str, values: Sequence[Any], protocol: EvalProtocol 
               progress=None) -> list[EvaluationResult]:
     """One evaluation per value of ``param`` (the rest of the physics and sensing as given)."""
     protocol = protocol or EvalProtocol()
-    kind = resolve_sweep(param, values, backend, rung)
+    kind = resolve_sweep(param, values, backend, rung, (env_kwargs or {}).get("robot"))
     results = []
     for value in values:
         fields = {"physics": dict(physics or {}), "sensing": dict(sensing or {})}

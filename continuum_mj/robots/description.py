@@ -26,7 +26,11 @@ from the previous segment's; default 2 pi / (segments x tendons_per_segment), wh
 tendons evenly around the disks), ``servo_stiffness`` (N/m, the
 tendon and servo in series, pulling the tendon to its commanded length; 2e4), ``max_tension``
 (N, the most a servo pulls; 100: a hobby servo's 1 to 2 N m on a 10 to 20 mm pulley), ``marker_offset`` (m, a tip marker this far beyond the tip along
-the tip's axis; 0), ``gravity`` (false: the robot in no gravity; true: -9.81 m/s^2 along the
+the tip's axis; 0), ``tendon_travel`` (m, the most a servo pulls a tendon or lets it out: the
+servos' range, which bounds the curvatures a controller may command, `continuum_mj.robots.tendon_map`;
+0.01), ``tendon_speed`` (m/s, the fastest a servo moves its tendon; default the travel in 10 s),
+``calibrated`` (the robot's description calibrated on its motion capture, a shipped name or a
+path relative to this file: the ``calibrated`` rung of the robot's ladder; default none), ``gravity`` (false: the robot in no gravity; true: -9.81 m/s^2 along the
 straight robot's axis, the robot hanging down; or a vector in the robot frame).
 
 What a calibration measures (`continuum_mj.calibration`; each optional, its default the ideal
@@ -62,7 +66,8 @@ ROBOTS_DIR = assets_dir() / "robots"
 REQUIRED = ("segment_lengths", "links_per_segment", "backbone_radius", "youngs_modulus", "backbone_density",
             "disk_radius", "tendons_per_segment", "tendon_offset")
 DEFAULTS: dict[str, Any] = {"name": None, "disks_per_segment": None, "disk_mass": 0.0, "first_tendon_angle": 0.0, "segment_twist": None,
-                            "servo_stiffness": 2.0e4, "max_tension": 100.0, "marker_offset": 0.0, "gravity": False,
+                            "servo_stiffness": 2.0e4, "max_tension": 100.0, "marker_offset": 0.0, "tendon_travel": 0.01,
+                            "tendon_speed": None, "calibrated": None, "gravity": False,
                             "segment_stiffness": None, "tendon_slack": None, "tendon_play": None, "servos": None,
                             "base_rotation": (0.0, 0.0, 0.0), "base_position": (0.0, 0.0, 0.0)}
 _RULES = {
@@ -79,6 +84,8 @@ _RULES = {
     "servo_stiffness": ("float", 0.0, False, None, "N/m"),
     "max_tension": ("float", 0.0, False, None, "N"),
     "marker_offset": ("float", 0.0, True, 0.5, "m"),
+    "tendon_travel": ("float", 0.0, False, 0.5, "m"),
+    "tendon_speed": ("float", 0.0, False, 10.0, "m/s"),
 }
 # The list-valued keys: (each entry's rule, how many entries the robot needs).
 _LISTS = {
@@ -110,6 +117,9 @@ class RobotDescription:
     servo_stiffness: float = 2.0e4
     max_tension: float = 100.0
     marker_offset: float = 0.0
+    tendon_travel: float = 0.01
+    tendon_speed: float | None = None
+    calibrated: str | None = None
     gravity: bool | tuple[float, float, float] = False
     segment_stiffness: tuple[float, ...] | None = None
     tendon_slack: tuple[float, ...] | None = None
@@ -155,6 +165,11 @@ class RobotDescription:
     def plays(self) -> tuple[float, ...]:
         """Each tendon's play (m, half width): ``tendon_play``, or 0 for every tendon."""
         return self.tendon_play or (0.0,) * self.tendons
+
+    @property
+    def servo_speed(self) -> float:
+        """The fastest a servo moves its tendon (m/s): ``tendon_speed``, or the travel in 10 s."""
+        return self.tendon_speed or self.tendon_travel / 10.0
 
     @property
     def twist(self) -> float:
@@ -240,6 +255,8 @@ def from_dict(data: Mapping[str, Any], name: str = "robot") -> RobotDescription:
             raise ValueError(f"{owner}: {key} needs {needed} entries ({count if isinstance(count, str) else 'x, y, z'}), "
                              f"got {len(values)}")
         fields[key] = tuple(float(v) for v in values)
+    if fields["calibrated"] is not None and (not isinstance(fields["calibrated"], str) or not fields["calibrated"]):
+        raise ValueError(f"{owner}: calibrated must be a robot description's name or path, got {given(fields['calibrated'])}")
     if fields["servos"] is not None:
         servos = fields["servos"]
         if (not isinstance(servos, (list, tuple)) or len(servos) != counts["tendons"]
@@ -290,4 +307,18 @@ def load_robot(robot: str | Path | RobotDescription) -> RobotDescription:
     except yaml.YAMLError as error:
         first = str(error).strip().splitlines()[0]
         raise ValueError(f"robot description {path}: not valid YAML ({first})") from None
-    return from_dict(data, path.stem)
+    description = from_dict(data, path.stem)
+    calibrated = description.calibrated
+    if calibrated and Path(calibrated).suffix in (".yaml", ".yml") and not Path(calibrated).is_absolute():
+        description = dataclasses.replace(description, calibrated=str(path.parent / calibrated))
+    return description
+
+
+def calibration_of(description: RobotDescription) -> RobotDescription | None:
+    """The robot's calibrated description (its ``calibrated`` key), or None when it names none."""
+    if description.calibrated is None:
+        return None
+    try:
+        return load_robot(description.calibrated)
+    except (ValueError, FileNotFoundError) as error:
+        raise ValueError(f"robot description {description.name}: its calibrated description: {error}") from None

@@ -42,6 +42,7 @@ model, measured; a settled pose is the same static equilibrium either way).
 
 from __future__ import annotations
 
+import copy
 import math
 
 import mujoco
@@ -92,6 +93,13 @@ class TendonRobot:
     def tendons(self) -> int:
         return len(self.tendon_names)
 
+    def twin(self) -> "TendonRobot":
+        """Another robot of the same model (shared, not rebuilt) with its own state, straight at rest."""
+        other = copy.copy(self)
+        other.data = mujoco.MjData(self.model)
+        other.reset()
+        return other
+
     def reset(self) -> None:
         """The straight robot at rest, every tendon at its straight length (no tension)."""
         mujoco.mj_resetData(self.model, self.data)
@@ -123,12 +131,18 @@ class TendonRobot:
         displacements = np.asarray(displacements, dtype=float)
         if displacements.shape != (self.tendons,) or not np.isfinite(displacements).all():
             raise ValueError(f"displacements must be {self.tendons} finite numbers (m), got shape {displacements.shape}")
-        self._settle(displacements, settled, most)
+        self.command(displacements)
+        self.settle(settled, most)
         return self.marker()
 
-    def _settle(self, displacements: np.ndarray, settled: float = SETTLED, most: int = MAX_SETTLE) -> None:
+    def command(self, displacements: np.ndarray) -> None:
+        """Set the servos to ``displacements`` (m, pulled positive) through each tendon's play; the
+        physics is not stepped (`pose` and `trace` settle it, the env's backend steps it in time)."""
         self.followed = np.clip(self.followed, displacements - self._play, displacements + self._play)
         self.data.ctrl[self._actuators] = self._targets - self.followed
+
+    def settle(self, settled: float = SETTLED, most: int = MAX_SETTLE) -> None:
+        """Step the physics until no joint moves faster than ``settled`` rad/s (``most`` steps at the most)."""
         for _ in range(0, most, SETTLE_CHUNK):
             mujoco.mj_step(self.model, self.data, SETTLE_CHUNK)
             if np.abs(self.data.qvel).max() < settled:
@@ -143,7 +157,8 @@ class TendonRobot:
                              f"{displacements.shape}")
         positions, axes = np.empty((len(displacements), 3)), np.empty((len(displacements), 3))
         for t, row in enumerate(displacements):
-            self._settle(row)
+            self.command(row)
+            self.settle()
             positions[t], axes[t] = self.tip_frame()
         return positions, axes
 

@@ -61,3 +61,25 @@ ContinuumReach3D-v0:
     batch_size: 1024
     learning_rate: 3.0e-4
     n_timesteps: 3000000
+  # Domain randomisation for a tendon robot's physical rungs (--robot ftdcr_v4): `fast` on
+  # robots whose bending lags, gains, is offset and holds a band, sensed late and noisily, with
+  # the previous observation and the band's memory in the observation.  The offsets and the band
+  # are a calibrated tendon robot's in curvature: a slack of 0.5 mm on a 4.5 mm offset over 60 mm
+  # is 1.9 1/m; its play of 0.02-0.06 mm is 0.1-0.2 1/m (assets/README.md).
+  fast_dr:
+    <<: *ppo_fast
+    n_envs: 64
+    batch_size: 1024
+    learning_rate: 3.0e-4
+    n_timesteps: 3000000
+    env_kwargs: {observation: default, reward: bonus, history: {observations: 1, travel: 64}}
+    randomize:
+      actuator_lag: [0.0, 0.15]
+      rate_gain: [0.8, 1.2]
+      kappa_offset: [-2.0, 2.0]
+      backlash: [0.0, 1.0]
+      length_error: [-0.02, 0.02]
+      tip_noise: [0.0, 1.5]
+      latency: [0, 2]
+      commanded_curvature: 0.5
+    learning_rate_schedule: linear

@@ -21,6 +21,9 @@ segment_twist: -0.4776809513029815
 servo_stiffness: 20000.0
 max_tension: 100.0
 marker_offset: 0.005936301515067651
+tendon_travel: 0.0125
+tendon_speed: null
+calibrated: null
 gravity: false
 segment_stiffness:
 - 0.006563337848704652

@@ -21,6 +21,9 @@ segment_twist: -0.5281730553223454
 servo_stiffness: 20000.0
 max_tension: 100.0
 marker_offset: 0.004876421376133517
+tendon_travel: 0.0125
+tendon_speed: null
+calibrated: robot_calibrated.yaml
 gravity: false
 segment_stiffness: null
 tendon_slack: null

@@ -45,6 +45,7 @@ BLOCKS = {
     "ladder_reach3d": ("tasks/reach3d/gap.md", (0,)),
     "gap_ftdcr_v4": ("robots/ftdcr_v4/gap/gap.md", (0,)),
     "methods_ftdcr_v4": ("robots/ftdcr_v4/methods/methods.md", (0,)),
+    "sweep_ftdcr_v4": ("robots/ftdcr_v4/sweep_servo_stiffness/sweep.md", (0,)),
 }
 
 

@@ -28,6 +28,10 @@ for backend in ("kinematic", "mujoco"):
     obs, _ = env.reset(seed=0)
     action, _ = policy.model.predict(obs, deterministic=True)
     env.step(action)
+real = gym.make("ContinuumReach3D-v0", robot="ftdcr_v4", backend="mujoco")  # its descriptions, calibrated too
+obs, _ = real.reset(seed=0)
+real.step(load_policy("shipped:ppo_reach3d_ftdcr_v4").model.predict(obs, deterministic=True)[0])
+assert real.unwrapped.rung.name == "calibrated"
 print("ok", len(shipped_names()), home.parent)
 """
 
@@ -52,4 +56,5 @@ def test_a_wheel_builds_without_warnings_and_works_installed_outside_the_checkou
                           capture_output=True, text=True)
     assert info.returncode == 0 and "ContinuumReach-v0" in info.stdout, info.stderr
     used = subprocess.run([sys.executable, "-c", USE, str(target)], cwd=away, env=env, capture_output=True, text=True)
-    assert used.returncode == 0 and used.stdout.startswith("ok 9"), used.stderr[-2000:]
+    shipped = len([p for p in (ROOT / "assets" / "policies").iterdir() if p.is_dir()])  # every one in the wheel
+    assert used.returncode == 0 and used.stdout.startswith(f"ok {shipped} "), used.stderr[-2000:]

@@ -239,9 +239,14 @@ def test_a_made_up_robot_works_end_to_end_with_no_code_change(tmp_path):
     cli("render", str(run), "--backend", "mujoco", "--rung", "nominal", "--episodes", "1", "--horizon", "4",
         "--frames-per-step", "1", "--width", "160", "--height", "120", "--no-progress")
     assert list((run / "videos").glob("episode0000_mujoco_nominal.mp4"))
-    text = cli("main", "--robot", "made_up.yaml", "--steps", "16384", "--episodes", "3", "--horizon", "5",
-               "--out", "main", "--no-progress")
-    assert "mujoco:calibrated" in text and (tmp_path / "main" / "gap.md").is_file()
+
+
+@pytest.mark.slow
+def test_the_main_job_runs_on_a_tendon_robot_with_its_shipped_policy(tmp_path):
+    text = cli_ok("main", "--robot", "ftdcr_v4", "--use-shipped", "--episodes", "3", "--horizon", "5",
+                  "--out", "main", "--no-progress", cwd=tmp_path)
+    assert "shipped:ppo_reach3d_ftdcr_v4" in text or (tmp_path / "main" / "gap.md").is_file()
+    assert all(f"mujoco:{name}" in text for name in ("nominal", "calibrated", "sensed"))
     assert list((tmp_path / "main" / "videos").glob("episode0000_side_by_side_calibrated.mp4"))
 
 

@@ -31,7 +31,7 @@ from continuum_mj.robots.description import from_dict, load_robot
 from continuum_mj.robots.tendon_map import TendonMap
 from continuum_mj.robots.tendons import TendonRobot
 from continuum_mj.tasks import make_task
-from tests.conftest import cli_ok
+from tests.conftest import run_cli_here
 from tests.test_robots import MADE_UP
 
 RECORDINGS = "assets/recordings/opencr_ftdcr_v4"
@@ -191,10 +191,10 @@ def test_the_vector_env_and_the_reachability_search_run_the_tendon_robot():
     assert not weak.reachable.any()  # a robot whose tendons cannot pull reaches none
 
 
-def test_replay_drives_the_env_with_the_recording_and_matches_the_calibration_report(tmp_path):
-    text = cli_ok("replay", "--robot", "ftdcr_v4", "--data", RECORDINGS, "--out", str(tmp_path / "replay"),
-                  "--video", "--every", "60", "--width", "160", "--height", "120", "--no-progress")
-    assert "ftdcr_v4_calibrated (calibrated) replaying" in text or (tmp_path / "replay" / "replay.json").is_file()
+def test_replay_drives_the_env_with_the_recording_and_matches_the_calibration_report(tmp_path, capsys):
+    done = run_cli_here(["replay", "--robot", "ftdcr_v4", "--data", RECORDINGS, "--out", tmp_path / "replay",
+                         "--video", "--every", "60", "--width", "160", "--height", "120", "--no-progress"], capsys)
+    assert done.returncode == 0 and "ftdcr_v4_calibrated (calibrated) replaying" in done.stdout, done.stderr
     report = json.loads((tmp_path / "replay" / "replay.json").read_text())
     shipped = json.loads(open("assets/reports/calibration/ftdcr_v4/report.json").read())
     assert report["rmse_mm"] == pytest.approx(shipped["calibrated"]["val"]["rmse_mm"], abs=0.05)
@@ -209,7 +209,7 @@ def test_replay_refuses_a_robot_without_its_servo_mapping(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_made_up_robot_works_end_to_end_with_no_code_change(tmp_path):
+def test_a_made_up_robot_works_end_to_end_with_no_code_change(tmp_path, capsys, monkeypatch):
     """Train -> evaluate -> gap -> render on a robot written for the test in the description's keys
     (two segments of four tendons, 6 links each), and its calibration named in its file."""
     robot = from_dict(MADE_UP, "made_up")
@@ -218,8 +218,12 @@ def test_a_made_up_robot_works_end_to_end_with_no_code_change(tmp_path):
                       tendon_play=[2e-4] * robot.tendons).to_yaml())
     (tmp_path / "made_up.yaml").write_text(robot.replace(calibrated="made_up_calibrated.yaml").to_yaml())
 
-    def cli(*args):
-        return cli_ok(*args, cwd=tmp_path)
+    monkeypatch.chdir(tmp_path)
+
+    def cli(*args):  # in this process (`cli.main`): the commands as the console script runs them
+        done = run_cli_here(args, capsys)
+        assert done.returncode == 0, done.stderr[-3000:]
+        return done.stdout
 
     cli("train", "--algo", "ddpg", "--env", "ContinuumReach3D-v0", "--robot", "made_up.yaml", "--steps", "300",
         "--set", "n_envs=4", "--set", "learning_starts=100", "--set", "net_arch=[16]", "--out", "runs",
@@ -242,9 +246,12 @@ def test_a_made_up_robot_works_end_to_end_with_no_code_change(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_main_job_runs_on_a_tendon_robot_with_its_shipped_policy(tmp_path):
-    text = cli_ok("main", "--robot", "ftdcr_v4", "--use-shipped", "--episodes", "3", "--horizon", "5",
-                  "--out", "main", "--no-progress", cwd=tmp_path)
+def test_the_main_job_runs_on_a_tendon_robot_with_its_shipped_policy(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    done = run_cli_here(["main", "--robot", "ftdcr_v4", "--use-shipped", "--episodes", "3", "--horizon", "5",
+                         "--out", "main", "--no-progress"], capsys)
+    assert done.returncode == 0, done.stderr[-3000:]
+    text = done.stdout
     assert "shipped:ppo_reach3d_ftdcr_v4" in text or (tmp_path / "main" / "gap.md").is_file()
     assert all(f"mujoco:{name}" in text for name in ("nominal", "calibrated", "sensed"))
     assert list((tmp_path / "main" / "videos").glob("episode0000_side_by_side_calibrated.mp4"))

@@ -256,9 +256,9 @@ def _robot_of(args: argparse.Namespace, policies) -> str | None:
     return robots.pop() if robots else None
 
 
-def _rungs_of(args: argparse.Namespace, robot: str | None) -> list[str]:
-    """``--rungs``, or the robot's whole ladder (the chain's, or the tendon robot's own)."""
-    return list(args.rungs or (TENDON_NAMES if robot else GAP_RUNGS))
+def _rungs_of(args: argparse.Namespace, robot: str | None, default=GAP_RUNGS) -> list[str]:
+    """``--rungs``, or ``default`` on the chain's robot (its whole ladder), a tendon robot's own ladder."""
+    return list(args.rungs or (TENDON_NAMES if robot else default))
 
 
 def _protocol(args: argparse.Namespace):
@@ -355,7 +355,7 @@ def _cmd_ensemble(args: argparse.Namespace) -> int:
 
 def _cmd_benchmark(args: argparse.Namespace) -> int:
     robot = _robot_argument(args.robot) if args.robot else None
-    rungs = list(args.rungs or (TENDON_NAMES if robot else DEFAULT_RUNGS))
+    rungs = _rungs_of(args, robot, DEFAULT_RUNGS)
     physics, sensing = _overrides(args, rungs, robot)
     trials = plan_trials(args.algos, args.seeds, args.train_preset, args.steps,
                          () if args.no_baselines else args.baselines, parse_overrides(args.set), env_id=args.env,

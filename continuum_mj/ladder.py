@@ -86,12 +86,6 @@ TENDON_NAMES: tuple[str, ...] = tuple(r.name for r in TENDON_LADDER)
 DOCS: dict[str, str] = {r.name: r.doc for r in LADDER + TENDON_LADDER}
 
 
-def ladder_of(tendon: bool = False) -> tuple[Rung, ...]:
-    """The ladder of a robot: the chain's (`LADDER`), or a tendon robot's (`TENDON_LADDER`)."""
-    return TENDON_LADDER if tendon else LADDER
-
-
-DEFAULT_RUNG = RUNGS["default"]
 
 
 def rung(name: str, ladder: tuple[Rung, ...] = LADDER) -> Rung:

@@ -203,7 +203,7 @@ def test_replay_drives_the_env_with_the_recording_and_matches_the_calibration_re
         assert (tmp_path / "replay" / name).stat().st_size > 0
 
 
-def test_replay_refuses_a_robot_without_its_servo_mapping(tmp_path):
+def test_replay_refuses_a_robot_without_its_servo_mapping():
     with pytest.raises(ValueError, match="names no servos"):
         replay_recording("ftdcr_v4", RECORDINGS, rung="nominal")
 

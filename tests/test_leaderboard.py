@@ -124,6 +124,19 @@ def test_the_oracle_plan_is_the_nearest_exact_solution_in_the_max_norm():
     assert np.all(np.max(np.abs(plans - starts), axis=-1) <= others.min(axis=1) + 1e-6)
 
 
+def test_a_pose_goal_is_planned_to_its_pose():
+    """Three numbers on the planar robot are a pose (x, y, theta): the plan's tip pose is the goal's
+    (its angle to 1e-5 rad), nearest the start among the goal's isolated solutions."""
+    robot = RobotSpec()
+    rng = np.random.default_rng(3)
+    witnesses = rng.uniform(robot.kappa_min, robot.kappa_max, (8, 3))
+    goals = kinematics.forward(witnesses, robot.lengths_array)                    # (x, y, theta)
+    starts = rng.uniform(robot.kappa_min, robot.kappa_max, (8, 3))
+    plans = nearest_solution(starts, goals, robot)
+    np.testing.assert_allclose(kinematics.forward(plans, robot.lengths_array), goals, atol=1e-5)
+    assert np.all(np.max(np.abs(plans - starts), axis=-1) <= np.max(np.abs(witnesses - starts), axis=-1) + 1e-6)
+
+
 def test_a_batch_of_plans_each_in_its_own_box_equals_the_plans_made_one_by_one():
     """The hysteresis teacher plans every new episode at once, each in the box its band leaves
     reachable: the same plans, bit for bit, as one call per episode (its earlier loop)."""

@@ -129,7 +129,9 @@ def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, wit
                      ) -> np.ndarray:
     """For each (start curvatures (N,), goal (2,) or (3,) on the spatial robot) pair of a batch (B, ...): the curvatures within
     the limits whose tip is the goal (``within`` = 0) or within ``within`` metres of it, nearest
-    to the start in the max norm.
+    to the start in the max norm.  A planar goal of three numbers is a pose (x, y, theta), its
+    angle counted as L theta metres (`kinematics.planar.goal_error`): a 3-section robot has
+    isolated solutions for it, so "nearest" picks among them.
 
     Candidates: `kinematics.refine` from the start itself and ``starts`` seeded points of the
     box (the exact solutions of a 3-section planar robot form curves); the nearest converged
@@ -152,18 +154,23 @@ def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, wit
     distance = np.where(converged, distance, np.inf)
     best = np.where(converged.any(axis=1), np.argmin(distance, axis=1), np.argmin(cost, axis=1))
     plans = found[np.arange(len(found)), best]
-    dims = robot.dims
+    dims = goal.shape[-1]
+
+    def error(x, g):  # goal - tip (a pose's angle as L theta), and its derivative -d(tip)/d(kappa)
+        return model.goal_error(g, x[:n], lengths)
+
+    def tip_jacobian(x):
+        return model.goal_jacobian(x[:n], lengths, dims)
+
     for i in np.flatnonzero(converged.any(axis=1)):
         start, target, low, high = kappa0[i], goal[i], lo[i, 0], hi[i, 0]
         x0 = np.append(plans[i], np.max(np.abs(plans[i] - start)))
         if within > 0:
-            reach = {"type": "ineq", "fun": lambda x, g=target: np.array(
-                         [within ** 2 - np.sum((model.tip(x[:n], lengths) - g) ** 2)]),
-                     "jac": lambda x, g=target: np.hstack([-2 * (model.tip(x[:n], lengths) - g)
-                                                           @ model.jacobian(x[:n], lengths), [0.0]])[None]}
+            reach = {"type": "ineq", "fun": lambda x, g=target: np.array([within ** 2 - np.sum(error(x, g) ** 2)]),
+                     "jac": lambda x, g=target: np.hstack([2 * error(x, g) @ tip_jacobian(x), [0.0]])[None]}
         else:
-            reach = {"type": "eq", "fun": lambda x, g=target: model.tip(x[:n], lengths) - g,
-                     "jac": lambda x: np.hstack([model.jacobian(x[:n], lengths), np.zeros((dims, 1))])}
+            reach = {"type": "eq", "fun": lambda x, g=target: -error(x, g),
+                     "jac": lambda x: np.hstack([tip_jacobian(x), np.zeros((dims, 1))])}
         constraints = [
             reach,
             {"type": "ineq", "fun": lambda x, s=start: np.concatenate([x[n] - (x[:n] - s), x[n] + (x[:n] - s)]),
@@ -173,7 +180,7 @@ def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, wit
                           bounds=[*zip(low, high), (0.0, None)], constraints=constraints,
                           options={"maxiter": 100, "ftol": 1e-12})
         kappa = np.clip(result.x[:n], low, high)
-        residual = np.linalg.norm(model.tip(kappa, lengths) - target)
+        residual = np.linalg.norm(model.goal_error(target, kappa, lengths))
         if residual < within + 1e-6 and np.max(np.abs(kappa - start)) < x0[n]:
             plans[i] = kappa
     return plans
@@ -214,6 +221,11 @@ class OracleController(_Controller):
 class HysteresisController(_Controller):
     """Hysteresis compensation: the oracle's plan for a robot with tendon friction, closed on the tip.
 
+    Planar or spatial, a point or (the pose task) a tip pose: every curvature (a section's, or on
+    the spatial robot each of its two bending axes') has its band, its lag and its reachable
+    box; the bias step is the damped least-squares step of the tip's position error through the
+    2 x N or 3 x 2N Jacobian (the tip angle is not sensed: a pose's angle is planned, not fed back).
+
     Designed for the robot a ``plant`` describes: a ``randomize:`` block
     (`continuum_mj.backends.randomization`), each effect at the middle of its range; by default the
     `realistic` rung's (`ladder.REALISTIC_PLANT`: a 3 1/m half-band, a 0.1 s lag, the tip one
@@ -244,8 +256,6 @@ class HysteresisController(_Controller):
     def __init__(self, robot: RobotSpec | None = None, plant=None, bias_gain: float = 0.3,
                  replan_every: int = 10, replan_at: float | None = None, starts: int = 32, task: Task | None = None):
         super().__init__(robot, task)
-        if self.robot.spatial:
-            raise ValueError("HysteresisController plans for the planar robot only")
         plant = Randomization.from_fields(REALISTIC_PLANT if plant is None else plant) or Randomization()
         mid = {name: 0.5 * (r[0] + r[1]) for name in ("actuator_lag", "rate_gain", "kappa_offset", "backlash",
                                                        "length_error", "latency")
@@ -283,7 +293,8 @@ class HysteresisController(_Controller):
             plans[todo] = nearest_solution(start[todo], goals[todo], robot, starts=self.starts,
                                            bounds=(low[todo], high[todo]))
             if k < len(boxes) - 1:  # those that reach their goal in this box keep its plan
-                reached = np.linalg.norm(self._model.tip(plans[todo], robot.lengths_array) - goals[todo], axis=-1) < 1e-6
+                miss = self._model.goal_error(goals[todo], plans[todo], robot.lengths_array)
+                reached = np.linalg.norm(miss, axis=-1) < 1e-6
                 todo[np.flatnonzero(todo)[reached]] = False
                 if not todo.any():
                     break
@@ -291,7 +302,8 @@ class HysteresisController(_Controller):
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         readouts = self._task.point.decode(observation)  # (the reach layout leads every point task's)
-        goal, kappa, tip = (np.atleast_2d(readouts[key]) for key in ("goal", "kappa", "tip"))
+        kappa, tip = (np.atleast_2d(readouts[key]) for key in ("kappa", "tip"))
+        goal = np.atleast_2d(self._task.observed_goal(observation))  # (a pose's with its angle)
         new, st, robot = self._new_episodes(goal), self._state, self.robot
         if st.get("plan") is None or st["plan"].shape != kappa.shape:
             st.update(plan=kappa.copy(), side=np.zeros_like(kappa), bias=np.zeros_like(kappa),
@@ -308,7 +320,7 @@ class HysteresisController(_Controller):
         if new.any():
             self._plan(np.flatnonzero(new), goal[new], keep_direction=False)
         again = (st["age"] > 0) & (st["age"] % self.replan_every == 0) & (
-            np.linalg.norm(goal - tip, axis=-1) > self.replan_at)
+            np.linalg.norm(goal[:, :tip.shape[-1]] - tip, axis=-1) > self.replan_at)
         if again.any():
             self._plan(np.flatnonzero(again), goal[again], keep_direction=True)
         action, st["side"] = hold_action(st["plan"] - st["bias"], shape, st["side"], self.band, kappa, robot,

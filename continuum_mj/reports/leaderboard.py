@@ -65,12 +65,12 @@ DEFAULT_RUNGS = ("default", "realistic")
 BASELINE_ROWS = ("jacobian", "dls_nullspace", "oracle_exact", "oracle", "hysteresis")
 # The baselines that apply to each task: the oracles plan to a goal point's nearest solution
 # (reach only); the null-space term needs redundancy, which the pose task has none of; the
-# hysteresis compensator is the exact oracle's plan made for the friction band (planar reach).
+# hysteresis compensator is the exact oracle's plan made for the friction band (a point's reach, planar or spatial).
 # On the obstacle task the Jacobian row and the exact oracle go straight at the goal (in task space,
 # in curvature space), blind to the obstacles: how often that collides shows that they matter.
-BASELINES_FOR = {"reach": BASELINE_ROWS, "pose": ("jacobian",), "track": ("jacobian", "dls_nullspace"),
+BASELINES_FOR = {"reach": BASELINE_ROWS, "pose": ("jacobian", "hysteresis"), "track": ("jacobian", "dls_nullspace"),
                  "obstacles": ("jacobian", "oracle_exact"),
-                 "reach3d": tuple(name for name in BASELINE_ROWS if name != "hysteresis")}
+                 "reach3d": BASELINE_ROWS}
 ENV_ID = "ContinuumReach-v0"
 REFERENCE = "oracle"  # the row whose kinematic steps to reach are the time-optimal reference
 RETRIES = 3           # Ray re-runs a trial whose worker died this many times

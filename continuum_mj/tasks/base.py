@@ -236,6 +236,12 @@ class Task:
         (the classical baselines, `continuum_mj.control.baselines`, read the observation through this)."""
         raise NotImplementedError(f"the {self.name} task has no resolved-rate error")
 
+    def observed_goal(self, observation) -> np.ndarray:
+        """The goal row (..., goal_size) a default or precise observation shows (the planners of
+        `continuum_mj.control.baselines` read it): the point the reach layout leads with (every
+        task's), the pose task's with its angle."""
+        return self.point.decode(observation)["goal"]
+
     def shaped_error(self, distance, scale: float):
         """An error's reward term: -distance / scale ("distance", "bonus") or its log form
         -ln(1 + d / s) / ln(1 + scale / s), s = PRECISION_SCALE scale / L ("precise*"): 0 on the

@@ -137,6 +137,14 @@ class PoseTask(Task):
             columns.append(log_scaled(error * self.metres_per_radian, PRECISION_SCALE, self.spec.total_length))
         return np.stack(np.broadcast_arrays(*columns), axis=-1)
 
+    def observed_goal(self, observation) -> np.ndarray:
+        """(x, y, theta): the point's goal and the goal angle (its column unscaled)."""
+        observation = np.asarray(observation, dtype=np.float64)
+        low, high = self.angle_range
+        scaled = observation[..., self.point.observation_size + 1]
+        angle = 0.5 * (low + high) + 0.5 * (high - low) * scaled
+        return np.concatenate([self.point.observed_goal(observation), angle[..., None]], axis=-1)
+
     def servo(self, observation):
         """`ReachTask.servo` for the pose: the error (goal - tip, the angle error as its equivalent
         distance) and the square pose Jacobian (the position rows, then m/rad times l_1 ... l_N)."""

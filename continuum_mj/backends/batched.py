@@ -248,6 +248,11 @@ class MujocoBatch:
             robot.set_state(robot_state)
 
     @property
+    def built_from(self):
+        """What the robots' one model was built from (`MujocoBackend.built_from`)."""
+        return self.robots[0].built_from
+
+    @property
     def physics(self) -> dict[str, Any]:
         """The physics the robots run (`MujocoBackend.physics`)."""
         return self.robots[0].physics

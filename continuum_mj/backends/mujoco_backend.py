@@ -221,9 +221,15 @@ class MujocoBackend:
         return self._kappa_cmd.copy()
 
     @property
+    def built_from(self):
+        """What the model was built from: the chain's `MujocoConfig` (a tendon robot's backend: its
+        `RobotDescription`); what the static reachability search rebuilds it from."""
+        return self.config
+
+    @property
     def physics(self) -> dict[str, Any]:
-        """The physics the model was built from (what an evaluation records): the config's fields."""
-        return self.config.to_dict()
+        """The physics the model was built from (what an evaluation records): its fields."""
+        return self.built_from.to_dict()
 
     @property
     def tip_position(self) -> np.ndarray:

@@ -156,10 +156,10 @@ def nearest_solution(kappa0: np.ndarray, goal: np.ndarray, robot: RobotSpec, wit
     plans = found[np.arange(len(found)), best]
     dims = goal.shape[-1]
 
-    def error(x, g):  # goal - tip (a pose's angle as L theta), and its derivative -d(tip)/d(kappa)
+    def error(x, g):  # goal - tip (a pose's angle as L theta)
         return model.goal_error(g, x[:n], lengths)
 
-    def tip_jacobian(x):
+    def tip_jacobian(x):  # d(tip)/d(kappa) of error's components: -d(error)/d(kappa)
         return model.goal_jacobian(x[:n], lengths, dims)
 
     for i in np.flatnonzero(converged.any(axis=1)):

@@ -428,8 +428,7 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
     if backend == "mujoco":
         setup["physics"] = env.backend.physics
         if reachability and task.name in ("reach", "reach3d"):  # (a point goal's reach; the other tasks have none yet)
-            physics = env.backend.robots[0].description if description is not None else env.backend.config
-            reachable = protocol_reach(spec, physics, protocol).reachable
+            reachable = protocol_reach(spec, env.backend.built_from, protocol).reachable
     return EvaluationResult(backend=backend, rung=None if resolved is None else resolved.name, protocol=protocol, goal=goals,
                             lengths=spec.lengths_array, reachable=reachable, setup=setup,
                             task={**env.task.to_kwargs(), "robot": spec.to_dict()}, extras=extras, **stacked)

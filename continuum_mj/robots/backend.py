@@ -57,9 +57,9 @@ class TendonBackend(MujocoBackend):
         super().__init__(spec or self.tendon_map.twin, robot.config, model=robot.model, data=robot.data)
 
     @property
-    def physics(self) -> dict[str, Any]:
-        """The description the model was built from (what an evaluation records)."""
-        return self.description.to_dict()
+    def built_from(self) -> RobotDescription:
+        """The description the model was built from (`MujocoBackend.built_from`)."""
+        return self.description
 
     def _drive(self, kappa: np.ndarray) -> None:
         self.robot.command(self.tendon_map.displacements(kappa))

@@ -4,11 +4,17 @@ kinematic plant, the compensator against the privileged teacher and on MuJoCo `r
 
 import numpy as np
 import pytest
+from scipy.optimize import lsq_linear
 
 from continuum_mj.backends.friction_band import PlayObserver, hold_action
 from continuum_mj.backends.plant import Plant
 from continuum_mj.backends.randomization import draw, uniforms_per_episode
-from continuum_mj.control.baselines import HysteresisController
+from continuum_mj.control.baselines import (
+    HysteresisController,
+    JacobianController,
+    _bounded_step,
+)
+from continuum_mj.control.routes import SETTLE, route_steps
 from continuum_mj.envs.vector import ContinuumVectorEnv
 from continuum_mj.evaluation.protocol import EvalProtocol, evaluate_policy
 from continuum_mj.ladder import REALISTIC_PLANT
@@ -144,6 +150,117 @@ def test_the_compensator_plans_a_pose_and_keeps_most_of_realistic():
     assert realistic.success_final.mean() >= 0.5
 
 
+def test_the_bounded_step_is_the_box_constrained_least_squares_minimum():
+    """`_bounded_step` tries every active set; an independent solver (scipy's bounded least
+    squares on the stacked damped system) finds the same minimum."""
+    rng = np.random.default_rng(0)
+    jac, error = rng.normal(size=(60, 2, 3)), rng.normal(size=(60, 2))
+    lo, hi = -rng.random((60, 3)), rng.random((60, 3))
+    lo[:20, 0], hi[20:40, 1] = 0.0, 0.0                     # one-sided, as a band leaves a section
+    step = _bounded_step(jac, error, lo, hi, 1e-3)
+    for i in range(60):
+        ref = lsq_linear(np.vstack([jac[i], np.sqrt(1e-3) * np.eye(3)]), np.concatenate([error[i], np.zeros(3)]),
+                         bounds=(lo[i], hi[i]), tol=1e-12).x
+        np.testing.assert_allclose(step[i], ref, atol=1e-5)
+
+
+def test_a_moving_target_is_one_episode_and_a_jump_is_the_next():
+    """The tracking target moves every step; the compensator counts a new episode only where the
+    target is not where the previous observation said it was going."""
+    task = make_task("track", SPEC)
+    env = ContinuumVectorEnv(3, task="track")
+    obs, _ = env.reset(seed=1)
+    controller = HysteresisController(task=task)
+    controller.predict(obs)
+    obs, *_ = env.step(np.zeros((3, 3), np.float32))
+    goal, motion = task.observed_goal(obs), task.observed_motion(obs)
+    assert not controller._new_episodes(goal, motion).any()
+    moved = goal + motion
+    moved[1] += 0.001
+    assert controller._new_episodes(moved, motion).tolist() == [False, True, False]
+
+
+def test_the_tracking_compensator_inverts_the_drive_and_halves_the_error_in_the_band():
+    """Tracking (`HysteresisController._follow`): with a lag but no band its one-step inverse of the
+    drive is exact, so after the warm-up the tip stays on the moving target (the only error the
+    target's motion within one step: measured 0.009 mm); with realistic's 3 1/m half-band, where a
+    reversal costs 6 s of dead time, it keeps less than two thirds of the resolved-rate
+    controller's error (measured 12.3 against 22.5 mm over these 30 episodes, 10.2 against 18.5
+    over 100)."""
+    task = make_task("track", SPEC)
+    lagged = {"actuator_lag": [0.1, 0.1], "commanded_curvature": 1.0}
+    result = evaluate_policy(HysteresisController(task=task, plant=lagged), EvalProtocol(episodes=20), task="track",
+                             randomize=lagged)
+    assert result.summary()["tracking_error_mm"]["mean"] < 0.1
+    plant = {key: value for key, value in REALISTIC_PLANT.items() if key not in ("tip_noise", "latency")}
+    errors = [evaluate_policy(controller, EvalProtocol(episodes=30), task="track", randomize=plant
+                              ).summary()["tracking_error_mm"]["mean"]
+              for controller in (HysteresisController(task=task, plant=plant), JacobianController(task=task))]
+    assert errors[0] < 0.67 * errors[1]
+
+
+def test_a_controller_run_again_on_another_model_starts_afresh():
+    """A board evaluates one controller on model after model with the same held-out episodes: the
+    second run's first step has every slot's old goal, so the controller must take the protocol's
+    episode starts, not only a changed goal, as new episodes; then it scores what a fresh one does."""
+    plant = {key: value for key, value in REALISTIC_PLANT.items() if key not in ("tip_noise", "latency")}
+    protocol = EvalProtocol(episodes=12)
+    controller = HysteresisController(plant=plant)
+    evaluate_policy(controller, protocol)
+    again = evaluate_policy(controller, protocol, randomize=plant)
+    fresh = evaluate_policy(HysteresisController(plant=plant), protocol, randomize=plant)
+    np.testing.assert_array_equal(again.kappa_cmd, fresh.kappa_cmd)
+
+
+def test_a_route_takes_its_preloads_and_its_longest_changes():
+    """`route_steps` in closed form: from rest half the band (b / rate steps) before the first leg,
+    the whole band (2 b / rate) for a section that reverses, and each leg its largest change;
+    `routes.SETTLE` per phase."""
+    band, rate = 3.0, 0.1
+    straight = np.array([[0.0, 0.0, 0.0], [2.0, -1.0, 0.0]])
+    assert route_steps(straight, band, rate) == pytest.approx(30 + 20 + 2 * SETTLE)
+    back = np.array([[0.0, 0.0, 0.0], [2.0, -1.0, 0.0], [1.0, -2.0, 0.0]])   # section 1 reverses, 2 keeps on
+    assert route_steps(back, band, rate) == pytest.approx(30 + 20 + 2 * SETTLE + 60 + 10 + 2 * SETTLE)
+
+
+def test_among_obstacles_the_compensator_drives_collision_free_routes_on_its_plant():
+    """The obstacle task: the plan is a route around the discs (`routes.choose_route`) driven leg by
+    leg so the shape stays on each straight segment (`routes.RouteFollower`).  On its own plant
+    (realistic's, noise-free) no episode collides, and every shape of a leg's motion lies on the
+    leg (within 0.05 1/m); the resolved-rate controller, which goes straight at the goal,
+    collides in about half (14 of these 30; measured 0 of 30 and 20 successes against 7)."""
+    task = make_task("obstacles", SPEC)
+    plant = {key: value for key, value in REALISTIC_PLANT.items() if key not in ("tip_noise", "latency")}
+    controller = HysteresisController(task=task, plant=plant)
+    routes = {}
+    start = controller._routes.start
+
+    def remember(count, rows, planned):
+        routes.update(zip(rows.tolist(), planned))
+        return start(count, rows, planned)
+
+    controller._routes.start = remember
+    result = evaluate_policy(controller, EvalProtocol(episodes=30), task="obstacles", randomize=plant)
+    collided = np.asarray(result.extras["collision"], bool)[:, 1:].any(axis=1)
+    assert not collided.any()
+    checked = 0
+    for row, route in routes.items():
+        a, b = route[0], route[1]
+        there = np.abs(result.kappa[row] - b).max(axis=1) < 0.05
+        if not there.any():
+            continue                                                       # (a route that stays put)
+        shapes = result.kappa[row, :np.argmax(there)]                      # the first leg, until its end
+        along = np.clip((shapes - a) @ (b - a) / max(np.dot(b - a, b - a), 1e-12), 0.0, 1.0)
+        off = np.abs(shapes - (a + along[:, None] * (b - a))).max(axis=1)
+        assert (off < 0.05).all(), row
+        checked += np.abs(b - a).max() > 0.5
+    assert checked >= 15                                                   # (measured 24 of the 30)
+    straight = evaluate_policy(JacobianController(task=task), EvalProtocol(episodes=30), task="obstacles",
+                               randomize=plant)
+    assert np.asarray(straight.extras["collision"], bool)[:, 1:].any(axis=1).sum() >= 8
+    assert result.success_final.sum() >= straight.success_final.sum() + 6
+
+
 @pytest.mark.parametrize("kwargs, message", [
     (dict(plant={"friction": [1, 2]}), r"unknown randomize key\(s\) \['friction'\]"),
     (dict(bias_gain=1.5), "bias_gain"),
@@ -154,7 +271,7 @@ def test_bad_compensator_settings_are_refused_by_name(kwargs, message):
         HysteresisController(**kwargs)
 
 
-def test_the_hysteresis_row_is_a_reach_baseline_and_a_board_of_baselines_runs_alone():
-    assert "hysteresis" in BASELINES_FOR["reach"] and "hysteresis" in BASELINES_FOR["reach3d"]
+def test_the_hysteresis_row_is_every_tasks_baseline_and_a_board_of_baselines_runs_alone():
+    assert all("hysteresis" in rows for rows in BASELINES_FOR.values()), BASELINES_FOR
     trials = plan_trials(["ppo"], 0, baselines=["hysteresis", "oracle"])
     assert [(t.kind, t.name) for t in trials] == [("baseline", "hysteresis"), ("baseline", "oracle")]

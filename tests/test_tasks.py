@@ -384,11 +384,11 @@ def test_train_evaluate_gap_and_render_run_per_task_id(env_id, tmp_path):
 def test_the_benchmark_runs_on_another_task(tmp_path):
     text = _cli(tmp_path, "benchmark", "--env", "ContinuumTrack-v0", "--algos", "ppo", "--seeds", "1", "--steps", "256",
                 *PPO_TINY[2:], "--episodes", "5", "--rungs", "default", "--workers", "2", "--out", "bench")
-    assert "| jacobian |" in text and "| dls_nullspace |" in text and "tracking error mean mm" in text
+    assert "| jacobian |" in text and "| hysteresis |" in text and "tracking error mean mm" in text
     import json
 
     table = json.loads((tmp_path / "bench" / "leaderboard.json").read_text())
-    assert set(table["rows"]) == {"ppo", "jacobian", "dls_nullspace"}
+    assert set(table["rows"]) == {"ppo", "jacobian", "dls_nullspace", "hysteresis"}
     record = json.loads((tmp_path / "bench" / "trials" / "ppo__seed0" / "trial.json").read_text())
     assert record["trial"]["env_id"] == "ContinuumTrack-v0" and record["summaries"][0]["task"] == "track"
 

@@ -22,24 +22,39 @@ trained policy; `BASELINES` names them.
   instead).  It plans on the constant-curvature model and then follows the plan on the measured
   curvatures without looking at the tip, so on the MuJoCo rungs it is a planner that ignores
   the physics, not an oracle.
+* ``hysteresis`` (`HysteresisController`): the friction band's compensator, designed for the
+  `realistic` rung's robot: the shape estimated from the commands, a tip-fed bias, plans inside
+  what the band leaves reachable; on every task (a pose, a moving target, routes around
+  obstacles: `continuum_mj.control.routes`) and on the spatial robot.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import numpy as np
 from gymnasium import spaces
 from scipy.optimize import minimize
 
 from continuum_mj import kinematics
-from continuum_mj.backends.friction_band import PlayObserver, hold_action, reachable_box
+from continuum_mj.backends.friction_band import (
+    MOVING,
+    PlayObserver,
+    hold_action,
+    reachable_box,
+)
 from continuum_mj.backends.randomization import Randomization
+from continuum_mj.control.routes import RouteFollower, choose_route
 from continuum_mj.defaults import TOLERANCE
 from continuum_mj.ladder import REALISTIC_PLANT
 from continuum_mj.spec import RobotSpec
 from continuum_mj.tasks import Task, reach_task
 from continuum_mj.validation import check_field
+
+SAME_GOAL = 1e-6        # m (rad): a goal this close to where it was (or was going) is the same episode's
+FOLLOW_DAMPING = 1e-6   # (m/(1/m))²: the tracking step's damping, least norm in the redundancy
+ROUTE_MARGINS = (0.012, 0.006, 0.0)  # m: the robot fattened by these for routes among obstacles, in turn
 
 
 class _Controller:
@@ -55,14 +70,20 @@ class _Controller:
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         self._goals: np.ndarray | None = None
 
-    def _new_episodes(self, goal: np.ndarray) -> np.ndarray:
-        """(B,) bool: the sub-envs whose goal (B, d) differs from the one at the previous call (a
-        new episode in that slot of the batch); all of them at the first call or a new batch size."""
+    def _new_episodes(self, goal: np.ndarray, motion: np.ndarray | None = None, episode_start=None) -> np.ndarray:
+        """(B,) bool: the sub-envs starting an episode: those ``episode_start`` (B,) says start (SB3's
+        ``predict`` argument; the protocol passes it), and those whose goal (B, d) is not where the
+        previous call's was going to be: the same goal, or on a task whose target moves, the
+        previous target plus its ``motion`` (B, d) over that step (within `SAME_GOAL`); all of
+        them at the first call or a new batch size.  (The goal alone cannot tell: a protocol run
+        again, on another model, starts every slot with the goal it ended on.)"""
         if self._goals is None or self._goals.shape != goal.shape:
             new = np.ones(len(goal), dtype=bool)
         else:
-            new = np.any(self._goals != goal, axis=-1)
-        self._goals = goal.copy()
+            new = np.any(np.abs(self._goals - goal) > SAME_GOAL, axis=-1)
+        if episode_start is not None:
+            new |= np.broadcast_to(np.asarray(episode_start, dtype=bool), new.shape)
+        self._goals = goal.copy() if motion is None else goal + motion
         return new
 
     def _action(self, delta_kappa: np.ndarray) -> np.ndarray:
@@ -78,6 +99,27 @@ def _task_step(jac: np.ndarray, error: np.ndarray, damping: float) -> np.ndarray
     jt = np.swapaxes(jac, -1, -2)
     jjt = jac @ jt + damping * np.eye(jac.shape[-2])
     return (jt @ np.linalg.solve(jjt, error[..., None]))[..., 0]
+
+
+def _bounded_step(jac: np.ndarray, error: np.ndarray, lo: np.ndarray, hi: np.ndarray, damping: float) -> np.ndarray:
+    """argmin |J x - e|² + λ |x|² over lo ≤ x ≤ hi (lo ≤ 0 ≤ hi), batched (B, E, N): a convex
+    quadratic, so its minimum is the best of the candidates where each x_i is at lo_i, at hi_i or
+    free (the free ones solved exactly); all 3^N tried at once (N = 3 curvatures: 27)."""
+    count, n = jac.shape[0], jac.shape[-1]
+    jt = np.swapaxes(jac, -1, -2)
+    gram, pull = jt @ jac + damping * np.eye(n), (jt @ error[..., None])[..., 0]
+    best, best_cost = np.zeros((count, n)), np.full(count, np.inf)
+    for pattern in itertools.product((0, 1, 2), repeat=n):
+        free = np.array(pattern) == 1
+        fixed = np.where(np.array(pattern) == 0, lo, np.where(np.array(pattern) == 2, hi, 0.0))
+        system = np.where(np.outer(free, free), gram, np.diag(~free))          # the free block, 1 elsewhere
+        rhs = np.where(free, pull - (gram @ fixed[..., None])[..., 0], 0.0)
+        x = fixed + np.where(free, np.linalg.solve(system, rhs[..., None])[..., 0], 0.0)
+        miss = (jac @ x[..., None])[..., 0] - error
+        cost = np.sum(miss ** 2, axis=-1) + damping * np.sum(x ** 2, axis=-1)
+        better = np.all((x >= lo - 1e-12) & (x <= hi + 1e-12), axis=-1) & (cost < best_cost)
+        best[better], best_cost[better] = x[better], cost[better]
+    return best
 
 
 class JacobianController(_Controller):
@@ -208,7 +250,7 @@ class OracleController(_Controller):
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         readouts = self._task.point.decode(observation)  # (the reach layout leads every point task's)
         goal, kappa = np.atleast_2d(readouts["goal"]), np.atleast_2d(readouts["kappa"])
-        new = self._new_episodes(goal)
+        new = self._new_episodes(goal, episode_start=episode_start)
         if self._plans is None or self._plans.shape != kappa.shape:
             self._plans = np.zeros_like(kappa)
         if new.any():
@@ -248,6 +290,18 @@ class HysteresisController(_Controller):
        time), else in the whole box;
     4. the drive: `friction_band.hold_action` toward the plan less δ.
 
+    Two tasks change steps 3 and 4 (`_drive_to_plan`, `_follow`):
+
+    * among obstacles (a task whose observation shows them, `Task.observed_obstacles`) the plan
+      at an episode's start is a route around them (`routes.choose_route`: straight or through
+      one via, collision-free on the robot fattened by `ROUTE_MARGINS`, the quickest counted
+      with the band's preloads), driven first so that the shape stays on each straight leg
+      (`routes.RouteFollower`, its commands shifted by δ's change); then steps 3 and 4 as
+      above, a replan taken only where its segment is free;
+    * a moving target (`Task.observed_motion`: tracking) has no plan: every step the shape
+      step toward where the target will be, within what the band lets each section move this
+      step, and the sections that stay preloaded toward where they are wanted next.
+
     On the kinematic plant pinned to its ``plant`` (no noise) the estimate is the true shape
     and δ stays 0, so it reaches every goal the band leaves reachable in time (tested); on
     the frictionless models the bias absorbs the band it expects and does not find.
@@ -275,11 +329,15 @@ class HysteresisController(_Controller):
         self._observer = PlayObserver(self.robot, self.band, mid.get("actuator_lag", 0.0), self.offset)
         self._model = kinematics.model_of(self.robot)
         self._state: dict[str, np.ndarray] = {}
+        self._routes = RouteFollower(self.robot, self.band, self.offset, self.gain)
+        self._fattened = None  # the obstacle task on robots fattened by ROUTE_MARGINS, at the first route
 
-    def _plan(self, rows: np.ndarray, goals: np.ndarray, keep_direction: bool) -> None:
+    def _plan(self, rows: np.ndarray, goals: np.ndarray, keep_direction: bool, centres: np.ndarray | None = None
+              ) -> None:
         """New plans for the robots ``rows``, all at once: with ``keep_direction`` first in the
         box where every section keeps its direction, and for those whose goal is not in it,
-        in the whole box the band leaves reachable."""
+        in the whole box the band leaves reachable.  With obstacles (``centres``), a robot keeps
+        its plan where the straight segment to the new one is not free."""
         st, robot = self._state, self.robot
         start = st["shape"][rows] + st["bias"][rows]
         lo, hi = reachable_box(st["shape"][rows], self.band, robot)
@@ -298,13 +356,18 @@ class HysteresisController(_Controller):
                 todo[np.flatnonzero(todo)[reached]] = False
                 if not todo.any():
                     break
+        if centres is not None:
+            free = self._fattened[-1].segment_free(start, plans, centres)
+            plans = np.where(free[:, None], plans, st["plan"][rows])
         st["plan"][rows] = plans
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         readouts = self._task.point.decode(observation)  # (the reach layout leads every point task's)
         kappa, tip = (np.atleast_2d(readouts[key]) for key in ("kappa", "tip"))
         goal = np.atleast_2d(self._task.observed_goal(observation))  # (a pose's with its angle)
-        new, st, robot = self._new_episodes(goal), self._state, self.robot
+        motion = self._task.observed_motion(observation)             # (a moving target's next step)
+        motion = None if motion is None else np.atleast_2d(motion)
+        new, st, robot = self._new_episodes(goal, motion, episode_start), self._state, self.robot
         if st.get("plan") is None or st["plan"].shape != kappa.shape:
             st.update(plan=kappa.copy(), side=np.zeros_like(kappa), bias=np.zeros_like(kappa),
                       age=np.zeros(len(kappa), int), past=[kappa.copy()] * (self.latency + 1))
@@ -316,17 +379,96 @@ class HysteresisController(_Controller):
         residual = tip - self._model.tip(seen, robot.lengths_array)
         step = _task_step(jac, residual, 1e-4)
         st["bias"] = np.where(new[:, None], 0.0, st["bias"] + self.bias_gain * step)
-        st["side"][new], st["age"] = 0.0, np.where(new, 0, st["age"] + 1)
-        if new.any():
-            self._plan(np.flatnonzero(new), goal[new], keep_direction=False)
-        again = (st["age"] > 0) & (st["age"] % self.replan_every == 0) & (
-            np.linalg.norm(goal[:, :tip.shape[-1]] - tip, axis=-1) > self.replan_at)
-        if again.any():
-            self._plan(np.flatnonzero(again), goal[again], keep_direction=True)
-        action, st["side"] = hold_action(st["plan"] - st["bias"], shape, st["side"], self.band, kappa, robot,
-                                         self.offset, self.gain)
+        if motion is not None:
+            action = self._follow(kappa, goal + motion)
+        else:
+            action = self._drive_to_plan(kappa, tip, goal, new, self._task.observed_obstacles(observation))
         action = action.astype(np.float32)
         return (action if np.ndim(readouts["goal"]) > 1 else action[0]), state
+
+    def _drive_to_plan(self, kappa: np.ndarray, tip: np.ndarray, goal: np.ndarray, new: np.ndarray,
+                       centres: np.ndarray | None) -> np.ndarray:
+        """Steps 3 and 4 for a goal that stands still: plan (at an episode's start, and again while
+        the tip is not there), then hold the plan.  Among obstacles (``centres`` (B, K, 2)) the plan
+        at the start is a route (`routes.choose_route`) that `routes.RouteFollower` drives first; a
+        replan is taken only where its straight segment is free."""
+        st = self._state
+        st["side"][new], st["age"] = 0.0, np.where(new, 0, st["age"] + 1)
+        if new.any() and centres is None:
+            self._plan(np.flatnonzero(new), goal[new], keep_direction=False)
+        elif new.any():
+            self._route(np.flatnonzero(new), goal[new], centres[new])
+        routed = np.zeros(len(kappa), bool)                       # the robots driving a route
+        if centres is not None:
+            routed = np.array([route is not None for route in self._routes.routes])
+        again = ~routed & (st["age"] > 0) & (st["age"] % self.replan_every == 0) & (
+            np.linalg.norm(goal[:, :tip.shape[-1]] - tip, axis=-1) > self.replan_at)
+        if again.any():
+            self._plan(np.flatnonzero(again), goal[again], keep_direction=True,
+                       centres=None if centres is None else centres[again])
+        action, side = hold_action(st["plan"] - st["bias"], st["shape"], st["side"], self.band, kappa,
+                                   self.robot, self.offset, self.gain)
+        st["side"] = np.where(routed[:, None], st["side"], side)
+        if routed.any():
+            lagged = self._observer.lagged if self.commanded else st["shape"]
+            moves, _ = self._routes.act(kappa, st["shape"], lagged, st["bias"])
+            action = np.where(routed[:, None], moves, action)
+            st["age"][routed] = 0                     # replanning counts from the route's end
+        return action
+
+    def _route(self, rows: np.ndarray, goals: np.ndarray, centres: np.ndarray) -> None:
+        """Routes for the robots ``rows`` among their obstacles (`routes.choose_route`, on the robot
+        fattened by each of `ROUTE_MARGINS`), from the shape estimate inside what the band leaves
+        reachable.  The plan is the route's end, approached from its last leg's side."""
+        st, robot = self._state, self.robot
+        if self._fattened is None:
+            self._fattened = [dataclasses.replace(self._task, robot_radius=self._task.robot_radius + margin)
+                              for margin in ROUTE_MARGINS]
+        rate = self.gain * robot.kappa_rate_max * robot.dt
+        routes = []
+        for row, goal, obstacles in zip(rows, goals, centres):
+            start = st["shape"][row]
+            lo, hi = reachable_box(start, self.band, robot)
+            route = choose_route(start, goal[:2], obstacles, self._fattened, self.band, rate, lo, hi,
+                                 self._task.horizon)
+            last = route[-1] - route[-2]
+            st["plan"][row], st["side"][row] = route[-1], np.where(np.abs(last) > MOVING, np.sign(last), 0.0)
+            routes.append(route)
+        self._routes.start(len(st["shape"]), rows, routes)
+
+    def _follow(self, command: np.ndarray, ahead: np.ndarray) -> np.ndarray:
+        """Steps 3 and 4 for a moving target (tracking): the action that brings the tip to
+        ``ahead``, where the target will be after this step.
+
+        The shape step is the bounded least-squares step toward it (`_bounded_step`) within what
+        the band lets each curvature move this step: from the drive (the observer's lagged
+        command) the play model says how far one step of the rate limit moves the shape up and
+        down (nothing until the drive reaches the band's edge), and the reachable box caps it.
+        The sections that move get the command that puts the drive at their band's edge past the
+        new shape; a section that stays is preloaded: its drive crosses the band toward the side
+        the frictionless step (the same step with only the rate limit) wants it to move to, so
+        that the reversal it will need has begun.  On a robot whose curvatures are measured (no
+        drive to model), the frictionless step itself."""
+        st, robot, lengths = self._state, self.robot, self.robot.lengths_array
+        shape, band = st["shape"], self.band
+        now = shape + st["bias"]
+        error, jac = ahead - self._model.tip(now, lengths), self._model.jacobian(now, lengths)
+        rate = self.gain * robot.kappa_rate_max * robot.dt             # the command's largest step
+        low, high = (edge - shape for edge in reachable_box(shape, band, robot))
+        free = _bounded_step(jac, error, np.minimum(np.maximum(-rate, low), 0.0),
+                             np.maximum(np.minimum(rate, high), 0.0), FOLLOW_DAMPING)
+        if not self.commanded:
+            return np.clip(free / rate, -1.0, 1.0)
+        lagged, alpha, (lo, hi) = self._observer.lagged, self._observer.alpha, (robot.kappa_min, robot.kappa_max)
+        reach_up = lagged + alpha * (np.clip(command + rate + self.offset, lo, hi) - lagged) - (shape + band)
+        reach_down = (shape - band) - (lagged + alpha * (np.clip(command - rate + self.offset, lo, hi) - lagged))
+        step = _bounded_step(jac, error, np.minimum(np.maximum(-np.maximum(reach_down, 0.0), low), 0.0),
+                             np.maximum(np.minimum(np.maximum(reach_up, 0.0), high), 0.0), FOLLOW_DAMPING)
+        moving, wanted = np.abs(step) > MOVING, np.where(np.abs(free) > MOVING, np.sign(free), 0.0)
+        drive = np.where(moving, shape + step + np.sign(step) * band,
+                         np.where(wanted != 0, shape + wanted * band, lagged))
+        target = lagged + (drive - lagged) / alpha - self.offset   # the command whose drive gets there next step
+        return np.clip((target - command) / rate, -1.0, 1.0)
 
 
 ORACLE_MARGIN = 0.99  # the tolerance oracle aims 1 % inside the success radius, so it ends a success

@@ -286,11 +286,17 @@ def backbone(kappa, lengths, points_per_section: int = 20) -> np.ndarray:
     Returns shape (..., N * points_per_section + 1, 2): the base, then
     ``points_per_section`` points per section ending at that section's end.
     Each sub-arc of length s = (i / P) l_k is the same chord formula with h
-    scaled by i / P, so the points lie exactly on the arcs.
+    scaled by i / P, so the points lie exactly on the arcs.  ``lengths`` (N,), or (..., N): each
+    robot its own (a randomised robot).
     """
     points_per_section = checked_points(points_per_section)
-    kappa, lengths = _as_inputs(kappa, lengths)
-    cols, lengths_col = _on_axis0(kappa, lengths)
+    if np.ndim(lengths) > 1:
+        kappa = np.asarray(kappa, dtype=np.float64)
+        cols = np.moveaxis(kappa, -1, 0)
+        lengths_col = np.moveaxis(np.broadcast_to(np.asarray(lengths, dtype=np.float64), kappa.shape), -1, 0)
+    else:
+        kappa, lengths = _as_inputs(kappa, lengths)
+        cols, lengths_col = _on_axis0(kappa, lengths)
     sec = _sections(cols, lengths_col)
     x0, y0 = (_shifted(end) for end in sec.ends())
     frac = np.arange(1, points_per_section + 1) / points_per_section      # (P,)

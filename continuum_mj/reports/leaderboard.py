@@ -68,8 +68,8 @@ BASELINE_ROWS = ("jacobian", "dls_nullspace", "oracle_exact", "oracle", "hystere
 # hysteresis compensator is the exact oracle's plan made for the friction band (a point's reach, planar or spatial).
 # On the obstacle task the Jacobian row and the exact oracle go straight at the goal (in task space,
 # in curvature space), blind to the obstacles: how often that collides shows that they matter.
-BASELINES_FOR = {"reach": BASELINE_ROWS, "pose": ("jacobian", "hysteresis"), "track": ("jacobian", "dls_nullspace"),
-                 "obstacles": ("jacobian", "oracle_exact"),
+BASELINES_FOR = {"reach": BASELINE_ROWS, "pose": ("jacobian", "hysteresis"), "track": ("jacobian", "dls_nullspace", "hysteresis"),
+                 "obstacles": ("jacobian", "oracle_exact", "hysteresis"),
                  "reach3d": BASELINE_ROWS}
 ENV_ID = "ContinuumReach-v0"
 REFERENCE = "oracle"  # the row whose kinematic steps to reach are the time-optimal reference

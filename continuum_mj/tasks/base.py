@@ -242,6 +242,16 @@ class Task:
         task's), the pose task's with its angle."""
         return self.point.decode(observation)["goal"]
 
+    def observed_motion(self, observation) -> np.ndarray | None:
+        """How far the observed goal point moves over the coming control step (..., dims) m, as a
+        default or precise observation shows it; None: the goal stands still (every task whose
+        target does not move)."""
+        return None
+
+    def observed_obstacles(self, observation) -> np.ndarray | None:
+        """The obstacle centres (..., K, 2) m a default or precise observation shows; None: no obstacles."""
+        return None
+
     def shaped_error(self, distance, scale: float):
         """An error's reward term: -distance / scale ("distance", "bonus") or its log form
         -ln(1 + d / s) / ln(1 + scale / s), s = PRECISION_SCALE scale / L ("precise*"): 0 on the

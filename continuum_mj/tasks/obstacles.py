@@ -290,6 +290,13 @@ class ObstaclesTask(Task):
     def obstacle_centres(self, goal):
         return self.centres(goal)
 
+    def observed_obstacles(self, observation):
+        """The centres from the observation's obstacle columns (each centre / L; exact within 2 L,
+        clipped beyond, where an obstacle cannot be touched)."""
+        columns = np.asarray(observation, dtype=np.float64)[..., self.point.observation_size:]
+        columns = columns.reshape(columns.shape[:-1] + (self.obstacles, 6))
+        return columns[..., :2] * self.spec.total_length
+
     # -- per step --------------------------------------------------------
     @property
     def observation_size(self) -> int:

@@ -266,11 +266,13 @@ class TrackTask(Task):
     def servo(self, observation):
         """`ReachTask.servo` toward where the target will be after this step (the observation's
         coming displacement added to the error: a feed-forward)."""
-        observation = np.asarray(observation, dtype=np.float64)
         kappa, error, jac = self.point.servo(observation)
+        return kappa, error + self.observed_motion(observation), jac
+
+    def observed_motion(self, observation):
+        """The target's displacement over the coming step (m): the observation's last two numbers."""
         k = self.point.observation_size
-        ahead = observation[..., k:k + 2] * (self.top_speed * self.spec.dt)
-        return kappa, error + ahead, jac
+        return np.asarray(observation, dtype=np.float64)[..., k:k + 2] * (self.top_speed * self.spec.dt)
 
     def readout(self, tip, goal, kappa, kappa_cmd, sensed=None, *, angle=None, elapsed=None):
         """`Task.readout` with the target at ``elapsed`` steps as the point to reach."""

@@ -42,6 +42,7 @@ from continuum_mj.backends.friction_band import (
     MOVING,
     PlayObserver,
     hold_action,
+    play_step,
     reachable_box,
 )
 from continuum_mj.backends.randomization import Randomization
@@ -329,7 +330,8 @@ class HysteresisController(_Controller):
         self._observer = PlayObserver(self.robot, self.band, mid.get("actuator_lag", 0.0), self.offset)
         self._model = kinematics.model_of(self.robot)
         self._state: dict[str, np.ndarray] = {}
-        self._routes = RouteFollower(self.robot, self.band, self.offset, self.gain)
+        self._rate = self.gain * self.robot.kappa_rate_max * self.robot.dt  # the command's largest step (1/m)
+        self._routes = RouteFollower(self.robot, self.band, self.offset, self._rate)
         self._fattened = None  # the obstacle task on robots fattened by ROUTE_MARGINS, at the first route
 
     def _plan(self, rows: np.ndarray, goals: np.ndarray, keep_direction: bool, centres: np.ndarray | None = None
@@ -424,12 +426,11 @@ class HysteresisController(_Controller):
         if self._fattened is None:
             self._fattened = [dataclasses.replace(self._task, robot_radius=self._task.robot_radius + margin)
                               for margin in ROUTE_MARGINS]
-        rate = self.gain * robot.kappa_rate_max * robot.dt
         routes = []
-        for row, goal, obstacles in zip(rows, goals, centres):
+        boxes = zip(*reachable_box(st["shape"][rows], self.band, robot))
+        for row, goal, obstacles, (lo, hi) in zip(rows, goals, centres, boxes):
             start = st["shape"][row]
-            lo, hi = reachable_box(start, self.band, robot)
-            route = choose_route(start, goal[:2], obstacles, self._fattened, self.band, rate, lo, hi,
+            route = choose_route(start, goal[:2], obstacles, self._fattened, self.band, self._rate, lo, hi,
                                  self._task.horizon)
             last = route[-1] - route[-2]
             st["plan"][row], st["side"][row] = route[-1], np.where(np.abs(last) > MOVING, np.sign(last), 0.0)
@@ -453,15 +454,16 @@ class HysteresisController(_Controller):
         shape, band = st["shape"], self.band
         now = shape + st["bias"]
         error, jac = ahead - self._model.tip(now, lengths), self._model.jacobian(now, lengths)
-        rate = self.gain * robot.kappa_rate_max * robot.dt             # the command's largest step
+        rate = self._rate
         low, high = (edge - shape for edge in reachable_box(shape, band, robot))
         free = _bounded_step(jac, error, np.minimum(np.maximum(-rate, low), 0.0),
                              np.maximum(np.minimum(rate, high), 0.0), FOLLOW_DAMPING)
         if not self.commanded:
             return np.clip(free / rate, -1.0, 1.0)
         lagged, alpha, (lo, hi) = self._observer.lagged, self._observer.alpha, (robot.kappa_min, robot.kappa_max)
-        reach_up = lagged + alpha * (np.clip(command + rate + self.offset, lo, hi) - lagged) - (shape + band)
-        reach_down = (shape - band) - (lagged + alpha * (np.clip(command - rate + self.offset, lo, hi) - lagged))
+        up, down = (play_step(np.clip(command + sign * rate + self.offset, lo, hi), lagged, shape, alpha, band, robot)[0]
+                    for sign in (1.0, -1.0))                           # the drive after a full step up, down
+        reach_up, reach_down = up - (shape + band), (shape - band) - down
         step = _bounded_step(jac, error, np.minimum(np.maximum(-np.maximum(reach_down, 0.0), low), 0.0),
                              np.maximum(np.minimum(np.maximum(reach_up, 0.0), high), 0.0), FOLLOW_DAMPING)
         moving, wanted = np.abs(step) > MOVING, np.where(np.abs(free) > MOVING, np.sign(free), 0.0)

@@ -151,15 +151,15 @@ def choose_route(start: np.ndarray, goal: np.ndarray, centres: np.ndarray, tasks
 
 
 class RouteFollower:
-    """Drives routes on B robots of half-band ``band`` (the module docstring's two phases per
-    leg), reading their shapes and drives as estimated (`friction_band.PlayObserver`).
+    """Drives routes on B robots of half-band ``band`` whose commands move at most ``rate`` (1/m)
+    a step (the module docstring's two phases per leg), reading their shapes and drives as
+    estimated (`friction_band.PlayObserver`).
     ``start(count, rows, routes)`` gives robots their routes; ``act(command, shape, lagged, bias)``
     returns the actions of the robots on a route (NaN rows for the others) and which have
     arrived at their route's end this step (their route is then done: None)."""
 
-    def __init__(self, robot: RobotSpec, band: float, offset: float, gain: float):
-        self.robot, self.band, self.offset = robot, band, offset
-        self.rate = gain * robot.kappa_rate_max * robot.dt
+    def __init__(self, robot: RobotSpec, band: float, offset: float, rate: float):
+        self.robot, self.band, self.offset, self.rate = robot, band, offset, rate
         self.routes: list[np.ndarray | None] = []
         self.leg = self.progress = self.base = self.moving = self.wait = self.bias0 = None
 

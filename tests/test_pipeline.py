@@ -50,6 +50,17 @@ def test_training_is_reproducible(tmp_path):
         assert np.array_equal(pa.detach().numpy(), pb.detach().numpy())
 
 
+def test_training_leaves_nothing_in_the_temp_folder(tmp_path, monkeypatch):
+    # SB3's logger, unconfigured, makes an empty tempdir/SB3-<date> folder at every learn().
+    import tempfile
+
+    temp = tmp_path / "temp"
+    temp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(temp))
+    train(tiny_config(300), tmp_path / "runs", progress=False)
+    assert list(temp.iterdir()) == []
+
+
 @pytest.mark.parametrize("backend", ["kinematic", "mujoco"])
 def test_batched_evaluation_equals_one_by_one(backend):
     # A policy whose arithmetic does not depend on the batch size, so any difference

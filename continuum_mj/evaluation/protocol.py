@@ -492,6 +492,17 @@ def _task_columns(summary: Mapping[str, Any]) -> tuple[list[str], list[str]]:
     return [], []
 
 
+def task_measure(summary: Mapping[str, Any]) -> tuple[str, str, float] | None:
+    """The task's own headline beside success, as (what, unit, value): the tracking task's mean
+    error after its warm-up (``"mm"``), the obstacle task's share of episodes with a collision
+    (``"share"``); None for the tasks whose headline is success alone (reach, pose)."""
+    if "tracking_error_mm" in summary:
+        return "tracking error after the warm-up, mean", "mm", float(summary["tracking_error_mm"]["mean"])
+    if "collisions" in summary:
+        return "episodes with a collision", "share", float(summary["collisions"]["value"])
+    return None
+
+
 def format_summary_table(summaries: list[Mapping[str, Any]]) -> str:
     """A markdown table of evaluation summaries (one row each), with the task's own columns."""
     def pct(entry):

@@ -17,6 +17,7 @@ import numpy as np
 import torch
 from sb3_contrib import RecurrentPPO
 from stable_baselines3 import DDPG, PPO, SAC, TD3
+from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.noise import (
     NormalActionNoise,
     OrnsteinUhlenbeckActionNoise,
@@ -160,6 +161,10 @@ def make_model(config, env, run_dir: Path | None):
     model = ALGO_CLASSES[config.algo](policy_class(config.algo), env, seed=config.seed,
                                       policy_kwargs=policy_kwargs, tensorboard_log=tb, verbose=0,
                                       **algo_kwargs)
+    if tb is None:
+        # Without TensorBoard nothing is logged; SB3 would still make an empty tempdir/SB3-<date>
+        # folder at every learn() (its logger's default), so the model gets one with no outputs.
+        model.set_logger(Logger(folder=None, output_formats=[]))
     if config.algo in _WITH_NOISE:
         if "actor_learning_rate" in hyper:
             model.actor_learning_rate = float(hyper["actor_learning_rate"])

@@ -25,6 +25,7 @@ from continuum_mj.evaluation.protocol import (
     format_summary_table,
     rung_of,
     summary_label,
+    task_measure,
     with_overrides,
 )
 from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
@@ -96,10 +97,13 @@ def _t_interval(values: Sequence[float]) -> dict[str, Any]:
     return {"mean": mean, "ci95": (mean - half, mean + half), "runs": n}
 
 
-def t_interval_text(entry: dict[str, Any]) -> str:
+def t_interval_text(entry: dict[str, Any], unit: str = "share") -> str:
     """A rate's `_t_interval` as "97.6% [96.0, 99.2]": the interval clipped to 0-100 %, none
-    for a single run."""
+    for a single run; with ``unit="mm"`` a distance's, "12.72 [11.9, 13.5]" (clipped at 0)."""
     low, high = entry["ci95"]
+    if unit == "mm":
+        interval = "" if math.isnan(low) else f" [{max(low, 0.0):.2f}, {high:.2f}]"
+        return f"{entry['mean']:.2f}{interval}"
     interval = "" if math.isnan(low) else f" [{max(low, 0.0) * 100:.1f}, {min(high, 1.0) * 100:.1f}]"
     return f"{entry['mean'] * 100:.1f}%{interval}"
 
@@ -114,6 +118,11 @@ def aggregate_runs(reports: list[dict[str, Any]]) -> dict[str, Any]:
     for j, label in enumerate(labels[1:]):
         out["success_final_diff"][label] = _t_interval(
             [r["differences"][j]["success_final_diff"]["value"] for r in reports])
+    measured = [[task_measure(s) for s in r["summaries"]] for r in reports]
+    if measured[0][0] is not None:  # the task's own headline (tracking error, collisions)
+        what, unit, _ = measured[0][0]
+        out["task_measure"] = {"what": what, "unit": unit, "models": {
+            label: _t_interval([m[i][2] for m in measured]) for i, label in enumerate(labels)}}
     return out
 
 

@@ -8,7 +8,9 @@ protocol on the kinematic model and every MuJoCo rung (the gap report's `run_gap
 cell of the table is the method's mean success over its runs with a 95 % t-interval
 (`continuum_mj.reports.gap.aggregate_runs`), and each row says what the training cost: wall time
 and env steps on each backend, a fine-tuned run's counted with the run it started from
-(``--init``, followed back to the first).  A run may be an ensemble (``continuum-mj
+(``--init``, followed back to the first).  A task with a headline of its own besides success
+(tracking's error after the warm-up, obstacles' collisions: `protocol.task_measure`) gets it in a
+second table of the same rows.  A run may be an ensemble (``continuum-mj
 ensemble``): its cost is its members', trained one per core.  Written: ``methods.json`` (everything) and
 ``methods.md`` (the table); ``runs/`` keeps each run's report, so adding a method to the
 table evaluates only its runs.
@@ -129,6 +131,8 @@ def run_methods(methods: dict[str, list[str]], rungs: Sequence[str] = GAP_RUNGS,
             "wall_s": sum(c["wall_s"] for c in costs) / len(costs),
             "steps": {backend: sum(c["steps"][backend] for c in costs) // len(costs) for backend in costs[0]["steps"]},
         }
+        if "task_measure" in aggregate:
+            table["methods"][name]["task_measure"] = aggregate["task_measure"]
     return table
 
 
@@ -159,6 +163,22 @@ def markdown_table(table: dict[str, Any]) -> str:
         cells = [t_interval_text(row["success_final"][column]) for column in columns]
         lines.append(f"| {name} | {len(row['runs'])} | " + " | ".join(cells) +
                      f" | {row['wall_s'] / 60:.1f} min | {row['steps']['kinematic']:,} | {row['steps']['mujoco']:,} |")
+    return "\n".join(lines) + "\n" + _task_measure_table(methods, columns)
+
+
+def _task_measure_table(methods: dict[str, Any], columns: list[str]) -> str:
+    """The task's own headline (`protocol.task_measure`: the tracking error, the collisions) as a
+    second table of the same rows, for a table of a task that has one; else nothing."""
+    measured = {name: row["task_measure"] for name, row in methods.items() if "task_measure" in row}
+    if not measured:
+        return ""
+    what, unit = next(iter(measured.values()))["what"], next(iter(measured.values()))["unit"]
+    lines = ["", f"{what[0].upper() + what[1:]}{' (mm)' if unit == 'mm' else ''}, mean over each method's runs "
+             "[95% t-interval]:", "", "| method | runs | " + " | ".join(columns) + " |",
+             "|---|---|" + "---|" * len(columns)]
+    for name, entry in measured.items():
+        cells = [t_interval_text(entry["models"][column], unit) for column in columns]
+        lines.append(f"| {name} | {len(methods[name]['runs'])} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 

@@ -418,21 +418,19 @@ def test_each_task_ships_a_policy_that_loads_without_pickle_and_does_its_task(na
         assert summary["success_final"]["value"] >= 0.85  # (the README's 1,000-episode figures are higher)
 
 
-@pytest.mark.parametrize("name, what, unit", [("ppo_track", "tracking error after the warm-up, mean", "mm"),
-                                              ("ppo_obstacles", "episodes with a collision", "share")])
-def test_a_methods_table_of_a_task_with_its_own_headline_has_it_beside_success(name, what, unit, tmp_path):
+@pytest.mark.parametrize("name, key, statistic, title", [
+    ("ppo_track", "tracking_error_mm", "mean", "tracking error mean mm"),
+    ("ppo_obstacles", "collisions", "value", "episodes with a collision")])
+def test_a_methods_table_of_a_task_with_its_own_headline_has_it_beside_success(name, key, statistic, title, tmp_path):
     from continuum_mj.policies.loading import load_policy
     from continuum_mj.reports.methods import run_methods, write_methods
 
     protocol = EvalProtocol(episodes=3, horizon=40)
     table = run_methods({"shipped": [f"shipped:{name}"] * 2}, ("default",), protocol)
-    measure = table["methods"]["shipped"]["task_measure"]
+    metric = table["methods"]["shipped"]["task_metric"]
     policy = load_policy(f"shipped:{name}")
     direct = evaluate_policy(policy.model, protocol, **policy.env_kwargs).summary()
-    key = "tracking_error_mm" if unit == "mm" else "collisions"
-    expected = direct[key]["mean" if unit == "mm" else "value"]
-    assert (measure["what"], measure["unit"]) == (what, unit)
-    assert measure["models"]["kinematic"]["mean"] == pytest.approx(expected)
-    assert list(measure["models"]) == ["kinematic", "mujoco:default"]
+    assert metric["title"] == title and list(metric["models"]) == ["kinematic", "mujoco:default"]
+    assert metric["models"]["kinematic"]["mean"] == pytest.approx(direct[key][statistic])
     text = write_methods(table, tmp_path)["md"].read_text()
-    assert what[0].upper() + what[1:] in text and text.count("| shipped | 2 |") == 2
+    assert title[0].upper() + title[1:] in text and text.count("| shipped | 2 |") == 2

@@ -492,14 +492,19 @@ def _task_columns(summary: Mapping[str, Any]) -> tuple[list[str], list[str]]:
     return [], []
 
 
-def task_measure(summary: Mapping[str, Any]) -> tuple[str, str, float] | None:
-    """The task's own headline beside success, as (what, unit, value): the tracking task's mean
-    error after its warm-up (``"mm"``), the obstacle task's share of episodes with a collision
-    (``"share"``); None for the tasks whose headline is success alone (reach, pose)."""
-    if "tracking_error_mm" in summary:
-        return "tracking error after the warm-up, mean", "mm", float(summary["tracking_error_mm"]["mean"])
-    if "collisions" in summary:
-        return "episodes with a collision", "share", float(summary["collisions"]["value"])
+# A task's own headline beside success: (summary key, statistic, title, format); none for reach.
+TASK_METRICS = (("tracking_error_mm", "mean", "tracking error mean mm", "{:.2f}"),
+                ("final_angle_error_deg", "median", "final angle error median °", "{:.2f}"),
+                ("collisions", "value", "episodes with a collision", "{:.1%}"))
+
+
+def task_metric(summary: Mapping[str, Any]) -> tuple[str, str, float] | None:
+    """(title, format, value) of the summary's task headline (`TASK_METRICS`: the tracking
+    task's mean error after its warm-up, the pose task's median final angle error, the obstacle
+    task's share of episodes with a collision); None for reach, whose headline is success."""
+    for key, statistic, title, form in TASK_METRICS:
+        if key in summary:
+            return title, form, float(summary[key][statistic])
     return None
 
 

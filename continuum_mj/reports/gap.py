@@ -25,7 +25,7 @@ from continuum_mj.evaluation.protocol import (
     format_summary_table,
     rung_of,
     summary_label,
-    task_measure,
+    task_metric,
     with_overrides,
 )
 from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
@@ -97,13 +97,14 @@ def _t_interval(values: Sequence[float]) -> dict[str, Any]:
     return {"mean": mean, "ci95": (mean - half, mean + half), "runs": n}
 
 
-def t_interval_text(entry: dict[str, Any], unit: str = "share") -> str:
+def t_interval_text(entry: dict[str, Any], form: str = "{:.1%}") -> str:
     """A rate's `_t_interval` as "97.6% [96.0, 99.2]": the interval clipped to 0-100 %, none
-    for a single run; with ``unit="mm"`` a distance's, "12.72 [11.9, 13.5]" (clipped at 0)."""
+    for a single run; with another ``form`` (e.g. ``"{:.2f}"``, a distance) the mean and the
+    interval in it, "12.72 [11.90, 13.54]"."""
     low, high = entry["ci95"]
-    if unit == "mm":
-        interval = "" if math.isnan(low) else f" [{max(low, 0.0):.2f}, {high:.2f}]"
-        return f"{entry['mean']:.2f}{interval}"
+    if form != "{:.1%}":
+        interval = "" if math.isnan(low) else f" [{form.format(low)}, {form.format(high)}]"
+        return f"{form.format(entry['mean'])}{interval}"
     interval = "" if math.isnan(low) else f" [{max(low, 0.0) * 100:.1f}, {min(high, 1.0) * 100:.1f}]"
     return f"{entry['mean'] * 100:.1f}%{interval}"
 
@@ -118,10 +119,10 @@ def aggregate_runs(reports: list[dict[str, Any]]) -> dict[str, Any]:
     for j, label in enumerate(labels[1:]):
         out["success_final_diff"][label] = _t_interval(
             [r["differences"][j]["success_final_diff"]["value"] for r in reports])
-    measured = [[task_measure(s) for s in r["summaries"]] for r in reports]
-    if measured[0][0] is not None:  # the task's own headline (tracking error, collisions)
-        what, unit, _ = measured[0][0]
-        out["task_measure"] = {"what": what, "unit": unit, "models": {
+    measured = [[task_metric(s) for s in r["summaries"]] for r in reports]
+    if measured[0][0] is not None:  # the task's own headline (`protocol.task_metric`)
+        title, form, _ = measured[0][0]
+        out["task_metric"] = {"title": title, "format": form, "models": {
             label: _t_interval([m[i][2] for m in measured]) for i, label in enumerate(labels)}}
     return out
 

@@ -47,7 +47,7 @@ import torch
 
 from continuum_mj.control.baselines import BASELINES, ORACLE_MARGIN, OracleController
 from continuum_mj.envs.env import robot_from
-from continuum_mj.evaluation.protocol import EvalProtocol, summary_label
+from continuum_mj.evaluation.protocol import EvalProtocol, summary_label, task_metric
 from continuum_mj.io import atomic_write_json, atomic_write_text, folder_lock
 from continuum_mj.ladder import in_ladder_order
 from continuum_mj.learning import checkpoints
@@ -363,19 +363,13 @@ def _steps_ratio(steps: Sequence[int], reference: Sequence[int]) -> float:
     return float(steps[both].mean() / reference[both].mean()) if both.any() else float("nan")
 
 
-# A task's own headline beside success: (summary key, statistic, column title).
-TASK_METRICS = (("tracking_error_mm", "mean", "tracking error mean mm", "{:.2f}"),
-                ("final_angle_error_deg", "median", "final angle error median °", "{:.2f}"),
-                ("collisions", "value", "episodes with a collision", "{:.1%}"))
-
-
 def _task_metric(summaries: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """The task's own headline metric (`TASK_METRICS`), mean over seeds; none for reach."""
-    for key, statistic, title, form in TASK_METRICS:
-        if key in summaries[0]:
-            return {"task_metric": {"title": title, "format": form,
-                                    "value": float(np.mean([s[key][statistic] for s in summaries]))}}
-    return {}
+    """The task's own headline metric (`protocol.task_metric`), mean over seeds; none for reach."""
+    measured = [task_metric(s) for s in summaries]
+    if measured[0] is None:
+        return {}
+    title, form, _ = measured[0]
+    return {"task_metric": {"title": title, "format": form, "value": float(np.mean([m[2] for m in measured]))}}
 
 
 def aggregate(records: Sequence[dict[str, Any]]) -> dict[str, Any]:

@@ -9,7 +9,8 @@ cell of the table is the method's mean success over its runs with a 95 % t-inter
 (`continuum_mj.reports.gap.aggregate_runs`), and each row says what the training cost: wall time
 and env steps on each backend, a fine-tuned run's counted with the run it started from
 (``--init``, followed back to the first).  A task with a headline of its own besides success
-(tracking's error after the warm-up, obstacles' collisions: `protocol.task_measure`) gets it in a
+(tracking's error after the warm-up, pose's angle error, obstacles' collisions:
+`protocol.task_metric`) gets it in a
 second table of the same rows.  A run may be an ensemble (``continuum-mj
 ensemble``): its cost is its members', trained one per core.  Written: ``methods.json`` (everything) and
 ``methods.md`` (the table); ``runs/`` keeps each run's report, so adding a method to the
@@ -131,8 +132,8 @@ def run_methods(methods: dict[str, list[str]], rungs: Sequence[str] = GAP_RUNGS,
             "wall_s": sum(c["wall_s"] for c in costs) / len(costs),
             "steps": {backend: sum(c["steps"][backend] for c in costs) // len(costs) for backend in costs[0]["steps"]},
         }
-        if "task_measure" in aggregate:
-            table["methods"][name]["task_measure"] = aggregate["task_measure"]
+        if "task_metric" in aggregate:
+            table["methods"][name]["task_metric"] = aggregate["task_metric"]
     return table
 
 
@@ -163,21 +164,20 @@ def markdown_table(table: dict[str, Any]) -> str:
         cells = [t_interval_text(row["success_final"][column]) for column in columns]
         lines.append(f"| {name} | {len(row['runs'])} | " + " | ".join(cells) +
                      f" | {row['wall_s'] / 60:.1f} min | {row['steps']['kinematic']:,} | {row['steps']['mujoco']:,} |")
-    return "\n".join(lines) + "\n" + _task_measure_table(methods, columns)
+    return "\n".join(lines) + "\n" + _task_metric_table(methods, columns)
 
 
-def _task_measure_table(methods: dict[str, Any], columns: list[str]) -> str:
-    """The task's own headline (`protocol.task_measure`: the tracking error, the collisions) as a
-    second table of the same rows, for a table of a task that has one; else nothing."""
-    measured = {name: row["task_measure"] for name, row in methods.items() if "task_measure" in row}
+def _task_metric_table(methods: dict[str, Any], columns: list[str]) -> str:
+    """The task's own headline (`protocol.task_metric`: tracking error, angle error, collisions)
+    as a second table of the same rows, for a table of a task that has one; else nothing."""
+    measured = {name: row["task_metric"] for name, row in methods.items() if "task_metric" in row}
     if not measured:
         return ""
-    what, unit = next(iter(measured.values()))["what"], next(iter(measured.values()))["unit"]
-    lines = ["", f"{what[0].upper() + what[1:]}{' (mm)' if unit == 'mm' else ''}, mean over each method's runs "
-             "[95% t-interval]:", "", "| method | runs | " + " | ".join(columns) + " |",
-             "|---|---|" + "---|" * len(columns)]
+    title = next(iter(measured.values()))["title"]
+    lines = ["", f"{title[0].upper() + title[1:]}, mean over each method's runs [95% t-interval]:", "",
+             "| method | runs | " + " | ".join(columns) + " |", "|---|---|" + "---|" * len(columns)]
     for name, entry in measured.items():
-        cells = [t_interval_text(entry["models"][column], unit) for column in columns]
+        cells = [t_interval_text(entry["models"][column], entry["format"]) for column in columns]
         lines.append(f"| {name} | {len(methods[name]['runs'])} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

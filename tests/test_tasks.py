@@ -433,4 +433,4 @@ def test_a_methods_table_of_a_task_with_its_own_headline_has_it_beside_success(n
     assert metric["title"] == title and list(metric["models"]) == ["kinematic", "mujoco:default"]
     assert metric["models"]["kinematic"]["mean"] == pytest.approx(direct[key][statistic])
     text = write_methods(table, tmp_path)["md"].read_text()
-    assert title[0].upper() + title[1:] in text and text.count("| shipped | 2 |") == 2
+    assert f"headline, {title}:" in text and text.count("| shipped | 2 |") == 2

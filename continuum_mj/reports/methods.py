@@ -174,7 +174,7 @@ def _task_metric_table(methods: dict[str, Any], columns: list[str]) -> str:
     if not measured:
         return ""
     title = next(iter(measured.values()))["title"]
-    lines = ["", f"{title[0].upper() + title[1:]}, mean over each method's runs [95% t-interval]:", "",
+    lines = ["", f"The task's own headline, {title}: mean over each method's runs [95% t-interval].", "",
              "| method | runs | " + " | ".join(columns) + " |", "|---|---|" + "---|" * len(columns)]
     for name, entry in measured.items():
         cells = [t_interval_text(entry["models"][column], entry["format"]) for column in columns]

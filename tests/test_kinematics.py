@@ -239,3 +239,14 @@ def test_refine_spends_work_only_where_it_can_change_something_with_the_same_num
     for a, b, c in zip(fast, reference, every):
         assert a.shape == b.shape == c.shape and np.array_equal(a, b) and np.array_equal(c, b)
     assert np.mean(reference[1] < 1e-12) > 0.5  # most starts converge: the skipping is exercised
+
+
+def test_each_robot_its_own_lengths_is_each_robot_alone():
+    # A randomised batch: backbone, section ends and Jacobian take (B, N) lengths, one robot a row.
+    rng = np.random.default_rng(3)
+    kappa = rng.uniform(-10.0, 10.0, (5, 3))
+    lengths = rng.uniform(0.08, 0.12, (5, 3))
+    for model in (lambda k, l: kinematics.backbone(k, l, 6), kinematics.section_ends, kinematics.jacobian):
+        batch = model(kappa, lengths)
+        for row in range(5):
+            np.testing.assert_allclose(batch[row], model(kappa[row], lengths[row]), rtol=0, atol=1e-15)

@@ -131,6 +131,17 @@ def _on_axis0(kappa: np.ndarray, lengths: np.ndarray):
     return np.moveaxis(kappa, -1, 0), _lengths_column(lengths, kappa.ndim)
 
 
+def _columns(kappa, lengths):
+    """(kappa (..., N), its columns (N, ...), lengths to broadcast against them): ``lengths``
+    (N,) shared by every robot, or (..., N) each robot its own (a randomised batch)."""
+    if np.ndim(lengths) > 1:
+        kappa = np.asarray(kappa, dtype=np.float64)
+        lengths = np.broadcast_to(np.asarray(lengths, dtype=np.float64), kappa.shape)
+        return kappa, np.moveaxis(kappa, -1, 0), np.moveaxis(lengths, -1, 0)
+    kappa, lengths = _as_inputs(kappa, lengths)
+    return (kappa, *_on_axis0(kappa, lengths))
+
+
 def _pool() -> ThreadPoolExecutor:
     global _executor
     if _executor is None:
@@ -239,9 +250,10 @@ def sinc_derivative(h) -> np.ndarray:
 
 
 def section_ends(kappa, lengths) -> np.ndarray:
-    """Base and section end points, shape (..., N + 1, 2); row 0 is the base (0, 0)."""
-    kappa, lengths = _as_inputs(kappa, lengths)
-    x_end, y_end = _sections(*_on_axis0(kappa, lengths)).ends()
+    """Base and section end points, shape (..., N + 1, 2); row 0 is the base (0, 0).  ``lengths``
+    (N,), or (..., N): each robot its own."""
+    kappa, cols, lengths_col = _columns(kappa, lengths)
+    x_end, y_end = _sections(cols, lengths_col).ends()
     base = np.zeros((1,) + kappa.shape[:-1])
     xs = np.concatenate([base, x_end])
     ys = np.concatenate([base, y_end])
@@ -254,10 +266,9 @@ def jacobian(kappa, lengths) -> np.ndarray:
     Column j has two parts: the bending of section j itself, and the rigid
     rotation, by l_j per unit kappa_j, of everything beyond section j about
     section j's end.  Written with sinc and its derivative, it is exact
-    through kappa = 0.
+    through kappa = 0.  ``lengths`` (N,), or (..., N): each robot its own.
     """
-    kappa, lengths = _as_inputs(kappa, lengths)
-    cols, lengths_col = _on_axis0(kappa, lengths)
+    kappa, cols, lengths_col = _columns(kappa, lengths)
     sec = _sections(cols, lengths_col)
     x_end, y_end = sec.ends()
     # chord_j = l sinc(h) t(a + h) with dh/dkappa_j = l/2, t' = (-cos, -sin):
@@ -290,13 +301,7 @@ def backbone(kappa, lengths, points_per_section: int = 20) -> np.ndarray:
     robot its own (a randomised robot).
     """
     points_per_section = checked_points(points_per_section)
-    if np.ndim(lengths) > 1:
-        kappa = np.asarray(kappa, dtype=np.float64)
-        cols = np.moveaxis(kappa, -1, 0)
-        lengths_col = np.moveaxis(np.broadcast_to(np.asarray(lengths, dtype=np.float64), kappa.shape), -1, 0)
-    else:
-        kappa, lengths = _as_inputs(kappa, lengths)
-        cols, lengths_col = _on_axis0(kappa, lengths)
+    kappa, cols, lengths_col = _columns(kappa, lengths)
     sec = _sections(cols, lengths_col)
     x0, y0 = (_shifted(end) for end in sec.ends())
     frac = np.arange(1, points_per_section + 1) / points_per_section      # (P,)

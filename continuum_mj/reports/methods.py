@@ -10,9 +10,8 @@ cell of the table is the method's mean success over its runs with a 95 % t-inter
 and env steps on each backend, a fine-tuned run's counted with the run it started from
 (``--init``, followed back to the first).  A task with a headline of its own besides success
 (tracking's error after the warm-up, pose's angle error, obstacles' collisions:
-`protocol.task_metric`) gets it in a
-second table of the same rows.  A run may be an ensemble (``continuum-mj
-ensemble``): its cost is its members', trained one per core.  Written: ``methods.json`` (everything) and
+`protocol.task_metric`) gets it in a second table of the same rows.  A run may be an ensemble
+(``continuum-mj ensemble``): its cost is its members', trained one per core.  Written: ``methods.json`` (everything) and
 ``methods.md`` (the table); ``runs/`` keeps each run's report, so adding a method to the
 table evaluates only its runs.
 

@@ -80,11 +80,13 @@ from continuum_mj.reports.leaderboard import (
     write_leaderboard,
 )
 from continuum_mj.reports.methods import (
+    BASELINE,
     add_methods,
     check_addable,
     conditions,
     parse_method,
     run_methods,
+    table_task,
     write_methods,
 )
 from continuum_mj.reports.outputs import (
@@ -325,7 +327,9 @@ def _cmd_methods(args: argparse.Namespace) -> int:
     methods = dict(parse_method(m) for m in args.method)
     if len(methods) != len(args.method):
         raise ValueError("--method names must differ")
-    robot = _robot_of(args, [load_policy(run) for runs in methods.values() for run in runs])
+    learned = [load_policy(run) for runs in methods.values() for run in runs if not run.startswith(BASELINE)]
+    robot = _robot_of(args, learned)
+    task, _ = table_task(methods, learned, args.env, robot)
     args.rungs = _rungs_of(args, robot)  # (a tendon robot's runs: its own ladder)
     physics, sensing = _overrides(args, args.rungs, robot)
     protocol = _protocol(args)
@@ -336,8 +340,10 @@ def _cmd_methods(args: argparse.Namespace) -> int:
             raise ValueError(f"--add: no table at {index} to add to")
         existing = json.loads(index.read_text())
         check_addable(existing, conditions(args.rungs, protocol, physics, sensing), str(index))
+        if task and existing.get("task", task) != task:
+            raise ValueError(f"--add: {index} is a table of the {existing['task']} task, not {task}")
     table = run_methods(methods, args.rungs, protocol, progress=_say, cache=Path(args.out) / "runs",
-                        physics=physics, sensing=sensing)
+                        physics=physics, sensing=sensing, env_id=args.env, robot=robot)
     paths = write_methods(add_methods(existing, table) if existing else table, args.out)
     print(paths["md"].read_text())
     _say(f"wrote {paths['md']} and {paths['json']}")
@@ -658,8 +664,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("methods", help="the methods table: training methods (several runs each) on every rung")
     p.add_argument("--method", action="append", required=True, metavar="NAME=RUN[,RUN...]",
-                   help="a method and its runs, one per seed (repeatable)")
+                   help="a method and its runs, one per seed (repeatable); baseline:NAME (e.g. baseline:hysteresis) "
+                        "is a model-based controller's row on the learned runs' task")
     _add_rungs(p, GAP_RUNGS, robot=True)
+    p.add_argument("--env", default=None, choices=ENV_IDS,
+                   help="the task of the baseline rows where no learned run of the command says it (--add)")
     p.add_argument("--add", action="store_true",
                    help="keep the rows of the table already in --out and add these methods to it (one of the same "
                         "name is replaced); the protocol, rungs and overrides must be the table's")

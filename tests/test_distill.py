@@ -12,6 +12,7 @@ from continuum_mj.ladder import REALISTIC_PLANT
 from continuum_mj.learning.algorithms import make_model
 from continuum_mj.learning.config import SATURATED_CAP, DistillConfig, TrainConfig
 from continuum_mj.learning.distill import (
+    EXACT_PLANT,
     _labeller,
     action_error,
     distill,
@@ -94,6 +95,51 @@ def test_dagger_moves_the_student_toward_the_teacher(teacher, loss, algo):
     after = _labels_error(model, config, teacher)
     assert after < ratio * before, (before, after)
     assert np.allclose(model.policy.log_std.detach().numpy(), -1.5)
+
+
+def test_an_exact_share_runs_on_the_exact_model_taught_by_the_teacher_made_for_it(monkeypatch):
+    """``exact_share``: that share of each round's episodes on the exact kinematic model (the
+    training robots without their randomisation), labelled by the hysteresis baseline designed
+    for it (`EXACT_PLANT`), the rest on the training robots by the one designed for theirs."""
+    import continuum_mj.learning.distill as module
+
+    made = []
+
+    def spy(name, env, randomize):
+        made.append((env.num_envs, env.randomization is not None, randomize))
+        return _labeller(name, env, randomize)
+
+    monkeypatch.setattr(module, "_labeller", spy)
+    config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "batch_size": 256, "net_arch": [64, 64], "randomize": RUNG,
+                                                 "env_kwargs": {"history": {"travel": 64}}}, seed=0)
+    model = make_model(config, make_vec_env(config, None), None)
+    rounds = []
+    steps = distill(model, config, DistillConfig(rounds=2, episodes=8, epochs=1, teacher="hysteresis",
+                                                 exact_share=0.75), rounds.append)
+    assert steps == 2 * 8 * 200 and rounds == [8 * 200, 2 * 8 * 200]  # both models' episodes counted
+    assert made == [(2, True, RUNG), (6, False, EXACT_PLANT)]
+    with pytest.raises(ValueError, match="exact_share .* needs teacher: hysteresis"):
+        TrainConfig.resolve("ppo", "fast", {"randomize": RUNG, "distill": {"exact_share": 0.5}})
+    with pytest.raises(ValueError, match=r"distill.exact_share must be a number >= 0 and <= 0.9"):
+        TrainConfig.resolve("ppo", "fast", {"randomize": RUNG, "distill": {"exact_share": 1.0, "teacher": "hysteresis"}})
+    with pytest.raises(ValueError, match="leaves no episode on one of the two models"):
+        distill(model, config, DistillConfig(rounds=1, episodes=1, teacher="hysteresis", exact_share=0.75))
+
+
+def test_the_pose_compensator_made_for_the_exact_model_reaches_its_goals_where_the_band_s_misses():
+    """Why ``exact_share``: the pose compensator designed for the friction band misses on the
+    exact kinematic model (its band offsets turn the unsensed tip angle: 49.7 % of 1,000 held-out
+    episodes); designed for that model (`EXACT_PLANT`) it reaches them."""
+    from continuum_mj.control.baselines import HysteresisController
+    from continuum_mj.evaluation.protocol import evaluate_policy
+    from continuum_mj.spec import RobotSpec
+    from continuum_mj.tasks import make_task
+
+    success = {}
+    for name, plant in (("band", None), ("exact", EXACT_PLANT)):
+        controller = HysteresisController(plant=plant, task=make_task("pose", RobotSpec()))
+        success[name] = evaluate_policy(controller, EvalProtocol(episodes=24), task="pose").success_final.mean()
+    assert success["exact"] >= 0.95 and success["band"] <= 0.75, success
 
 
 def test_the_saturated_loss_counts_a_mean_beyond_a_saturated_label_as_on_it():

@@ -22,6 +22,7 @@ from continuum_mj.learning.training import latest_checkpoint, train
 from continuum_mj.policies.files import shipped_policy_dir
 from continuum_mj.policies.loading import load_policy
 from continuum_mj.reports.gap import run_gap, write_gap_report
+from continuum_mj.tasks import make_task
 
 PROTOCOL = EvalProtocol(episodes=6, horizon=15)
 
@@ -565,6 +566,48 @@ def test_methods_are_added_to_a_table_only_under_its_protocol_rungs_and_override
     done = subprocess.run(cli, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert list(json.loads((out / "methods.json").read_text())["methods"]) == ["a", "b", "c"]
+
+
+def test_a_baseline_row_is_the_controller_on_the_learned_runs_task_with_the_rungs_reach(run_dir, tmp_path):
+    from continuum_mj.control.baselines import HysteresisController
+    from continuum_mj.reports.methods import add_methods, run_methods, write_methods
+
+    protocol = EvalProtocol(episodes=4)
+    table = run_methods({"learned": [str(run_dir)], "compensator": ["baseline:hysteresis"]}, ("default",), protocol,
+                        cache=tmp_path / "cache")
+    row = table["methods"]["compensator"]
+    direct = evaluate_policy(HysteresisController(task=make_task("reach", RobotSpec())), protocol, backend="mujoco",
+                             rung="default", reachability=True).summary()
+    assert row["success_final"]["mujoco:default"]["mean"] == direct["success_final"]["value"] > 0
+    assert row["wall_s"] == 0 and row["steps"] == {"kinematic": 0, "mujoco": 0}
+    assert table["goals_reachable"] == {"mujoco:default": direct["goals_reachable"]["value"]}
+    text = write_methods(table, tmp_path / "methods")["md"].read_text()
+    assert "| compensator | — |" in text and "| — | — | — |" in text
+    assert (f"| goals reachable at all (static search, with a baseline row) | — | 100% (exact) | "
+            f"{direct['goals_reachable']['value']:.1%} |") in text
+    again = run_methods({"compensator": ["baseline:hysteresis"], "learned": [str(run_dir)]}, ("default",), protocol,
+                        cache=tmp_path / "cache", progress=lambda m: pytest.fail(f"re-evaluated {m}"))
+    same = json.loads(json.dumps([again["methods"]["compensator"], row]))  # (json's one NaN: the intervals of one run)
+    assert same[0] == same[1]  # cached by its name, task and robot
+    learned_only = run_methods({"other": [str(run_dir)]}, ("default",), protocol, cache=tmp_path / "cache")
+    assert "goals_reachable" not in learned_only  # (learned rows run no search)
+    assert add_methods(table, learned_only)["goals_reachable"] == table["goals_reachable"]  # kept by --add
+
+    for methods, message in [({"c": ["baseline:hysteresis"]}, "there are none"),
+                             ({"l": [str(run_dir)], "c": ["baseline:hysteresis", str(run_dir)]}, "one deterministic trial"),
+                             ({"l": [str(run_dir)], "c": ["baseline:nothing"]}, "unknown baseline 'nothing'")]:
+        with pytest.raises(ValueError, match=message):
+            run_methods(methods, ("default",), protocol)
+    cli = [sys.executable, "-m", "continuum_mj.cli", "methods", "--method", "c=baseline:jacobian", "--rungs", "default",
+           "--episodes", "4", "--out"]
+    out = subprocess.run(cli + [str(tmp_path / "refused")], capture_output=True, text=True)
+    assert out.returncode == 2 and "a table's rows run on one task" in out.stderr and "there are none" in out.stderr
+    assert not (tmp_path / "refused").exists()
+    for env, refusal in [("ContinuumPose-v0", "is a table of the reach task, not pose"), ("ContinuumReach-v0", None)]:
+        out = subprocess.run(cli + [str(tmp_path / "methods"), "--add", "--env", env], capture_output=True, text=True)
+        assert (out.returncode, refusal is None or refusal in out.stderr) == (2 if refusal else 0, True), out.stderr
+    assert list(json.loads((tmp_path / "methods" / "methods.json").read_text())["methods"]) == [
+        "learned", "compensator", "c"]  # a baseline added by --env
 
 
 def test_critic_warmup_keeps_the_actor_fixed_while_the_critic_learns(run_dir, tmp_path):

@@ -20,9 +20,9 @@ from continuum_mj.kinematics import spatial
 from continuum_mj.policies.actions import EpisodeActions
 from continuum_mj.policies.loading import load_policy
 from continuum_mj.reports.leaderboard import (
-    _baseline,
     _equivalent_command,
     _train_config,
+    baseline_policy,
     plan_trials,
 )
 from continuum_mj.reports.replay import replay_recording
@@ -286,5 +286,5 @@ def test_a_benchmark_on_a_tendon_robot_trains_and_scores_every_row_on_its_twin()
     config = _train_config(trials[0])
     assert config.hyperparams["env_kwargs"]["robot"] == "ftdcr_v4"
     assert "--robot ftdcr_v4" in " ".join(_equivalent_command(trials[0], config))
-    controller, env_kwargs = _baseline("jacobian", EvalProtocol(), "ContinuumReach3D-v0", "ftdcr_v4")
+    controller, env_kwargs = baseline_policy("jacobian", EvalProtocol(), "ContinuumReach3D-v0", "ftdcr_v4")
     assert env_kwargs["robot"] == "ftdcr_v4" and controller.robot == robot_of("ftdcr_v4", "reach3d")[0]

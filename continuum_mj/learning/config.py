@@ -314,6 +314,7 @@ class DistillConfig:
     log_std: float = -1.0
     teacher: str = "privileged"
     loss: str = "mse"
+    exact_share: float = 0.0
 
     @classmethod
     def from_fields(cls, fields: Mapping[str, Any] | None) -> "DistillConfig | None":
@@ -357,6 +358,7 @@ _RULES: dict[str, tuple] = {
     "log_std": ("float", -10.0, True, 2.0, ""),
     "teacher": (tuple(TEACHERS),),
     "loss": (tuple(LOSSES),),
+    "exact_share": ("float", 0.0, True, 0.9, "of each round's episodes"),
 }
 
 
@@ -364,7 +366,11 @@ _RULES: dict[str, tuple] = {
 def check_distill_run(config, teacher: str | None = None) -> None:
     """What DAgger from ``teacher`` (default: the run's ``distill:`` block's) needs of a run (a
     `training.TrainConfig`); one ValueError line."""
-    teacher = teacher or DistillConfig.from_fields(config.hyperparams.get("distill") or {}).teacher
+    settings = DistillConfig.from_fields(config.hyperparams.get("distill") or {})
+    teacher = teacher or settings.teacher
+    if settings.exact_share and (teacher != "hysteresis" or config.backend != "kinematic"):
+        raise ValueError("distill.exact_share runs episodes on the exact kinematic model, taught by the hysteresis "
+                         "teacher designed for it: it needs teacher: hysteresis and the kinematic backend")
     if config.backend != "kinematic":
         if teacher != "hysteresis":
             raise ValueError(f"distill with the {teacher} teacher needs the kinematic backend: it reads the "

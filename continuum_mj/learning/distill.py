@@ -34,7 +34,13 @@ distill={…}``): the rounds run before PPO's first rollout, in the training env
               noise: 0.1, log_std: -1.0}
 
 ``episodes`` per round (run in one batch), ``epochs`` over the aggregate after each round,
-``log_std`` the policy's exploration (log standard deviation) for PPO afterwards, ``loss``
+``log_std`` the policy's exploration (log standard deviation) for PPO afterwards, ``exact_share``
+(with the ``hysteresis`` teacher, default 0) the share of each round's episodes run on the exact
+kinematic model instead (no ``randomize``: no band, lag, noise or latency), labelled by the
+`hysteresis` baseline designed for it (`EXACT_PLANT`), so that a student of a teacher made for
+the friction band keeps the robot without it (a teacher made for the band misses there: the pose
+compensator reaches 49.7 % of the kinematic model's episodes; the rounds' validation stays on the
+training robots), ``loss``
 (`LOSSES`) ``mse`` or ``saturated`` (`action_error`: a label at a bound of the action space is
 met by any mean beyond it, as the env clips).  A recurrent student (``--algo ppo_lstm``: an LSTM before the layers) learns whole episodes, from
 a fresh memory at their first step as every command runs it, in batches of about
@@ -151,6 +157,11 @@ def _returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
     return out
 
 
+# The robot the exact kinematic model is, as a ``randomize:`` block says it: no band, no lag, no
+# noise, no latency, the curvatures measured (the hysteresis teacher of ``exact_share``'s episodes).
+EXACT_PLANT = {"latency": [0, 0]}
+
+
 def _labeller(name: str, env, randomize: Mapping[str, Any] | None):
     """``label(obs, info, start)`` -> the teacher ``name``'s actions (B, N) for every robot of
     ``env`` now; ``start`` at an episode batch's first step (its goals in ``info`` then)."""
@@ -216,20 +227,30 @@ def distill(model, config, settings: DistillConfig, on_round=None) -> int:
 
     check_distill_run(config, settings.teacher)
     kwargs = config.env_kwargs()
-    env = ContinuumVectorEnv(settings.episodes, kwargs.pop("backend"), autoreset_mode="disabled", **kwargs)
-    label = _labeller(settings.teacher, env, config.hyperparams.get("randomize"))
+    backend, randomize = kwargs.pop("backend"), config.hyperparams.get("randomize")
+    exact = int(round(settings.exact_share * settings.episodes))
+    if settings.exact_share and not 0 < exact < settings.episodes:
+        raise ValueError(f"distill.exact_share {settings.exact_share:g} of {settings.episodes} episodes leaves "
+                         "no episode on one of the two models; give more episodes or another share")
+    env = ContinuumVectorEnv(settings.episodes - exact, backend, autoreset_mode="disabled", **kwargs)
+    plants = [(env, _labeller(settings.teacher, env, randomize))]
+    if exact:  # the same robots without the randomisation, and the teacher designed for them
+        clean = ContinuumVectorEnv(exact, backend, autoreset_mode="disabled",
+                                   **{key: value for key, value in kwargs.items() if key != "randomize"})
+        plants.append((clean, _labeller(settings.teacher, clean, EXACT_PLANT)))
     policy, gamma = model.policy, float(model.gamma)
     recurrent = _recurrent(policy)
     optimizer = torch.optim.Adam(policy.parameters(), lr=settings.learning_rate)
     rng = np.random.default_rng(config.seed)
     data_obs, data_act, data_ret, steps = [], [], [], 0
     for round_ in range(settings.rounds):
-        obs, labels, rewards = _rollout(env, label, model, round_ > 0, settings.noise, rng,
-                                        seed=config.seed * 1000 + round_)
-        steps += rewards.size
-        data_obs.append(obs)
-        data_act.append(labels)
-        data_ret.append(_returns(rewards, gamma))
+        for k, (on, label) in enumerate(plants):  # (T, B, ...) each; the rounds' data side by side
+            obs, labels, rewards = _rollout(on, label, model, round_ > 0, settings.noise, rng,
+                                            seed=config.seed * 1000 + round_ + 500 * k)
+            steps += rewards.size
+            data_obs.append(obs)
+            data_act.append(labels)
+            data_ret.append(_returns(rewards, gamma))
         if recurrent:  # whole episodes (E, T, ...), in batches of about batch_size steps
             x, y, v = (torch.as_tensor(np.concatenate(data, axis=1).swapaxes(0, 1), dtype=torch.float32)
                        for data in (data_obs, data_act, data_ret))
@@ -253,5 +274,6 @@ def distill(model, config, settings: DistillConfig, on_round=None) -> int:
             on_round(steps)
     with torch.no_grad():
         policy.log_std.fill_(settings.log_std)
-    env.close()
+    for on, _ in plants:
+        on.close()
     return steps

@@ -127,10 +127,7 @@ def plan_trials(algos: Sequence[str], seeds: int, train_preset: str = "fast", st
         if algo not in ALGOS:
             raise ValueError(f"unknown algorithm {algo!r}; choose from {list(ALGOS)}")
     for name in baselines:
-        if name not in BASELINE_ROWS:
-            raise ValueError(f"unknown baseline {name!r}; choose from {list(BASELINE_ROWS)}")
-        if name not in applicable:
-            raise ValueError(f"baseline {name!r} does not apply to {env_id}; it has {list(applicable)}")
+        check_baseline(name, env_id)
     trials = [Trial("train", algo, seed, train_preset, steps, dict(overrides or {}), env_id, robot)
               for algo in algos for seed in range(seeds)]
     for trial in trials[::max(seeds, 1)]:
@@ -138,8 +135,19 @@ def plan_trials(algos: Sequence[str], seeds: int, train_preset: str = "fast", st
     return trials + [Trial("baseline", name, env_id=env_id, robot=robot) for name in baselines]
 
 
-def _baseline(name: str, protocol: EvalProtocol, env_id: str = ENV_ID, robot: str | None = None):
-    """(controller, env kwargs) of a baseline row on ``env_id``'s task (on ``robot``'s twin)."""
+def check_baseline(name: str, env_id: str) -> None:
+    """One ValueError line unless ``name`` is a baseline row (`BASELINE_ROWS`) that applies to
+    ``env_id``'s task (`BASELINES_FOR`)."""
+    if name not in BASELINE_ROWS:
+        raise ValueError(f"unknown baseline {name!r}; choose from {list(BASELINE_ROWS)}")
+    applicable = BASELINES_FOR[task_name(env_id)]
+    if name not in applicable:
+        raise ValueError(f"baseline {name!r} does not apply to {env_id}; it has {list(applicable)}")
+
+
+def baseline_policy(name: str, protocol: EvalProtocol, env_id: str = ENV_ID, robot: str | None = None):
+    """(controller, env kwargs) of a baseline row on ``env_id``'s task (on ``robot``'s twin), as the
+    leaderboard and the methods table (`continuum_mj.reports.methods`) evaluate it."""
 
     task = make_task(env_id, robot_from(robot, task_name(env_id)), tolerance=protocol.tolerance)
     env_kwargs = {"task": task_name(env_id), **({"robot": robot} if robot else {})}
@@ -225,7 +233,7 @@ def run_trial(trial: dict[str, Any], rungs: Sequence[str], protocol: dict[str, A
         model, env_kwargs, cost = policy.model, policy.env_kwargs, training_cost(run_dir)
         cost["run"] = str(run_dir.relative_to(out_dir))
     else:
-        (model, env_kwargs), cost = (_baseline(trial.name, eval_protocol, trial.env_id, trial.robot),
+        (model, env_kwargs), cost = (baseline_policy(trial.name, eval_protocol, trial.env_id, trial.robot),
                                      {"wall_s": 0.0, "steps": {"kinematic": 0, "mujoco": 0}})
     results = run_gap(model, rungs, eval_protocol, env_kwargs, reachability=False, threads=1, physics=physics,
                       sensing=sensing)

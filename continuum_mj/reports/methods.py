@@ -15,6 +15,15 @@ and env steps on each backend, a fine-tuned run's counted with the run it starte
 ``methods.md`` (the table); ``runs/`` keeps each run's report, so adding a method to the
 table evaluates only its runs.
 
+A run may also be a model-based baseline, ``baseline:NAME`` (`leaderboard.BASELINE_ROWS`: the
+friction band's compensator ``baseline:hysteresis``, the Jacobian controller, the oracles), on the
+task of the table's learned runs (all on one task and robot; ``--env`` names it where the command has
+none, adding a baseline to a table with ``--add``): the row the learned methods are
+measured against, deterministic (one trial, no training cost).  A baseline row is evaluated with
+the static search for the goals each MuJoCo rung can reach at all (`control.reachability`, the
+point-reach tasks'), and the table has that share as its last row: where no method reaches a
+goal, it tells the rung's reach from the methods' control.
+
 ``--add`` keeps the rows of the table already in ``--out`` and adds the named methods to it (one
 of the same name is replaced in place), for a table whose older rows' runs are not on this
 machine.  The table records what its numbers depend on besides the runs (`conditions`: the
@@ -43,6 +52,11 @@ from continuum_mj.reports.gap import (
     run_gap,
     t_interval_text,
 )
+from continuum_mj.reports.leaderboard import baseline_policy, check_baseline
+from continuum_mj.tasks import TASKS, task_name
+
+BASELINE = "baseline:"  # a run that is a baseline of the leaderboard: "baseline:hysteresis"
+NO_COST = {"wall_s": 0.0, "steps": {"kinematic": 0, "mujoco": 0}}
 
 
 def parse_method(text: str) -> tuple[str, list[str]]:
@@ -92,38 +106,45 @@ def check_addable(existing: dict[str, Any], recorded: dict[str, Any], where: str
 def add_methods(existing: dict[str, Any], table: dict[str, Any]) -> dict[str, Any]:
     """``existing``'s rows with ``table``'s added (a row of the same name replaced in place);
     the conditions are ``table``'s, checked equal by `check_addable`."""
+    if existing.get("task") and table.get("task") and existing["task"] != table["task"]:
+        raise ValueError(f"--add: the table is of the {existing['task']} task, these runs of {table['task']}")
     rows = dict(existing["methods"])
     rows.update(table["methods"])
-    return {**table, "methods": rows}
+    kept = {key: existing[key] for key in ("task", "goals_reachable") if key in existing}  # (the same conditions)
+    return {**kept, **table, "methods": rows}
 
 
 def run_methods(methods: dict[str, list[str]], rungs: Sequence[str] = GAP_RUNGS,
                 protocol: EvalProtocol | None = None, progress=None, cache: str | Path | None = None,
-                physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None) -> dict[str, Any]:
+                physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None,
+                env_id: str | None = None, robot: str | None = None) -> dict[str, Any]:
     """Every run of every method through the ladder; the table's numbers (see the module docstring).
 
-    ``cache``: a folder keeping each run's report, keyed by the model file's digest, the rungs,
-    the protocol and the overrides, so a table re-made with one more method evaluates only the
-    new runs.  ``physics``/``sensing``: as `continuum_mj.reports.gap.run_gap`'s."""
+    ``cache``: a folder keeping each run's report, keyed by the model file's digest (a baseline's
+    name, task and robot), the rungs, the protocol and the overrides, so a table re-made with one
+    more method evaluates only the new runs.  ``physics``/``sensing``: as
+    `continuum_mj.reports.gap.run_gap`'s.  ``env_id``/``robot``: the task (and tendon robot) of the
+    baseline rows where no learned run says it; recorded as the table's ``task``."""
     protocol = protocol or EvalProtocol()
-    policies = {name: [load_policy(run) for run in runs] for name, runs in methods.items()}  # all loadable first
-    table = {**conditions(rungs, protocol, physics, sensing), "methods": {}}
+    task, policies = _load_runs(methods, protocol, env_id, robot)  # all loadable first
+    table = {**conditions(rungs, protocol, physics, sensing), **({"task": task} if task else {}), "methods": {}}
     for name, loaded in policies.items():
         reports = []
-        for run, policy in zip(methods[name], loaded):
-            key = _cache_key(policy.path, rungs, protocol, physics, sensing)
+        for run, (model, env_kwargs, source) in zip(methods[name], loaded):
+            baseline = run.startswith(BASELINE)
+            key = _cache_key(source, rungs, protocol, physics, sensing)
             cached = Path(cache) / f"{key}.json" if cache else None
             if cached is not None and cached.is_file():
                 reports.append(json.loads(cached.read_text()))
                 continue
             if progress:
                 progress(f"{name}: {run}")
-            reports.append(gap_report(run_gap(policy.model, rungs, protocol, policy.env_kwargs, progress=progress,
-                                              physics=physics, sensing=sensing, reachability=False)))
+            reports.append(gap_report(run_gap(model, rungs, protocol, env_kwargs, progress=progress,
+                                              physics=physics, sensing=sensing, reachability=baseline)))
             if cached is not None:
                 atomic_write_json(cached, reports[-1])
         aggregate = aggregate_runs(reports)
-        costs = [training_cost(run) for run in methods[name]]
+        costs = [NO_COST if run.startswith(BASELINE) else training_cost(run) for run in methods[name]]
         table["methods"][name] = {
             "runs": methods[name], "success_final": aggregate["success_final"],
             "per_run": [{summary_label(s): s["success_final"]["value"]
@@ -133,12 +154,56 @@ def run_methods(methods: dict[str, list[str]], rungs: Sequence[str] = GAP_RUNGS,
         }
         if "task_metric" in aggregate:
             table["methods"][name]["task_metric"] = aggregate["task_metric"]
+        reach = {summary_label(s): s["goals_reachable"]["value"] for s in reports[0]["summaries"]
+                 if s.get("goals_reachable")}
+        if reach:  # (a baseline row, on a task with the static search)
+            table.setdefault("goals_reachable", reach)
     return table
 
 
-def _cache_key(model: Path, rungs: Sequence[str], protocol: EvalProtocol,
+def table_task(methods: dict[str, list[str]], learned, env_id: str | None = None,
+               robot: str | None = None) -> tuple[str | None, str | None]:
+    """(task, tendon robot) of a table: its ``learned`` runs' (loaded policies, all on one), or
+    ``env_id``'s; (None, None) for a table of learned runs that names none.  One ValueError line
+    where they differ, or where a baseline row has none to run on."""
+    where = {(p.env_kwargs["task"], p.env_kwargs.get("robot")) for p in learned}
+    if env_id is not None:
+        where |= {(task_name(env_id), robot)}
+    baselines = [run for runs in methods.values() for run in runs if run.startswith(BASELINE)]
+    if len(where) > 1 or (baselines and not where):
+        raise ValueError(f"a table's rows run on one task: its learned runs' or --env's (a baseline row, "
+                         f"{baselines[0] if baselines else 'none'}, on theirs); "
+                         + ("there are none" if not where else f"they differ: {sorted(map(str, where))}"))
+    return next(iter(where)) if where else (None, None)
+
+
+def _load_runs(methods: dict[str, list[str]], protocol: EvalProtocol, env_id: str | None = None,
+               robot: str | None = None) -> tuple[str | None, dict[str, list[tuple[Any, dict, bytes]]]]:
+    """The table's task, and each run as (policy, env kwargs, what its cache key digests): a learned
+    run loaded from its files, a ``baseline:NAME`` built for the learned runs' task and robot, or
+    ``env_id``'s (one ValueError line where they are unknown or differ)."""
+    for name, runs in methods.items():
+        if len(runs) > 1 and any(run.startswith(BASELINE) for run in runs):
+            raise ValueError(f"method {name!r}: a baseline is one deterministic trial, its method's only run; got {runs}")
+    learned = {run: load_policy(run) for runs in methods.values() for run in runs if not run.startswith(BASELINE)}
+    task, robot = table_task(methods, learned.values(), env_id, robot)
+    loaded = {}
+    for name, runs in methods.items():
+        loaded[name] = []
+        for run in runs:
+            if run in learned:
+                policy = learned[run]
+                loaded[name].append((policy.model, policy.env_kwargs, Path(policy.path).read_bytes()))
+                continue
+            check_baseline(run[len(BASELINE):], TASKS[task].env_id)
+            model, env_kwargs = baseline_policy(run[len(BASELINE):], protocol, TASKS[task].env_id, robot)
+            loaded[name].append((model, env_kwargs, json.dumps([run, TASKS[task].env_id, robot]).encode()))
+    return task, loaded
+
+
+def _cache_key(source: bytes, rungs: Sequence[str], protocol: EvalProtocol,
                physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None) -> str:
-    digest = hashlib.sha256(Path(model).read_bytes())
+    digest = hashlib.sha256(source)
     overrides = [physics or {}, sensing or {}] if physics or sensing else []  # none: the keys written before them
     digest.update(json.dumps([list(rungs), dataclasses.asdict(protocol)] + overrides, sort_keys=True).encode())
     return digest.hexdigest()[:24]
@@ -156,14 +221,30 @@ def markdown_table(table: dict[str, Any]) -> str:
              f"held-out episodes (seed {protocol['seed']}), mean over "
              "each method's runs [95% t-interval, clipped to 0-100%]; cost per run: training wall time on 2 CPU cores and env steps "
              "per backend (a fine-tuned run's include the run it started from; an ensemble's are its members', "
-             "trained one per core).", "",
+             "trained one per core); a baseline's row (runs —) is one trial of a model-based controller, which is "
+             "deterministic.", "",
              "| method | runs | " + " | ".join(columns) + " | wall time | kinematic steps | MuJoCo steps |",
              "|---|---|" + "---|" * len(columns) + "---|---|---|"]
     for name, row in methods.items():
         cells = [t_interval_text(row["success_final"][column]) for column in columns]
-        lines.append(f"| {name} | {len(row['runs'])} | " + " | ".join(cells) +
-                     f" | {row['wall_s'] / 60:.1f} min | {row['steps']['kinematic']:,} | {row['steps']['mujoco']:,} |")
+        cost = (["—"] * 3 if _is_baseline(row) else
+                [f"{row['wall_s'] / 60:.1f} min", f"{row['steps']['kinematic']:,}", f"{row['steps']['mujoco']:,}"])
+        lines.append(f"| {name} | {_runs_text(row)} | " + " | ".join(cells + cost) + " |")
+    reach = table.get("goals_reachable")
+    if reach:  # the gap report's column, as a row: "100% (exact)" on the kinematic model, which drew the goals
+        cells = [f"{reach[column]:.1%}" if column in reach else "100% (exact)" for column in columns]
+        lines.append("| goals reachable at all (static search, with a baseline row) | — | " + " | ".join(cells)
+                     + " | — | — | — |")
     return "\n".join(lines) + "\n" + _task_metric_table(methods, columns)
+
+
+def _is_baseline(row: dict[str, Any]) -> bool:
+    return all(run.startswith(BASELINE) for run in row["runs"])
+
+
+def _runs_text(row: dict[str, Any]) -> str:
+    """How many runs a row averages; "—" for a baseline's (deterministic: one trial)."""
+    return "—" if _is_baseline(row) else str(len(row["runs"]))
 
 
 def _task_metric_table(methods: dict[str, Any], columns: list[str]) -> str:
@@ -177,7 +258,7 @@ def _task_metric_table(methods: dict[str, Any], columns: list[str]) -> str:
              "| method | runs | " + " | ".join(columns) + " |", "|---|---|" + "---|" * len(columns)]
     for name, entry in measured.items():
         cells = [t_interval_text(entry["models"][column], entry["format"]) for column in columns]
-        lines.append(f"| {name} | {len(methods[name]['runs'])} | " + " | ".join(cells) + " |")
+        lines.append(f"| {name} | {_runs_text(methods[name])} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 

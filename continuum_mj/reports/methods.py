@@ -195,9 +195,10 @@ def _load_runs(methods: dict[str, list[str]], protocol: EvalProtocol, env_id: st
                 policy = learned[run]
                 loaded[name].append((policy.model, policy.env_kwargs, Path(policy.path).read_bytes()))
                 continue
-            check_baseline(run[len(BASELINE):], TASKS[task].env_id)
-            model, env_kwargs = baseline_policy(run[len(BASELINE):], protocol, TASKS[task].env_id, robot)
-            loaded[name].append((model, env_kwargs, json.dumps([run, TASKS[task].env_id, robot]).encode()))
+            baseline, task_id = run[len(BASELINE):], TASKS[task].env_id
+            check_baseline(baseline, task_id)
+            model, env_kwargs = baseline_policy(baseline, protocol, task_id, robot)
+            loaded[name].append((model, env_kwargs, json.dumps([run, task_id, robot]).encode()))
     return task, loaded
 
 

@@ -339,9 +339,7 @@ def _cmd_methods(args: argparse.Namespace) -> int:
         if not index.is_file():
             raise ValueError(f"--add: no table at {index} to add to")
         existing = json.loads(index.read_text())
-        check_addable(existing, conditions(args.rungs, protocol, physics, sensing), str(index))
-        if task and existing.get("task", task) != task:
-            raise ValueError(f"--add: {index} is a table of the {existing['task']} task, not {task}")
+        check_addable(existing, conditions(args.rungs, protocol, physics, sensing, task), str(index))
     table = run_methods(methods, args.rungs, protocol, progress=_say, cache=Path(args.out) / "runs",
                         physics=physics, sensing=sensing, env_id=args.env, robot=robot)
     paths = write_methods(add_methods(existing, table) if existing else table, args.out)

@@ -69,15 +69,16 @@ def parse_method(text: str) -> tuple[str, list[str]]:
 
 
 def conditions(rungs: Sequence[str] = GAP_RUNGS, protocol: EvalProtocol | None = None,
-               physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None) -> dict[str, Any]:
+               physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None,
+               task: str | None = None) -> dict[str, Any]:
     """What a table's numbers depend on besides its runs, as the table records it: the protocol,
-    the rungs (its columns) and the overrides of every MuJoCo rung (``physics``) and every model
-    (``sensing``)."""
+    the rungs (its columns), the overrides of every MuJoCo rung (``physics``) and every model
+    (``sensing``), and its task where known (`table_task`)."""
     protocol = protocol or EvalProtocol()
     recorded = {"protocol": {"episodes": protocol.episodes, "seed": protocol.seed, "horizon": protocol.horizon,
                              "tolerance": protocol.tolerance},
                 "rungs": ["kinematic"] + [model_label("mujoco", p) for p in in_ladder_order(rungs)],
-                "physics": dict(physics or {}), "sensing": dict(sensing or {})}
+                "physics": dict(physics or {}), "sensing": dict(sensing or {}), **({"task": task} if task else {})}
     return json.loads(json.dumps(recorded))  # as read back from methods.json
 
 
@@ -92,7 +93,12 @@ def table_conditions(table: dict[str, Any]) -> dict[str, Any]:
 
 def check_addable(existing: dict[str, Any], recorded: dict[str, Any], where: str) -> None:
     """One ValueError line naming the first condition under which the table ``where`` was made
-    that differs from ``recorded`` (`conditions`): its rows and the new ones would not compare."""
+    that differs from ``recorded`` (`conditions`): its rows and the new ones would not compare.
+    A task is compared where both name one (a table written before tasks were recorded has none)."""
+    task = recorded.get("task")
+    if task and existing.get("task", task) != task:
+        raise ValueError(f"--add: {where} is a table of the {existing['task']} task, not {task}")
+
     def flat(made: dict[str, Any]) -> dict[str, Any]:  # each protocol field, then rungs, physics, sensing
         return {**made["protocol"], **{key: made[key] for key in ("rungs", "physics", "sensing")}}
 
@@ -106,8 +112,6 @@ def check_addable(existing: dict[str, Any], recorded: dict[str, Any], where: str
 def add_methods(existing: dict[str, Any], table: dict[str, Any]) -> dict[str, Any]:
     """``existing``'s rows with ``table``'s added (a row of the same name replaced in place);
     the conditions are ``table``'s, checked equal by `check_addable`."""
-    if existing.get("task") and table.get("task") and existing["task"] != table["task"]:
-        raise ValueError(f"--add: the table is of the {existing['task']} task, these runs of {table['task']}")
     rows = dict(existing["methods"])
     rows.update(table["methods"])
     kept = {key: existing[key] for key in ("task", "goals_reachable") if key in existing}  # (the same conditions)
@@ -127,7 +131,7 @@ def run_methods(methods: dict[str, list[str]], rungs: Sequence[str] = GAP_RUNGS,
     baseline rows where no learned run says it; recorded as the table's ``task``."""
     protocol = protocol or EvalProtocol()
     task, policies = _load_runs(methods, protocol, env_id, robot)  # all loadable first
-    table = {**conditions(rungs, protocol, physics, sensing), **({"task": task} if task else {}), "methods": {}}
+    table = {**conditions(rungs, protocol, physics, sensing, task), "methods": {}}
     for name, loaded in policies.items():
         reports = []
         for run, (model, env_kwargs, source) in zip(methods[name], loaded):

@@ -1,4 +1,7 @@
-"""Kinematic model speed: single-env steps/s and batched forward kinematics robots/s.
+"""Kinematic model speed: single-env steps/s, batched forward kinematics robots/s, and one
+spatial robot's tip and Jacobian as the planners call them (SLSQP, one robot a call): the
+coefficient functions on Python floats and the cross products written out, against the array
+paths they replace (the same numbers bit for bit, `tests/test_spatial.py`).
 
     python scripts/bench_kinematics.py
 
@@ -7,12 +10,26 @@ Targets (issue 2): single env step >= 50,000 steps/s; batched forward >= 10 M ro
 
 from __future__ import annotations
 
+import contextlib
+
 import gymnasium as gym
 import numpy as np
 from benchmarking import machine_line, print_table, rate
 
 import continuum_mj  # noqa: F401  (registers the env)
 from continuum_mj import kinematics
+from continuum_mj.kinematics import spatial
+
+
+@contextlib.contextmanager
+def array_paths():
+    """The spatial model's single-robot calls on its array paths (as before the fast paths)."""
+    fast = spatial.coefficients, spatial._cross
+    spatial.coefficients, spatial._cross = spatial.array_coefficients, np.cross
+    try:
+        yield
+    finally:
+        spatial.coefficients, spatial._cross = fast
 
 
 def main() -> None:
@@ -46,6 +63,15 @@ def main() -> None:
     rows.append(["1 (1-D input)", f"{rate(lambda: kinematics.forward(one, lengths), 1):,.0f}"])
     print("\nbatched kinematics.forward")
     print_table(["robots per call", "robots/s"], rows)
+
+    one, lengths, rows = rng.uniform(-4, 16, 6), np.array([0.1, 0.12, 0.08]), []
+    for name, call in (("forward", spatial.forward), ("jacobian", spatial.jacobian)):
+        fast = rate(lambda: call(one, lengths), 1)
+        with array_paths():
+            slow = rate(lambda: call(one, lengths), 1)
+        rows.append([name, f"{slow:,.0f}", f"{fast:,.0f}", f"{fast / slow:.1f}x"])
+    print("\none spatial robot a call (the planners' SLSQP polish)")
+    print_table(["call", "array paths, calls/s", "fast paths, calls/s", "speed-up"], rows)
 
 
 if __name__ == "__main__":

@@ -56,7 +56,7 @@ def _labels_error(model, config, teacher, seed=123):
     """Mean squared gap between the student's and the teacher's actions on teacher rollouts."""
     env = ContinuumVectorEnv(16, "kinematic", autoreset_mode="disabled", **{
         k: v for k, v in config.env_kwargs().items() if k != "backend"})
-    label = _labeller(teacher, env, config.hyperparams["randomize"])
+    label, _ = _labeller(teacher, env, config.hyperparams["randomize"])
     obs, info = env.reset(seed=seed)
     student = EpisodeActions(model)  # its mean action, clipped (and a recurrent one's memory)
     errors = []
@@ -105,9 +105,9 @@ def test_an_exact_share_runs_on_the_exact_model_taught_by_the_teacher_made_for_i
 
     made = []
 
-    def spy(name, env, randomize):
+    def spy(name, env, randomize, workers):
         made.append((env.num_envs, env.randomization is not None, randomize))
-        return _labeller(name, env, randomize)
+        return _labeller(name, env, randomize, workers)
 
     monkeypatch.setattr(module, "_labeller", spy)
     config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "batch_size": 256, "net_arch": [64, 64], "randomize": RUNG,
@@ -209,3 +209,21 @@ def test_distill_needs_ppo_and_a_plant_to_read():
         TrainConfig.resolve("ppo", "fast", {"distill": {}, "randomize": RUNG}, backend="mujoco")
     with pytest.raises(ValueError, match="distill with the privileged teacher needs the kinematic backend"):
         TrainConfig.resolve("ppo", "fast", {"distill": {}}, backend="mujoco")
+
+
+def test_the_teacher_in_worker_processes_teaches_the_same_student():
+    """``workers``: the hysteresis teacher's rows split among processes (`control.pool`) label
+    every state as the teacher alone does, so the student is the same, parameter for parameter;
+    the privileged teacher, which reads the plant in this process, is refused."""
+    config = TrainConfig.resolve("ppo", "fast", {"n_envs": 2, "batch_size": 256, "net_arch": [32, 32], "randomize": RUNG,
+                                                 "env_kwargs": {"history": {"travel": 64}}}, seed=0)
+    students = []
+    for workers in (1, 2):
+        torch.manual_seed(0)
+        model = make_model(config, make_vec_env(config, None), None)
+        distill(model, config, DistillConfig(rounds=2, episodes=10, epochs=1, teacher="hysteresis", loss="saturated",
+                                             exact_share=0.5, workers=workers))
+        students.append(torch.cat([p.detach().flatten() for p in model.policy.parameters()]))
+    assert torch.equal(*students)
+    with pytest.raises(ValueError, match="distill.workers runs the hysteresis teacher in processes"):
+        TrainConfig.resolve("ppo", "fast", {"randomize": RUNG, "distill": {"workers": 2}})

@@ -63,6 +63,24 @@ def test_straight_robot_and_the_series_switch_are_exact():
     assert dA[0] == -1.0 / 24.0 and dB[0] == -1.0 / 120.0
 
 
+def test_one_robot_s_fast_paths_give_the_batch_s_numbers_bit_for_bit(rng):
+    """The planners call the kinematics one robot at a time: one s is computed on Python floats,
+    and the Jacobian's cross products component by component; both the same numbers as the array
+    paths, so a plan does not depend on how it was computed."""
+    s = np.concatenate([rng.uniform(0.0, spatial._SERIES_BELOW, 500), rng.uniform(spatial._SERIES_BELOW, 60.0, 500),
+                        [0.0, spatial._SERIES_BELOW, np.nextafter(spatial._SERIES_BELOW, 0.0)]])
+    batch = spatial.coefficients(s)
+    for i, value in enumerate(s):
+        assert [float(c) for c in spatial.coefficients(value)] == [float(c[i]) for c in batch]
+    a, b = rng.standard_normal((2, 40, 7, 3)) * 10.0 ** rng.uniform(-6, 3, (2, 40, 7, 1))
+    assert np.array_equal(spatial._cross(a, b), np.cross(a, b))
+    shapes = random_shapes(rng, 20)
+    jac, tips = spatial.jacobian(shapes, LENGTHS), spatial.forward(shapes, LENGTHS)
+    for kappa, one_jac, one_tip in zip(shapes, jac, tips):
+        assert np.array_equal(spatial.jacobian(kappa, LENGTHS), one_jac)
+        assert np.array_equal(spatial.forward(kappa, LENGTHS), one_tip)
+
+
 def test_planar_robot_is_the_special_case(rng):
     planar_kappa = rng.uniform(-4, 16, (50, 3))
     kappa = np.concatenate([planar_kappa, np.zeros_like(planar_kappa)], axis=1)

@@ -72,7 +72,18 @@ def _closed(s, sqrt, sin):
 
 
 def coefficients(s) -> tuple[np.ndarray, ...]:
-    """(S, A, B, dA/ds, dB/ds) of s = theta^2 (see the module docstring), exact for every s >= 0."""
+    """(S, A, B, dA/ds, dB/ds) of s = theta^2 (see the module docstring), exact for every s >= 0.
+    One s (the planners' single-robot calls) is computed on Python floats: the same operations,
+    the same numbers bit for bit (tested), without numpy's per-call cost."""
+    if np.ndim(s) == 0:
+        s = float(s)
+        values = [_series(s, c) for c in _SERIES] if s < _SERIES_BELOW else _closed(s, math.sqrt, math.sin)
+        return tuple(np.float64(value) for value in values)
+    return array_coefficients(s)
+
+
+def array_coefficients(s) -> tuple[np.ndarray, ...]:
+    """`coefficients` on numpy arrays, whatever their shape (the path of a batch)."""
     s = np.asarray(s, dtype=np.float64)
     small = s < _SERIES_BELOW
     closed = _closed(np.where(small, 1.0, s), np.sqrt, np.sin)
@@ -172,6 +183,14 @@ def forward_one(kappa: list[float], lengths: list[float]) -> tuple[float, float,
     return x, y, z
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b over the last axis (3,): numpy's ``cross`` formula, component by component, without
+    its axis bookkeeping (the same numbers bit for bit)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], -1)
+
+
 def jacobian(kappa, lengths) -> np.ndarray:
     """d(x, y, z)/d(kappa) in closed form (see the module docstring); shape (..., 3, 2N),
     columns in the order of ``kappa`` (u_z of every section, then u_x)."""
@@ -192,7 +211,7 @@ def jacobian(kappa, lengths) -> np.ndarray:
         turn_z = np.stack([B * px * pz, A * px, 1 + B * (pz * pz - s)], -1) * length[..., None]
         for column, own, turn in ((k, own_z, turn_z), (n + k, own_x, turn_x)):
             w = np.einsum("...ij,...j->...i", R_end, turn)
-            jac[..., :, column] = np.einsum("...ij,...j->...i", R, own) + np.cross(w, beyond)
+            jac[..., :, column] = np.einsum("...ij,...j->...i", R, own) + _cross(w, beyond)
     return jac
 
 

@@ -315,6 +315,7 @@ class DistillConfig:
     teacher: str = "privileged"
     loss: str = "mse"
     exact_share: float = 0.0
+    workers: int = 1
 
     @classmethod
     def from_fields(cls, fields: Mapping[str, Any] | None) -> "DistillConfig | None":
@@ -359,6 +360,7 @@ _RULES: dict[str, tuple] = {
     "teacher": (tuple(TEACHERS),),
     "loss": (tuple(LOSSES),),
     "exact_share": ("float", 0.0, True, 0.9, "of each round's episodes"),
+    "workers": ("int", 1, True, 64, "processes"),
 }
 
 
@@ -368,6 +370,9 @@ def check_distill_run(config, teacher: str | None = None) -> None:
     `training.TrainConfig`); one ValueError line."""
     settings = DistillConfig.from_fields(config.hyperparams.get("distill") or {})
     teacher = teacher or settings.teacher
+    if settings.workers > 1 and teacher != "hysteresis":
+        raise ValueError(f"distill.workers runs the hysteresis teacher in processes; the {teacher} teacher reads "
+                         "the plant in this one: give workers: 1")
     if settings.exact_share and (teacher != "hysteresis" or config.backend != "kinematic"):
         raise ValueError("distill.exact_share runs episodes on the exact kinematic model, taught by the hysteresis "
                          "teacher designed for it: it needs teacher: hysteresis and the kinematic backend")

@@ -34,7 +34,11 @@ distill={…}``): the rounds run before PPO's first rollout, in the training env
               noise: 0.1, log_std: -1.0}
 
 ``episodes`` per round (run in one batch), ``epochs`` over the aggregate after each round,
-``log_std`` the policy's exploration (log standard deviation) for PPO afterwards, ``exact_share``
+``log_std`` the policy's exploration (log standard deviation) for PPO afterwards, ``workers``
+(with the ``hysteresis`` teacher, default 1) the processes the teacher runs in, each round's
+robots split among them (`control.pool`: the same labels bit for bit, so the same student, in
+about half the time on two cores where the teacher's plans dominate, as on the spatial
+robot: ``python scripts/bench_teacher.py --task reach3d``), ``exact_share``
 (with the ``hysteresis`` teacher, default 0) the share of each round's episodes run on the exact
 kinematic model instead (no ``randomize``: no band, lag, noise or latency), labelled by the
 `hysteresis` baseline designed for it (`EXACT_PLANT`), so that a student of a teacher made for
@@ -63,7 +67,9 @@ is the teacher's again, its MuJoCo states, then the student's)::
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import functools
 from typing import Any, Mapping
 
 import numpy as np
@@ -72,6 +78,7 @@ import torch
 from continuum_mj import kinematics
 from continuum_mj.backends.friction_band import hold_action, reachable_box
 from continuum_mj.control.baselines import HysteresisController, nearest_solution
+from continuum_mj.control.pool import ControllerPool
 from continuum_mj.envs.env import robot_from
 from continuum_mj.envs.vector import ContinuumVectorEnv
 from continuum_mj.evaluation.protocol import protocol_task
@@ -162,9 +169,11 @@ def _returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
 EXACT_PLANT = {"latency": [0, 0]}
 
 
-def _labeller(name: str, env, randomize: Mapping[str, Any] | None):
-    """``label(obs, info, start)`` -> the teacher ``name``'s actions (B, N) for every robot of
-    ``env`` now; ``start`` at an episode batch's first step (its goals in ``info`` then)."""
+def _labeller(name: str, env, randomize: Mapping[str, Any] | None, workers: int = 1):
+    """(``label(obs, info, start)`` -> the teacher ``name``'s actions (B, N) for every robot of
+    ``env`` now, ``start`` at an episode batch's first step (its goals in ``info`` then); and
+    ``close()``).  The ``hysteresis`` teacher runs in ``workers`` processes, the rows split
+    among them (`control.pool`: the same labels)."""
     if name == "privileged":
         teacher = BandTeacher(env.task.spec, env.backend.plant)
 
@@ -172,14 +181,14 @@ def _labeller(name: str, env, randomize: Mapping[str, Any] | None):
             if start:
                 teacher.plan(np.arange(env.num_envs), info["goal"])
             return teacher.act()
-        return label
-    controllers = {}
+        return label, lambda: None
+    pool = ControllerPool(functools.partial(HysteresisController, plant=randomize, task=env.task), workers)
 
     def label(obs, info, start):
         if start:  # a fresh controller per batch: it sees each episode from its first observation
-            controllers["now"] = HysteresisController(plant=randomize, task=env.task)
-        return controllers["now"].predict(obs)[0]
-    return label
+            pool.renew()
+        return pool.predict(obs)[0]
+    return label, pool.close
 
 
 def _rollout(env, label, policy, student: bool, noise: float, rng: np.random.Generator, seed: int):
@@ -232,12 +241,25 @@ def distill(model, config, settings: DistillConfig, on_round=None) -> int:
     if settings.exact_share and not 0 < exact < settings.episodes:
         raise ValueError(f"distill.exact_share {settings.exact_share:g} of {settings.episodes} episodes leaves "
                          "no episode on one of the two models; give more episodes or another share")
-    env = ContinuumVectorEnv(settings.episodes - exact, backend, autoreset_mode="disabled", **kwargs)
-    plants = [(env, _labeller(settings.teacher, env, randomize))]
-    if exact:  # the same robots without the randomisation, and the teacher designed for them
-        clean = ContinuumVectorEnv(exact, backend, autoreset_mode="disabled",
-                                   **{key: value for key, value in kwargs.items() if key != "randomize"})
-        plants.append((clean, _labeller(settings.teacher, clean, EXACT_PLANT)))
+    with contextlib.ExitStack() as stack:  # the envs and the teachers' workers closed whatever happens
+        plants = []
+        for share, exact_model in ((settings.episodes - exact, False), (exact, True)):
+            if not share:
+                continue
+            # the exact model: the same robots without the randomisation, and the teacher designed for it
+            env = ContinuumVectorEnv(share, backend, autoreset_mode="disabled",
+                                     **{key: value for key, value in kwargs.items()
+                                        if not (exact_model and key == "randomize")})
+            stack.callback(env.close)
+            label, close = _labeller(settings.teacher, env, EXACT_PLANT if exact_model else randomize,
+                                     settings.workers)
+            stack.callback(close)
+            plants.append((env, label))
+        return _rounds(model, config, settings, plants, on_round)
+
+
+def _rounds(model, config, settings: DistillConfig, plants, on_round) -> int:
+    """`distill`'s rounds on ``plants`` [(env, label)]; the env steps used."""
     policy, gamma = model.policy, float(model.gamma)
     recurrent = _recurrent(policy)
     optimizer = torch.optim.Adam(policy.parameters(), lr=settings.learning_rate)
@@ -274,6 +296,4 @@ def distill(model, config, settings: DistillConfig, on_round=None) -> int:
             on_round(steps)
     with torch.no_grad():
         policy.log_std.fill_(settings.log_std)
-    for on, _ in plants:
-        on.close()
     return steps

@@ -80,10 +80,10 @@ from continuum_mj.reports.leaderboard import (
     write_leaderboard,
 )
 from continuum_mj.reports.methods import (
-    BASELINE,
     add_methods,
     check_addable,
     conditions,
+    learned_runs,
     parse_method,
     run_methods,
     table_task,
@@ -327,9 +327,9 @@ def _cmd_methods(args: argparse.Namespace) -> int:
     methods = dict(parse_method(m) for m in args.method)
     if len(methods) != len(args.method):
         raise ValueError("--method names must differ")
-    learned = [load_policy(run) for runs in methods.values() for run in runs if not run.startswith(BASELINE)]
-    robot = _robot_of(args, learned)
-    task, _ = table_task(methods, learned, args.env, robot)
+    learned = learned_runs(methods)
+    robot = _robot_of(args, list(learned.values()))
+    task, _ = table_task(methods, learned.values(), args.env, robot)
     args.rungs = _rungs_of(args, robot)  # (a tendon robot's runs: its own ladder)
     physics, sensing = _overrides(args, args.rungs, robot)
     protocol = _protocol(args)
@@ -341,7 +341,7 @@ def _cmd_methods(args: argparse.Namespace) -> int:
         existing = json.loads(index.read_text())
         check_addable(existing, conditions(args.rungs, protocol, physics, sensing, task), str(index))
     table = run_methods(methods, args.rungs, protocol, progress=_say, cache=Path(args.out) / "runs",
-                        physics=physics, sensing=sensing, env_id=args.env, robot=robot)
+                        physics=physics, sensing=sensing, env_id=args.env, robot=robot, learned=learned)
     paths = write_methods(add_methods(existing, table) if existing else table, args.out)
     print(paths["md"].read_text())
     _say(f"wrote {paths['md']} and {paths['json']}")

@@ -56,7 +56,7 @@ def solver(skip_done: bool):
 
 
 def ways(task, workers: int):
-    """(name, make the teacher, skip_done, rows split among processes) for each way."""
+    """(name, make the teacher, skip_done) for each way (the spatial robot's: the last two)."""
     make = functools.partial(HysteresisController, task=task)
     every = [("one episode at a time", functools.partial(OneByOne, task=task), False),
              ("all at once, every start every iteration", make, False),

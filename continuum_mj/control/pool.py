@@ -90,10 +90,9 @@ class ControllerPool:
         starts = None if episode_start is None else np.broadcast_to(np.asarray(episode_start, bool),
                                                                     (len(observation),))
         pieces = np.array_split(np.arange(len(observation)), max(1, min(self.workers, len(observation) // MIN_ROWS)))
-        busy = []
-        for pipe, rows in zip(self._pipes, pieces):
+        busy = self._pipes[:len(pieces)]
+        for pipe, rows in zip(busy, pieces):
             pipe.send(("predict", observation[rows], None if starts is None else starts[rows]))
-            busy.append(pipe)
         try:
             answers = [pipe.recv() for pipe in busy]
         except (EOFError, ConnectionError) as error:

@@ -135,6 +135,10 @@ def plan_trials(algos: Sequence[str], seeds: int, train_preset: str = "fast", st
     return trials + [Trial("baseline", name, env_id=env_id, robot=robot) for name in baselines]
 
 
+# A baseline row's training cost: none (a model-based controller is built, not trained).
+NO_COST = {"wall_s": 0.0, "steps": {"kinematic": 0, "mujoco": 0}}
+
+
 def check_baseline(name: str, env_id: str) -> None:
     """One ValueError line unless ``name`` is a baseline row (`BASELINE_ROWS`) that applies to
     ``env_id``'s task (`BASELINES_FOR`)."""
@@ -234,7 +238,7 @@ def run_trial(trial: dict[str, Any], rungs: Sequence[str], protocol: dict[str, A
         cost["run"] = str(run_dir.relative_to(out_dir))
     else:
         (model, env_kwargs), cost = (baseline_policy(trial.name, eval_protocol, trial.env_id, trial.robot),
-                                     {"wall_s": 0.0, "steps": {"kinematic": 0, "mujoco": 0}})
+                                     NO_COST)
     results = run_gap(model, rungs, eval_protocol, env_kwargs, reachability=False, threads=1, physics=physics,
                       sensing=sensing)
     record = {

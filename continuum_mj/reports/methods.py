@@ -52,11 +52,10 @@ from continuum_mj.reports.gap import (
     run_gap,
     t_interval_text,
 )
-from continuum_mj.reports.leaderboard import baseline_policy, check_baseline
+from continuum_mj.reports.leaderboard import NO_COST, baseline_policy, check_baseline
 from continuum_mj.tasks import TASKS, task_name
 
 BASELINE = "baseline:"  # a run that is a baseline of the leaderboard: "baseline:hysteresis"
-NO_COST = {"wall_s": 0.0, "steps": {"kinematic": 0, "mujoco": 0}}
 
 
 def parse_method(text: str) -> tuple[str, list[str]]:
@@ -121,16 +120,18 @@ def add_methods(existing: dict[str, Any], table: dict[str, Any]) -> dict[str, An
 def run_methods(methods: dict[str, list[str]], rungs: Sequence[str] = GAP_RUNGS,
                 protocol: EvalProtocol | None = None, progress=None, cache: str | Path | None = None,
                 physics: dict[str, Any] | None = None, sensing: dict[str, Any] | None = None,
-                env_id: str | None = None, robot: str | None = None) -> dict[str, Any]:
+                env_id: str | None = None, robot: str | None = None,
+                learned: dict[str, Any] | None = None) -> dict[str, Any]:
     """Every run of every method through the ladder; the table's numbers (see the module docstring).
 
     ``cache``: a folder keeping each run's report, keyed by the model file's digest (a baseline's
     name, task and robot), the rungs, the protocol and the overrides, so a table re-made with one
     more method evaluates only the new runs.  ``physics``/``sensing``: as
     `continuum_mj.reports.gap.run_gap`'s.  ``env_id``/``robot``: the task (and tendon robot) of the
-    baseline rows where no learned run says it; recorded as the table's ``task``."""
+    baseline rows where no learned run says it; recorded as the table's ``task``.  ``learned``: the
+    learned runs already loaded (`learned_runs`), by run."""
     protocol = protocol or EvalProtocol()
-    task, policies = _load_runs(methods, protocol, env_id, robot)  # all loadable first
+    task, policies = _load_runs(methods, protocol, env_id, robot, learned)  # all loadable first
     table = {**conditions(rungs, protocol, physics, sensing, task), "methods": {}}
     for name, loaded in policies.items():
         reports = []
@@ -181,15 +182,21 @@ def table_task(methods: dict[str, list[str]], learned, env_id: str | None = None
     return next(iter(where)) if where else (None, None)
 
 
+def learned_runs(methods: dict[str, list[str]]) -> dict[str, Any]:
+    """The learned runs of ``methods`` (all but the baselines), loaded, by run."""
+    return {run: load_policy(run) for runs in methods.values() for run in runs if not run.startswith(BASELINE)}
+
+
 def _load_runs(methods: dict[str, list[str]], protocol: EvalProtocol, env_id: str | None = None,
-               robot: str | None = None) -> tuple[str | None, dict[str, list[tuple[Any, dict, bytes]]]]:
+               robot: str | None = None, learned: dict[str, Any] | None = None
+               ) -> tuple[str | None, dict[str, list[tuple[Any, dict, bytes]]]]:
     """The table's task, and each run as (policy, env kwargs, what its cache key digests): a learned
     run loaded from its files, a ``baseline:NAME`` built for the learned runs' task and robot, or
     ``env_id``'s (one ValueError line where they are unknown or differ)."""
     for name, runs in methods.items():
         if len(runs) > 1 and any(run.startswith(BASELINE) for run in runs):
             raise ValueError(f"method {name!r}: a baseline is one deterministic trial, its method's only run; got {runs}")
-    learned = {run: load_policy(run) for runs in methods.values() for run in runs if not run.startswith(BASELINE)}
+    learned = learned_runs(methods) if learned is None else learned
     task, robot = table_task(methods, learned.values(), env_id, robot)
     loaded = {}
     for name, runs in methods.items():

@@ -12,6 +12,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import continuum_mj
 from continuum_mj import kinematics
 from continuum_mj.control.baselines import JacobianController
+from continuum_mj.envs.vector import ContinuumVectorEnv
 from continuum_mj.evaluation.protocol import (
     EvalProtocol,
     EvaluationResult,
@@ -388,7 +389,7 @@ def test_the_benchmark_runs_on_another_task(tmp_path):
     import json
 
     table = json.loads((tmp_path / "bench" / "leaderboard.json").read_text())
-    assert set(table["rows"]) == {"ppo", "jacobian", "dls_nullspace", "hysteresis"}
+    assert set(table["rows"]) == {"ppo", "jacobian", "dls_nullspace", "hysteresis", "hysteresis_gravity"}
     record = json.loads((tmp_path / "bench" / "trials" / "ppo__seed0" / "trial.json").read_text())
     assert record["trial"]["env_id"] == "ContinuumTrack-v0" and record["summaries"][0]["task"] == "track"
 
@@ -434,3 +435,15 @@ def test_a_methods_table_of_a_task_with_its_own_headline_has_it_beside_success(n
     assert metric["models"]["kinematic"]["mean"] == pytest.approx(direct[key][statistic])
     text = write_methods(table, tmp_path)["md"].read_text()
     assert f"headline, {title}:" in text and text.count("| shipped | 2 |") == 2
+
+
+def test_the_obstacles_are_read_from_an_observation_with_a_history():
+    """A controller reads the obstacles from the observation's own columns: with the friction
+    band's memory and past observations appended (a student's observation, which its DAgger
+    teacher reads) the centres are the layout's, as without."""
+    for history in (None, {"observations": 1, "travel": 64}):
+        env = ContinuumVectorEnv(3, task="obstacles", history=history)
+        obs, info = env.reset(seed=4)
+        centres = env.task.obstacle_centres(info["goal"])
+        np.testing.assert_allclose(env.task.observed_obstacles(obs), centres, atol=1e-6)
+        env.close()

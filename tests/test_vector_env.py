@@ -148,9 +148,11 @@ def test_sb3_adapter_semantics():
 
 def test_sb3_trains_on_the_adapter():
     from stable_baselines3 import DDPG
+    from stable_baselines3.common.logger import Logger
 
     model = DDPG("MlpPolicy", Sb3VecEnv(4), learning_starts=50, seed=0, verbose=0,
                  policy_kwargs={"net_arch": [16, 16]})
+    model.set_logger(Logger(folder=None, output_formats=[]))  # (SB3's default logger leaves a tempdir/SB3-<date>)
     model.learn(200)
     assert model.num_timesteps >= 200
 

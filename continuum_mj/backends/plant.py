@@ -7,7 +7,10 @@ robot takes (`continuum_mj.backends.randomization` lists the effects and their r
     plant command  p <- clip(p + rate_gain * rate * dt, limits)       (the rate limit still holds)
     target         t  = clip(p + kappa_offset, limits)
     lagged         a <- a + (1 - exp(-dt / actuator_lag)) (t - a)     (a = t without lag)
-    shape          y <- clip(y, a - backlash, a + backlash)            (the play operator)
+    shape          y <- clip(y, a + g(y) - backlash, a + g(y) + backlash)   (the play operator)
+
+with g gravity's sag of the shape where the robots weigh (``weight``, ``payload``:
+`continuum_mj.backends.gravity`), 0 otherwise.
 
 The play operator is the quasi-static behaviour of Coulomb friction in the tendons: the
 shape stays put until the drive has crossed the band, then follows it at the band's
@@ -20,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from continuum_mj.backends import gravity
 from continuum_mj.backends.base import CommandIntegrator
 from continuum_mj.backends.friction_band import lag_factor, play_step
 from continuum_mj.spec import RobotSpec
@@ -37,6 +41,7 @@ class Plant:
         self.alpha = np.ones((n, b))  # the lag's step factor, 1 - exp(-dt / tau)
         self.band = np.zeros((n, b))
         self.lengths = np.repeat(spec.lengths_array[:, None], b, axis=1)
+        self.weight, self.payload = np.zeros(b), np.zeros(b)  # gravity's sag (1/m^3, 1/m^2)
         self.command = np.zeros((n, b))  # p
         self.lagged = np.zeros((n, b))   # a
         self.shape = np.zeros((n, b))    # y
@@ -50,6 +55,7 @@ class Plant:
         self.alpha[:, indices] = lag_factor(params["actuator_lag"], dt)[None, :]
         self.band[:, indices] = params["backlash"].T
         self.lengths[:, indices] = spec.lengths_array[:, None] * (1.0 + params["length_error"].T)
+        self.weight[indices], self.payload[indices] = params["weight"], params["payload"]
         self.command[:, indices] = kappa_cols
         rest = np.clip(kappa_cols + self.offset[:, indices], spec.kappa_min, spec.kappa_max)
         self.lagged[:, indices] = rest
@@ -60,15 +66,20 @@ class Plant:
         spec = self.spec
         self.command = self._integrator.advance(self.command, self.gain * rate_cols)
         target = np.clip(self.command + self.offset, spec.kappa_min, spec.kappa_max)
-        self.lagged, self.shape = play_step(target, self.lagged, self.shape, self.alpha, self.band, spec)
+        self.lagged, self.shape = play_step(target, self.lagged, self.shape, self.alpha, self.band, spec,
+                                            self._sag if (self.weight.any() or self.payload.any()) else None)
         return self.shape.copy()
+
+    def _sag(self, shape_cols: np.ndarray) -> np.ndarray:
+        """Gravity's sag (N, B) of the shapes ``shape_cols`` (N, B) of these robots."""
+        return gravity.sag(shape_cols.T, self.lengths.T, self.weight, self.payload).T
 
     def get_state(self) -> dict[str, np.ndarray]:
         return {name: getattr(self, name).copy() for name in _STATE}
 
     def set_state(self, state: dict[str, np.ndarray]) -> None:
-        for name in _STATE:
-            getattr(self, name)[...] = state[name]
+        for name in _STATE:  # (a state saved before the robots had weight has none)
+            getattr(self, name)[...] = state.get(name, 0.0) if name in ("weight", "payload") else state[name]
 
 
-_STATE = ("gain", "offset", "alpha", "band", "lengths", "command", "lagged", "shape")
+_STATE = ("gain", "offset", "alpha", "band", "lengths", "weight", "payload", "command", "lagged", "shape")

@@ -10,16 +10,19 @@ drawn per episode (and per section where it says so)::
                  "length_error": [-0.03, 0.03],    # per section: relative error of the section length
                  "tip_noise": [0.0, 1.5],          # mm, the tip sensor's noise
                  "latency": [0, 2],                # control steps, the tip sensor's delay
-                 "commanded_curvature": 0.5}       # probability that only the command is known
+                 "commanded_curvature": 0.5,       # probability that only the command is known
+                 "weight": [15.0, 25.0],           # 1/m^3: the backbone's weight per length over EI
+                 "payload": [0.0, 10.0]}           # 1/m^2: a tip load's weight over EI
 
 Leave a key out to keep that effect off.  On the spatial robot ``rate_gain``,
 ``kappa_offset`` and ``backlash`` are drawn per curvature component (u_z and u_x of every
 section), ``length_error`` per section.  The plant, per section and control step
 (`continuum_mj.backends.plant.Plant`): the command the policy integrates (``kappa_cmd``)
 drives a plant command integrating ``rate_gain`` times the rate; that plus the offset is
-followed with the lag; the shape moves only when this pushes it past the backlash band
-(the play operator: the quasi-static shape of Coulomb friction in the tendons, the
-`friction` rung's effect); the tip is the exact kinematics of that shape with the
+followed with the lag; the shape moves only when this (plus gravity's sag of the shape,
+where ``weight`` or ``payload`` is set: `continuum_mj.backends.gravity`)
+pushes it past the backlash band (the play operator: the quasi-static shape of Coulomb
+friction in the tendons, the `friction` rung's effect); the tip is the exact kinematics of that shape with the
 section lengths off by ``length_error``.  The sensor (`continuum_mj.envs.sensing.Sensor`)
 shows the tip with this episode's noise and latency, and the command or the measured
 curvature.  Reward and success are judged on the true tip.
@@ -27,6 +30,8 @@ curvature.  Reward and success are judged on the true tip.
 Reproducible: every reset draws `uniforms_per_episode` numbers from the env's
 ``np_random`` (after the start, goal and noise-seed draws), whichever keys are set, so
 a seeded env gives the same robots and a vectorised sub-env the same as a single env.
+The two weight effects draw theirs last and only in a block that sets one of them: a block
+without them draws what it drew before they existed (runs trained then reproduce).
 In training it is the ``randomize:`` block of a hyperparameter preset (``fast_dr``),
 applied to the training (and validation) env only: evaluation runs the nominal models.
 """
@@ -51,9 +56,14 @@ _RANGES = {
     "tip_noise": (0.0, True, 1000.0, "mm", None),
     "latency": (0, True, 100, "control steps", None),
 }
+# Gravity's sag (`continuum_mj.backends.gravity`), per robot; drawn only by a block that sets one.
+_LOADS = {
+    "weight": (0.0, True, 1e4, "1/m^3", None),
+    "payload": (0.0, True, 1e4, "1/m^2", None),
+}
 _NEUTRAL = {"actuator_lag": 0.0, "rate_gain": 1.0, "kappa_offset": 0.0, "backlash": 0.0, "length_error": 0.0,
-            "tip_noise": 0.0, "latency": 0}
-KEYS = (*_RANGES, "commanded_curvature")
+            "tip_noise": 0.0, "latency": 0, "weight": 0.0, "payload": 0.0}
+KEYS = (*_RANGES, "commanded_curvature", *_LOADS)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -68,9 +78,11 @@ class Randomization:
     tip_noise: tuple[float, float] | None = None
     latency: tuple[int, int] | None = None
     commanded_curvature: float = 0.0
+    weight: tuple[float, float] | None = None
+    payload: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
-        for name, (low, inclusive, high, unit, _) in _RANGES.items():
+        for name, (low, inclusive, high, unit, _) in {**_RANGES, **_LOADS}.items():
             value = getattr(self, name)
             if value is None:
                 continue
@@ -107,6 +119,11 @@ class Randomization:
         return self.latency[1] if self.latency else 0
 
     @property
+    def weighs(self) -> bool:
+        """Whether its robots have weight (``weight`` or ``payload`` set): gravity's sag."""
+        return self.weight is not None or self.payload is not None
+
+    @property
     def senses(self) -> bool:
         """Whether it needs a sensor model (noise, latency or commanded curvatures)."""
         return self.max_tip_noise > 0 or self.max_latency > 0 or self.commanded_curvature > 0
@@ -117,16 +134,20 @@ def _widths(n_sections: int, n_curvatures: int | None) -> dict[str, int]:
     return {name: per[over] for name, (*_, over) in _RANGES.items()}
 
 
-def uniforms_per_episode(n_sections: int, n_curvatures: int | None = None) -> int:
-    """How many uniforms a reset draws for the randomisation: the same for every block
-    (``n_curvatures``: the robot's curvature entries, N planar (the default), 2N spatial)."""
-    return sum(_widths(n_sections, n_curvatures).values()) + 1  # + 1: commanded or measured
+def uniforms_per_episode(n_sections: int, n_curvatures: int | None = None,
+                         randomization: Randomization | None = None) -> int:
+    """How many uniforms a reset draws for the randomisation ``randomization``: the same for every
+    block, and `_LOADS`' more for one with weight (``n_curvatures``: the robot's curvature
+    entries, N planar (the default), 2N spatial)."""
+    loads = len(_LOADS) if randomization is not None and randomization.weighs else 0
+    return sum(_widths(n_sections, n_curvatures).values()) + 1 + loads  # + 1: commanded or measured
 
 
 def draw(randomization: Randomization, unit: np.ndarray, n_sections: int,
          n_curvatures: int | None = None) -> dict[str, np.ndarray]:
-    """Per-robot parameters from uniforms ``unit`` of shape (B, uniforms_per_episode(N, n_curvatures)):
-    each effect (B,), (B, n_curvatures) or (B, N) (see `_RANGES`); off effects at their neutral value."""
+    """Per-robot parameters from uniforms ``unit`` of shape (B, uniforms_per_episode(N, n_curvatures,
+    randomization)): each effect (B,), (B, n_curvatures) or (B, N) (see `_RANGES`); off effects at
+    their neutral value."""
     unit = np.asarray(unit, dtype=np.float64)
     batch, column, out = unit.shape[0], 0, {}
     widths = _widths(n_sections, n_curvatures)
@@ -143,4 +164,10 @@ def draw(randomization: Randomization, unit: np.ndarray, n_sections: int,
             value = span[0] + u * (span[1] - span[0])
         out[name] = value if per_section else value[:, 0]
     out["commanded_curvature"] = unit[:, column] < randomization.commanded_curvature
+    for name in _LOADS:
+        span = getattr(randomization, name) if randomization.weighs else None
+        if randomization.weighs:
+            column += 1
+        out[name] = (np.full(batch, _NEUTRAL[name]) if span is None
+                     else span[0] + unit[:, column] * (span[1] - span[0]))
     return out

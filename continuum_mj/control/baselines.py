@@ -38,6 +38,7 @@ from gymnasium import spaces
 from scipy.optimize import minimize
 
 from continuum_mj import kinematics
+from continuum_mj.backends import gravity
 from continuum_mj.backends.friction_band import (
     MOVING,
     PlayObserver,
@@ -45,6 +46,7 @@ from continuum_mj.backends.friction_band import (
     play_step,
     reachable_box,
 )
+from continuum_mj.backends.mujoco_model import config_from
 from continuum_mj.backends.randomization import Randomization
 from continuum_mj.control.routes import RouteFollower, choose_route
 from continuum_mj.defaults import TOLERANCE
@@ -272,8 +274,11 @@ class HysteresisController(_Controller):
     Designed for the robot a ``plant`` describes: a ``randomize:`` block
     (`continuum_mj.backends.randomization`), each effect at the middle of its range; by default the
     `realistic` rung's (`ladder.REALISTIC_PLANT`: a 3 1/m half-band, a 0.1 s lag, the tip one
-    step late, curvatures known only as commanded).  It knows that robot's model, as an
-    engineer who identified it would, and nothing of the episode's.  Per step:
+    step late, curvatures known only as commanded; `realistic_plant` adds the rung's weight, the
+    `hysteresis_gravity` baseline).  A plant with weight (``weight``, ``payload``) moves every
+    section's band by gravity's sag of the shape (`continuum_mj.backends.gravity`: the estimate,
+    the box, the drive's edge, the routes' legs).  It knows that robot's model, as
+    an engineer who identified it would, and nothing of the episode's.  Per step:
 
     1. the shape: the measured curvatures, or on a robot that knows only its commands
        (``commanded_curvature`` ≥ 0.5) the play operator run on them
@@ -327,12 +332,20 @@ class HysteresisController(_Controller):
         self.replan_at = check_field("HysteresisController", "replan_at",
                                      0.3 * tolerance if replan_at is None else replan_at, ("float", 0.0, True, None, "m"))
         self.starts = starts
-        self._observer = PlayObserver(self.robot, self.band, mid.get("actuator_lag", 0.0), self.offset)
+        load = {name: 0.5 * (r[0] + r[1]) for name in ("weight", "payload") for r in [getattr(plant, name) or (0, 0)]}
+        lengths = self.robot.lengths_array
+        self._sag = (lambda shape: gravity.sag(shape, lengths, **load)) if plant.weighs else None
+        self._observer = PlayObserver(self.robot, self.band, mid.get("actuator_lag", 0.0), self.offset, self._sag)
         self._model = kinematics.model_of(self.robot)
         self._state: dict[str, np.ndarray] = {}
         self._rate = self.gain * self.robot.kappa_rate_max * self.robot.dt  # the command's largest step (1/m)
-        self._routes = RouteFollower(self.robot, self.band, self.offset, self._rate)
+        self._routes = RouteFollower(self.robot, self.band, self.offset, self._rate, self._sag)
         self._fattened = None  # the obstacle task on robots fattened by ROUTE_MARGINS, at the first route
+
+    def _sag_of(self, shape: np.ndarray) -> np.ndarray:
+        """Gravity's sag of the (B, N) shapes on the robot this controller is designed for (zeros
+        where it has no weight)."""
+        return np.zeros_like(shape) if self._sag is None else self._sag(shape)
 
     def _plan(self, rows: np.ndarray, goals: np.ndarray, keep_direction: bool, centres: np.ndarray | None = None
               ) -> None:
@@ -342,7 +355,7 @@ class HysteresisController(_Controller):
         its plan where the straight segment to the new one is not free."""
         st, robot = self._state, self.robot
         start = st["shape"][rows] + st["bias"][rows]
-        lo, hi = reachable_box(st["shape"][rows], self.band, robot)
+        lo, hi = reachable_box(st["shape"][rows], self.band, robot, st["sag"][rows])
         lo, hi = lo + st["bias"][rows], hi + st["bias"][rows]
         boxes = [(lo, hi)]
         if keep_direction:
@@ -374,7 +387,7 @@ class HysteresisController(_Controller):
             st.update(plan=kappa.copy(), side=np.zeros_like(kappa), bias=np.zeros_like(kappa),
                       age=np.zeros(len(kappa), int), past=[kappa.copy()] * (self.latency + 1))
         shape = self._observer.update(kappa, new) if self.commanded else kappa
-        st["shape"] = shape
+        st["shape"], st["sag"] = shape, self._sag_of(shape)
         st["past"] = [np.where(new[:, None], shape, past) for past in st["past"][1:]] + [shape.copy()]
         seen = st["past"][0] + st["bias"]            # what the sensed tip shows: the shape `latency` steps ago
         jac = self._model.jacobian(seen, robot.lengths_array)
@@ -408,8 +421,9 @@ class HysteresisController(_Controller):
         if again.any():
             self._plan(np.flatnonzero(again), goal[again], keep_direction=True,
                        centres=None if centres is None else centres[again])
-        action, side = hold_action(st["plan"] - st["bias"], st["shape"], st["side"], self.band, kappa,
-                                   self.robot, self.offset, self.gain)
+        aim = st["plan"] - st["bias"]
+        action, side = hold_action(aim, st["shape"], st["side"], self.band, kappa,
+                                   self.robot, self.offset + self._sag_of(aim), self.gain)
         st["side"] = np.where(routed[:, None], st["side"], side)
         if routed.any():
             lagged = self._observer.lagged if self.commanded else st["shape"]
@@ -427,7 +441,7 @@ class HysteresisController(_Controller):
             self._fattened = [dataclasses.replace(self._task, robot_radius=self._task.robot_radius + margin)
                               for margin in ROUTE_MARGINS]
         routes = []
-        boxes = zip(*reachable_box(st["shape"][rows], self.band, robot))
+        boxes = zip(*reachable_box(st["shape"][rows], self.band, robot, st["sag"][rows]))
         for row, goal, obstacles, (lo, hi) in zip(rows, goals, centres, boxes):
             start = st["shape"][row]
             route = choose_route(start, goal[:2], obstacles, self._fattened, self.band, self._rate, lo, hi,
@@ -455,7 +469,7 @@ class HysteresisController(_Controller):
         now = shape + st["bias"]
         error, jac = ahead - self._model.tip(now, lengths), self._model.jacobian(now, lengths)
         rate = self._rate
-        low, high = (edge - shape for edge in reachable_box(shape, band, robot))
+        low, high = (edge - shape for edge in reachable_box(shape, band, robot, st["sag"]))
         free = _bounded_step(jac, error, np.minimum(np.maximum(-rate, low), 0.0),
                              np.maximum(np.minimum(rate, high), 0.0), FOLLOW_DAMPING)
         if not self.commanded:
@@ -463,12 +477,13 @@ class HysteresisController(_Controller):
         lagged, alpha, (lo, hi) = self._observer.lagged, self._observer.alpha, (robot.kappa_min, robot.kappa_max)
         up, down = (play_step(np.clip(command + sign * rate + self.offset, lo, hi), lagged, shape, alpha, band, robot)[0]
                     for sign in (1.0, -1.0))                           # the drive after a full step up, down
-        reach_up, reach_down = up - (shape + band), (shape - band) - down
+        held = shape - st["sag"]                                      # the drive's centre that holds the shape
+        reach_up, reach_down = up - (held + band), (held - band) - down
         step = _bounded_step(jac, error, np.minimum(np.maximum(-np.maximum(reach_down, 0.0), low), 0.0),
                              np.maximum(np.minimum(np.maximum(reach_up, 0.0), high), 0.0), FOLLOW_DAMPING)
         moving, wanted = np.abs(step) > MOVING, np.where(np.abs(free) > MOVING, np.sign(free), 0.0)
-        drive = np.where(moving, shape + step + np.sign(step) * band,
-                         np.where(wanted != 0, shape + wanted * band, lagged))
+        drive = np.where(moving, held + step + np.sign(step) * band,
+                         np.where(wanted != 0, held + wanted * band, lagged))
         target = lagged + (drive - lagged) / alpha - self.offset   # the command whose drive gets there next step
         return np.clip((target - command) / rate, -1.0, 1.0)
 
@@ -476,5 +491,20 @@ class HysteresisController(_Controller):
 ORACLE_MARGIN = 0.99  # the tolerance oracle aims 1 % inside the success radius, so it ends a success
 
 
+def realistic_plant(robot: RobotSpec | None = None) -> dict:
+    """The `realistic` rung's plant (`ladder.REALISTIC_PLANT`) with its weight too: gravity's sag of
+    the rung's rod, disks and payload on ``robot``'s sections (`gravity.load`)."""
+    robot = robot or RobotSpec()
+    load = gravity.load(config_from("realistic"), robot.lengths_array)
+    return {**REALISTIC_PLANT, **{name: [value, value] for name, value in load.items()}}
+
+
+def weighted_hysteresis(robot: RobotSpec | None = None, task: Task | None = None, **options) -> HysteresisController:
+    """The `hysteresis_gravity` baseline: the compensator designed for the `realistic` rung with the
+    robot's weight (`realistic_plant`), where `hysteresis` models the band, the lag and the sensing."""
+    robot = robot or (task.spec if task is not None else None)
+    return HysteresisController(robot, plant=realistic_plant(robot), task=task, **options)
+
+
 BASELINES = {"jacobian": JacobianController, "dls_nullspace": NullspaceController, "oracle": OracleController,
-             "hysteresis": HysteresisController}
+             "hysteresis": HysteresisController, "hysteresis_gravity": weighted_hysteresis}

@@ -17,7 +17,8 @@ two phases:
    the rate limit; the drives follow through the same first-order lag, so the shape (the drive
    less the band, section by section) moves on the straight segment.  The commands are shifted
    by how much the controller's tip-fed bias has changed since the leg began (what the model
-   leaves out, as the controller sees it from the tip).
+   leaves out, as the controller sees it from the tip), and on a robot with weight by how much
+   gravity's sag changes from the leg's start to the point commanded (`continuum_mj.backends.gravity`).
 
 The preload moves each command to the edge and leaves the drive to arrive (within `READY`):
 a command that made the drive land on the edge in one step would carry it past.
@@ -156,10 +157,12 @@ class RouteFollower:
     estimated (`friction_band.PlayObserver`).
     ``start(count, rows, routes)`` gives robots their routes; ``act(command, shape, lagged, bias)``
     returns the actions of the robots on a route (NaN rows for the others) and which have
-    arrived at their route's end this step (their route is then done: None)."""
+    arrived at their route's end this step (their route is then done: None).  ``sag``, a function
+    of (B, N) shapes, is gravity's (None: no weight)."""
 
-    def __init__(self, robot: RobotSpec, band: float, offset: float, rate: float):
+    def __init__(self, robot: RobotSpec, band: float, offset: float, rate: float, sag=None):
         self.robot, self.band, self.offset, self.rate = robot, band, offset, rate
+        self.sag = sag
         self.routes: list[np.ndarray | None] = []
         self.leg = self.progress = self.base = self.moving = self.wait = self.bias0 = None
 
@@ -187,9 +190,11 @@ class RouteFollower:
             a, b = route[self.leg[row]], route[self.leg[row] + 1]
             direction = np.where(np.abs(b - a) > MOVING, np.sign(b - a), 0.0)
             if not self.moving[row]:
-                hold = np.clip(shape[row] + direction * band - self.offset, robot.kappa_min, robot.kappa_max)
+                sag = 0.0 if self.sag is None else self.sag(shape[row][None])[0]
+                held = shape[row] - sag                 # the drive's centre that holds the shape
+                hold = np.clip(held + direction * band - self.offset, robot.kappa_min, robot.kappa_max)
                 ready = (direction == 0) | ((np.abs(command[row] - hold) < MOVING)
-                                            & (direction * (lagged[row] - shape[row]) >= band - READY))
+                                            & (direction * (lagged[row] - held) >= band - READY))
                 if not ready.all():  # preload: each command to its band's edge (the drive follows), the rest hold
                     actions[row] = np.where(direction == 0, 0.0, np.clip((hold - command[row]) / self.rate, -1.0, 1.0))
                     continue
@@ -199,6 +204,8 @@ class RouteFollower:
             progress = min(1.0, self.progress[row] + self.rate / span)
             self.progress[row] = progress
             shift = 0.0 if bias is None else bias[row] - self.bias0[row]
+            if self.sag is not None:  # gravity's sag at the point commanded, less at the leg's start
+                shift = shift + np.subtract(*self.sag(np.stack([a + progress * (b - a), a])))
             actions[row] = np.clip((self.base[row] + progress * (b - a) - shift - command[row]) / self.rate, -1.0, 1.0)
             if progress >= 1.0:
                 self.wait[row] += 1

@@ -448,7 +448,7 @@ class ContinuumEnv(gym.Env):
         params = None
         if self.randomization is not None:  # this episode's robot
             sizes = (self.robot.n_sections, self.robot.n_curvatures)
-            draws = self.np_random.random(uniforms_per_episode(*sizes))
+            draws = self.np_random.random(uniforms_per_episode(*sizes, self.randomization))
             params = draw(self.randomization, draws[None], *sizes)
             self.backend.set_next_parameters(params)
         kappa, goal = episode_from(self.task, unit, given)

@@ -251,7 +251,7 @@ class ContinuumVectorEnv(gym.vector.VectorEnv):
         # noisy sensor, then the randomised robot's), as the single env draws them.
         self._noisy = self._sensor is not None and self._sensor.noisy
         self._sizes = (self.robot.n_sections, self.robot.n_curvatures)
-        self._n_random = uniforms_per_episode(*self._sizes) if self.randomization is not None else 0
+        self._n_random = uniforms_per_episode(*self._sizes, self.randomization) if self.randomization is not None else 0
         self._n_episode = n + self.task.goal_uniforms
         self._draws = _EpisodeDraws(self.num_envs, self._n_episode + self._noisy + self._n_random)
         costly = self.task.costly_episodes and self.autoreset_mode != AutoresetMode.DISABLED

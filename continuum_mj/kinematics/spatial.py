@@ -215,18 +215,29 @@ def jacobian(kappa, lengths) -> np.ndarray:
     return jac
 
 
+def arc_frames(kappa, lengths, fractions) -> tuple[np.ndarray, np.ndarray]:
+    """(positions (..., N, F, 3), rotations (..., N, F, 3, 3)): the backbone's frame at each of
+    ``fractions`` (F,) of every section's arc length, exactly on the arcs (a sub-arc of length
+    f l has the section's curvature: bending angles f phi)."""
+    kappa, lengths = _as_inputs(kappa, lengths)
+    fractions = np.asarray(fractions, dtype=np.float64)
+    positions, rotations = [], []
+    for R, o, px, pz, length, _ in _walk(kappa, lengths)[0]:
+        R_f, p, _ = _section(px[..., None] * fractions, pz[..., None] * fractions, length[..., None] * fractions)
+        positions.append(o[..., None, :] + np.einsum("...ij,...pj->...pi", R, p))
+        rotations.append(R[..., None, :, :] @ R_f)
+    return np.stack(positions, axis=-3), np.stack(rotations, axis=-4)
+
+
 def backbone(kappa, lengths, points_per_section: int = 20) -> np.ndarray:
     """Points along the robot, equally spaced in arc length within each section, exactly on
     the arcs: shape (..., N * points_per_section + 1, 3), the base first."""
     points_per_section = checked_points(points_per_section)
-    kappa, lengths = _as_inputs(kappa, lengths)
+    kappa = np.asarray(kappa, dtype=np.float64)
     frac = np.arange(1, points_per_section + 1) / points_per_section                  # (P,)
-    points = [np.zeros(kappa.shape[:-1] + (1, 3))]
-    for R, o, px, pz, length, _ in _walk(kappa, lengths)[0]:
-        # a sub-arc of length f l has the same curvature: bending angles f phi
-        _, p, _ = _section(px[..., None] * frac, pz[..., None] * frac, length[..., None] * frac)
-        points.append(o[..., None, :] + np.einsum("...ij,...pj->...pi", R, p))
-    return np.concatenate(points, axis=-2)
+    points = arc_frames(kappa, lengths, frac)[0]
+    points = points.reshape(points.shape[:-3] + (-1, 3))
+    return np.concatenate([np.zeros(points.shape[:-2] + (1, 3)), points], axis=-2)
 
 
 def goal_error(goals: np.ndarray, kappa: np.ndarray, lengths) -> np.ndarray:

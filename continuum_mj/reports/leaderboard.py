@@ -62,14 +62,16 @@ from continuum_mj.tasks import TASKS, make_task, task_name
 
 DEFAULT_ALGOS = ("ddpg", "td3", "sac", "ppo")
 DEFAULT_RUNGS = ("default", "realistic")
-BASELINE_ROWS = ("jacobian", "dls_nullspace", "oracle_exact", "oracle", "hysteresis")
+BASELINE_ROWS = ("jacobian", "dls_nullspace", "oracle_exact", "oracle", "hysteresis", "hysteresis_gravity")
 # The baselines that apply to each task: the oracles plan to a goal point's nearest solution
 # (reach only); the null-space term needs redundancy, which the pose task has none of; the
-# hysteresis compensator is the exact oracle's plan made for the friction band (a point's reach, planar or spatial).
+# hysteresis compensator is the exact oracle's plan made for the friction band (a point's reach, planar or spatial),
+# `hysteresis_gravity` the same with the robot's weight in its model (`continuum_mj.backends.gravity`).
 # On the obstacle task the Jacobian row and the exact oracle go straight at the goal (in task space,
 # in curvature space), blind to the obstacles: how often that collides shows that they matter.
-BASELINES_FOR = {"reach": BASELINE_ROWS, "pose": ("jacobian", "hysteresis"), "track": ("jacobian", "dls_nullspace", "hysteresis"),
-                 "obstacles": ("jacobian", "oracle_exact", "hysteresis"),
+BASELINES_FOR = {"reach": BASELINE_ROWS, "pose": ("jacobian", "hysteresis", "hysteresis_gravity"),
+                 "track": ("jacobian", "dls_nullspace", "hysteresis", "hysteresis_gravity"),
+                 "obstacles": ("jacobian", "oracle_exact", "hysteresis", "hysteresis_gravity"),
                  "reach3d": BASELINE_ROWS}
 ENV_ID = "ContinuumReach-v0"
 REFERENCE = "oracle"  # the row whose kinematic steps to reach are the time-optimal reference

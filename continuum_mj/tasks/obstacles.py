@@ -292,8 +292,10 @@ class ObstaclesTask(Task):
 
     def observed_obstacles(self, observation):
         """The centres from the observation's obstacle columns (each centre / L; exact within 2 L,
-        clipped beyond, where an obstacle cannot be touched)."""
-        columns = np.asarray(observation, dtype=np.float64)[..., self.point.observation_size:]
+        clipped beyond, where an obstacle cannot be touched); an observation with a history
+        (`continuum_mj.envs.history`) leads with the present one."""
+        first = self.point.observation_size
+        columns = np.asarray(observation, dtype=np.float64)[..., first:first + 6 * self.obstacles]
         columns = columns.reshape(columns.shape[:-1] + (self.obstacles, 6))
         return columns[..., :2] * self.spec.total_length
 

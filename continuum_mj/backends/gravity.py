@@ -57,10 +57,11 @@ def sag(kappa, lengths, weight, payload) -> np.ndarray:
         return _moment(x[..., 1::2, None], x[..., -1:, None], mass, payload)[..., 0].reshape(
             kappa.shape[:-1] + (n, POINTS)).mean(axis=-1)
     # spatial: the moment vector at the sub-arcs' midpoints, in each one's frame
-    positions, rotations = spatial.arc_frames(kappa, lengths, (np.arange(POINTS) + 0.5) / POINTS)
+    # (and the last section's end, the tip, from the same walk)
+    positions, rotations = spatial.arc_frames(kappa, lengths, np.append((np.arange(POINTS) + 0.5) / POINTS, 1.0))
+    tip = positions[..., -1, -1:, :]
     shape = positions.shape[:-3] + (n * POINTS,)
-    positions, rotations = positions.reshape(shape + (3,)), rotations.reshape(shape + (3, 3))
-    tip = spatial.forward(kappa, lengths)[..., None, :]
+    positions, rotations = positions[..., :-1, :].reshape(shape + (3,)), rotations[..., :-1, :, :].reshape(shape + (3, 3))
     arm = _moment(positions, tip, mass, payload)                       # -(sum of weight x lever)
     torque = np.stack([-arm[..., 2], np.zeros(shape), arm[..., 0]], axis=-1)   # lever x (0, -W, 0)
     local = np.einsum("...ji,...j->...i", rotations, torque)           # in the station's frame

@@ -164,10 +164,9 @@ def draw(randomization: Randomization, unit: np.ndarray, n_sections: int,
             value = span[0] + u * (span[1] - span[0])
         out[name] = value if per_section else value[:, 0]
     out["commanded_curvature"] = unit[:, column] < randomization.commanded_curvature
-    for name in _LOADS:
-        span = getattr(randomization, name) if randomization.weighs else None
+    for name in _LOADS:  # (their uniforms only in a block with weight: `uniforms_per_episode`)
+        span = getattr(randomization, name)
         if randomization.weighs:
             column += 1
-        out[name] = (np.full(batch, _NEUTRAL[name]) if span is None
-                     else span[0] + unit[:, column] * (span[1] - span[0]))
+        out[name] = np.full(batch, _NEUTRAL[name]) if span is None else span[0] + unit[:, column] * (span[1] - span[0])
     return out

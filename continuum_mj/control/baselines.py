@@ -318,7 +318,7 @@ class HysteresisController(_Controller):
         super().__init__(robot, task)
         plant = Randomization.from_fields(REALISTIC_PLANT if plant is None else plant) or Randomization()
         mid = {name: 0.5 * (r[0] + r[1]) for name in ("actuator_lag", "rate_gain", "kappa_offset", "backlash",
-                                                       "length_error", "latency")
+                                                       "length_error", "latency", "weight", "payload")
                for r in [getattr(plant, name)] if r is not None}
         self.band, self.offset = mid.get("backlash", 0.0), mid.get("kappa_offset", 0.0)
         self.gain, self.latency = mid.get("rate_gain", 1.0), int(round(mid.get("latency", 0)))
@@ -332,7 +332,7 @@ class HysteresisController(_Controller):
         self.replan_at = check_field("HysteresisController", "replan_at",
                                      0.3 * tolerance if replan_at is None else replan_at, ("float", 0.0, True, None, "m"))
         self.starts = starts
-        load = {name: 0.5 * (r[0] + r[1]) for name in ("weight", "payload") for r in [getattr(plant, name) or (0, 0)]}
+        load = {name: mid.get(name, 0.0) for name in ("weight", "payload")}
         lengths = self.robot.lengths_array
         self._sag = (lambda shape: gravity.sag(shape, lengths, **load)) if plant.weighs else None
         self._observer = PlayObserver(self.robot, self.band, mid.get("actuator_lag", 0.0), self.offset, self._sag)

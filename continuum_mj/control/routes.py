@@ -164,7 +164,7 @@ class RouteFollower:
         self.robot, self.band, self.offset, self.rate = robot, band, offset, rate
         self.sag = sag
         self.routes: list[np.ndarray | None] = []
-        self.leg = self.progress = self.base = self.moving = self.wait = self.bias0 = None
+        self.leg = self.progress = self.base = self.moving = self.wait = self.bias0 = self.sag0 = None
 
     def start(self, count: int, rows: np.ndarray, routes: list[np.ndarray | None]) -> None:
         """Robots ``rows`` start the ``routes`` (None: no route) of a batch of ``count``."""
@@ -174,6 +174,7 @@ class RouteFollower:
             self.base, self.moving = np.zeros((count, self.robot.n_curvatures)), np.zeros(count, bool)
             self.wait = np.zeros(count, int)
             self.bias0 = np.zeros((count, self.robot.n_curvatures))
+            self.sag0 = np.zeros((count, self.robot.n_curvatures))  # gravity's sag at the leg's start
         for row, route in zip(rows, routes):
             self.routes[row] = route
         self.leg[rows], self.progress[rows], self.moving[rows] = 0, 0.0, False
@@ -200,12 +201,13 @@ class RouteFollower:
                     continue
                 self.moving[row], self.base[row], self.wait[row] = True, command[row].copy(), 0
                 self.bias0[row] = 0.0 if bias is None else bias[row]
+                self.sag0[row] = 0.0 if self.sag is None else self.sag(a[None])[0]
             span = max(np.abs(b - a).max(), MOVING)
             progress = min(1.0, self.progress[row] + self.rate / span)
             self.progress[row] = progress
             shift = 0.0 if bias is None else bias[row] - self.bias0[row]
             if self.sag is not None:  # gravity's sag at the point commanded, less at the leg's start
-                shift = shift + np.subtract(*self.sag(np.stack([a + progress * (b - a), a])))
+                shift = shift + (self.sag((a + progress * (b - a))[None])[0] - self.sag0[row])
             actions[row] = np.clip((self.base[row] + progress * (b - a) - shift - command[row]) / self.rate, -1.0, 1.0)
             if progress >= 1.0:
                 self.wait[row] += 1

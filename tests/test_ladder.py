@@ -177,17 +177,53 @@ def test_bad_sensing_options(fields, message):
 
 
 def test_reachability_finds_loaded_goals_and_rejects_what_a_limp_robot_cannot_reach():
-    protocol = EvalProtocol(episodes=24, seed=3)
-    result = protocol_reach(ROBOT, rung_config("realistic"), protocol)
+    protocol, task = EvalProtocol(episodes=24, seed=3), ReachTask(ROBOT)
+    result = protocol_reach(task, rung_config("realistic"), protocol)
     assert result.fraction >= 0.95
     assert np.all(result.residual[result.reachable] < 1e-3)
     # The soft silicone arm without shape feedback cannot hold itself up: most goals are out of reach.
-    limp = protocol_reach(ROBOT, rung_config("open_loop", material="silicone_br2"), protocol)
+    limp = protocol_reach(task, rung_config("open_loop", material="silicone_br2"), protocol)
     assert limp.fraction < 0.5
     # A goal the kinematic model reaches only through a shape the loaded robot sags away from:
-    _, goals, witnesses = protocol.episodes_with_witnesses(ROBOT)
+    _, goals, options = protocol.draw(task)
+    witnesses = options["goal_kappa"]
     heavy = physical_reach(ROBOT, rung_config("open_loop", tip_mass=0.2), goals[:6], witnesses[:6])
     assert heavy.fraction < 1.0
+
+
+def test_static_search_holds_pose_goals_and_each_task_says_what_it_looks_for():
+    from continuum_mj.backends.batched import MujocoBatch
+    from continuum_mj.control.reachability import static_config
+    from continuum_mj.tasks import make_task
+
+    protocol, physics = EvalProtocol(episodes=8, seed=3), rung_config("realistic")
+    pose = protocol_reach(make_task("pose", ROBOT), physics, protocol)
+    _, goals, _ = protocol.draw(make_task("pose", ROBOT))
+    assert pose.fraction == 1.0
+    # The commands found hold the tip pose itself, its angle too (1 mm as L theta: 0.19 degrees).
+    batch = MujocoBatch(ROBOT, len(goals), static_config(physics))
+    try:
+        batch.reset(np.arange(len(goals)), pose.kappa)
+        for _ in range(30):
+            batch.step(np.zeros_like(pose.kappa))
+        assert np.linalg.norm(batch.tip_position - goals[:, :2], axis=1).max() < 1e-3
+        assert np.abs(batch.tip_angle - goals[:, 2]).max() * ROBOT.total_length < 1e-3
+    finally:
+        batch.close()
+    # A loaded arm without shape feedback holds a few of the tip points (7 of 24) and fewer of
+    # the poses (5): the angle is searched too.
+    heavy = rung_config("open_loop", tip_mass=0.1)
+    point = protocol_reach(ReachTask(ROBOT), heavy, EvalProtocol(episodes=24, seed=3))
+    posed = protocol_reach(make_task("pose", ROBOT), heavy, EvalProtocol(episodes=24, seed=3))
+    assert 0.0 < posed.fraction < point.fraction
+    # Obstacles: their goal points (the obstacles left out, said in the table's row); tracking: none.
+    obstacles = make_task("obstacles", ROBOT)
+    found = protocol_reach(obstacles, physics, EvalProtocol(episodes=4, seed=3))
+    assert found.fraction == 1.0 and obstacles.static_reach_note
+    assert static_config(rung_config("default").replace(obstacles=3, obstacle_radius=0.015)).obstacles == 0
+    assert protocol_reach(make_task("track", ROBOT), physics, protocol) is None
+    with pytest.raises(ValueError, match="static-search goals must have 2 numbers"):
+        physical_reach(ROBOT, physics, np.zeros((2, 4)), np.zeros((2, 3)))
 
 
 def test_gap_report_lists_the_ladder_in_order_with_reachability(tmp_path):

@@ -592,6 +592,9 @@ def test_a_baseline_row_is_the_controller_on_the_learned_runs_task_with_the_rung
     learned_only = run_methods({"other": [str(run_dir)]}, ("default",), protocol, cache=tmp_path / "cache")
     assert "goals_reachable" not in learned_only  # (learned rows run no search)
     assert add_methods(table, learned_only)["goals_reachable"] == table["goals_reachable"]  # kept by --add
+    # The obstacle task's search leaves its obstacles out, and its row says so.
+    text = write_methods({**table, "task": "obstacles"}, tmp_path / "obstacles")["md"].read_text()
+    assert "| goals reachable at all (static search, the obstacles ignored, with a baseline row) |" in text
 
     for methods, message in [({"c": ["baseline:hysteresis"]}, "there are none"),
                              ({"l": [str(run_dir)], "c": ["baseline:hysteresis", str(run_dir)]}, "one deterministic trial"),

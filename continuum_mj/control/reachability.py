@@ -20,7 +20,14 @@ tip of the MuJoCo model within ``within`` of it:
   physical Jacobian (starting from the closed-form kinematic one), projected
   onto the curvature limits (curvatures at a limit that the step would push
   out are frozen for that step).  The planar robot and the spatial one alike
-  (2 or 3 tip coordinates, N or 2N curvatures).
+  (2 or 3 tip coordinates, N or 2N curvatures); a pose goal (x, y, theta) is searched
+  as (x, y, L theta), L the robot's length, so ``within`` bounds the position's and the
+  angle's errors together (1 mm is 0.19 degrees on the 0.3 m robot).
+
+Each task says what it looks for in its protocol's episodes (`Task.static_goals`): the
+reach tasks' and the pose's goals from their witness shapes, the obstacle task's goal points
+with the obstacles left out (an upper bound), and nothing for tracking (a moving target has
+no goal to hold).
 
 The verdict is a measurement of the model, reported beside success on every
 rung (`continuum_mj.reports.gap`); it never changes which episodes are run.
@@ -58,18 +65,27 @@ class ReachResult:
 
 
 def static_config(physics):
-    """The rung's physics for the static search: a chain's `MujocoConfig` with friction and lag off
-    and no settling at reset, or a tendon robot's `RobotDescription` with no play."""
+    """The rung's physics for the static search: a chain's `MujocoConfig` with friction and lag off,
+    no settling at reset and no obstacle bodies (the search places none: parked, they still
+    switch the links' contacts on, and the frictionless `default` chain then does not hold still
+    at a constant command: a tip moved 4 mm between 1 and 3 s of settling), or a tendon robot's
+    `RobotDescription` with no play."""
     if isinstance(physics, RobotDescription):
         return physics.replace(tendon_play=None)
-    return physics.replace(tendon_friction=0.0, actuator_lag=0.0, settle_time=0.0)
+    return physics.replace(tendon_friction=0.0, actuator_lag=0.0, settle_time=0.0, obstacles=0)
 
 
 def physical_reach(robot: RobotSpec, physics, goals: np.ndarray, witnesses: np.ndarray, *,
                    within: float = REACH_WITHIN, threads: int | None = None) -> ReachResult:
-    """The static search described in the module docstring, for all goals at once; ``physics`` a
-    chain's `MujocoConfig` or a tendon robot's `RobotDescription` (its rung's)."""
-    goals = np.asarray(goals, dtype=np.float64).reshape(-1, robot.dims)
+    """The static search described in the module docstring, for all goals at once: tip points
+    (G, dims) or, on the planar robot, poses (G, 3: x, y, theta); ``physics`` a chain's
+    `MujocoConfig` or a tendon robot's `RobotDescription` (its rung's)."""
+    goals = np.asarray(goals, dtype=np.float64)
+    width = goals.shape[-1] if goals.ndim == 2 else robot.dims
+    if width not in (robot.dims, robot.dims + (not robot.spatial)):
+        raise ValueError(f"static-search goals must have {robot.dims} numbers (the tip)"
+                         + ("" if robot.spatial else " or 3 (x, y, theta)") + f" per row, got shape {goals.shape}")
+    goals = goals.reshape(-1, width)
     kappa = np.asarray(witnesses, dtype=np.float64).reshape(len(goals), robot.n_curvatures).copy()
     if len(goals) == 0:
         return ReachResult(np.zeros(0, bool), np.zeros(0), kappa)
@@ -85,6 +101,9 @@ def _batch(robot: RobotSpec, physics, size: int, threads: int | None):
 def _search(robot, physics, goals, kappa, within, threads) -> ReachResult:
     lengths = robot.lengths_array
     low, high = robot.kappa_min, robot.kappa_max
+    pose = goals.shape[1] > robot.dims           # (x, y, theta): the angle counted as L theta
+    scale = np.r_[np.ones(robot.dims), robot.total_length][:goals.shape[1]]
+    goals = goals * scale
     batch = _batch(robot, physics, len(goals), threads)
     try:
         batch.reset(np.arange(len(goals)), kappa)
@@ -93,10 +112,15 @@ def _search(robot, physics, goals, kappa, within, threads) -> ReachResult:
         def settle(periods: int) -> np.ndarray:
             for _ in range(periods):
                 batch.step(zero)
+            if pose:
+                return np.concatenate([batch.tip_position, robot.total_length * batch.tip_angle[:, None]], axis=1)
             return batch.tip_position
 
         tip = settle(SETTLE_PERIODS)
         jac = kinematics.model_of(robot).jacobian(kappa, lengths)     # (G, D, N)
+        if pose:  # theta = sum of kappa_i l_i
+            turn = np.broadcast_to(robot.total_length * lengths, (len(goals), 1, robot.n_curvatures))
+            jac = np.concatenate([jac, turn], axis=1)
         active = np.ones(len(goals), dtype=bool)
         for _ in range(MAX_ITERATIONS):
             error = goals - tip
@@ -141,14 +165,20 @@ def _box_step(jac: np.ndarray, error: np.ndarray, kappa: np.ndarray, low: float,
 
 
 @functools.lru_cache(maxsize=32)
-def _cached(robot: RobotSpec, physics, goals: bytes, witnesses: bytes, within: float) -> ReachResult:
-    g = np.frombuffer(goals).reshape(-1, robot.dims)
+def _cached(robot: RobotSpec, physics, goals: bytes, width: int, witnesses: bytes, within: float) -> ReachResult:
+    g = np.frombuffer(goals).reshape(-1, width)
     w = np.frombuffer(witnesses).reshape(len(g), robot.n_curvatures)
     return _search(robot, physics, g, w.copy(), within, None)
 
 
-def protocol_reach(robot: RobotSpec, physics, protocol, within: float = REACH_WITHIN) -> ReachResult:
-    """`physical_reach` for the goals of an evaluation protocol, cached per static physics
-    (rungs that differ only in friction, lag or sensing share one search)."""
-    _, goals, witnesses = protocol.episodes_with_witnesses(robot)
-    return _cached(robot, static_config(physics), goals.tobytes(), witnesses.tobytes(), within)
+def protocol_reach(task, physics, protocol, within: float = REACH_WITHIN) -> ReachResult | None:
+    """`physical_reach` for the episodes of an evaluation protocol on ``task`` (a `Task`: what
+    it looks for, `Task.static_goals`; None for a task with nothing to hold), cached per static
+    physics (rungs that differ only in friction, lag or sensing share one search)."""
+    _, goals, options = protocol.draw(task)
+    found = task.static_goals(goals, options)
+    if found is None:
+        return None
+    targets, witnesses = (np.ascontiguousarray(a, dtype=np.float64) for a in found)
+    return _cached(task.spec, static_config(physics), targets.tobytes(), targets.shape[1], witnesses.tobytes(),
+                   within)

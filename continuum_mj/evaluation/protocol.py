@@ -85,13 +85,6 @@ class EvalProtocol:
         starts, goals, _ = self.draw(task or make_task("reach", robot))
         return starts, goals
 
-    def episodes_with_witnesses(self, robot: RobotSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The reach task's (starts, goals, witnesses) on ``robot`` (planar reach, or the spatial
-        reach on the spatial robot): each goal with the curvatures whose tip it is."""
-        task = "reach3d" if robot.spatial else "reach"
-        starts, goals, options = self.draw(make_task(task, robot, tolerance=self.tolerance))
-        return starts, goals, options["goal_kappa"]
-
     def draw(self, task: Task) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
         """(starts, goal rows, reset options that set those goals): the task's episodes drawn as the
         env draws them (the start shapes' uniforms, then the goals'), from the protocol's own seed.
@@ -427,8 +420,8 @@ def evaluate_policy(policy, protocol: EvalProtocol | None = None, *, backend: st
     reachable = None
     if backend == "mujoco":
         setup["physics"] = env.backend.physics
-        if reachability and task.name in ("reach", "reach3d"):  # (a point goal's reach; the other tasks have none yet)
-            reachable = protocol_reach(spec, env.backend.built_from, protocol).reachable
+        found = protocol_reach(task, env.backend.built_from, protocol) if reachability else None
+        reachable = None if found is None else found.reachable  # (None: the task has no goal to hold)
     return EvaluationResult(backend=backend, rung=None if resolved is None else resolved.name, protocol=protocol, goal=goals,
                             lengths=spec.lengths_array, reachable=reachable, setup=setup,
                             task={**env.task.to_kwargs(), "robot": spec.to_dict()}, extras=extras, **stacked)

@@ -20,9 +20,10 @@ friction band's compensator ``baseline:hysteresis``, the Jacobian controller, th
 task of the table's learned runs (all on one task and robot; ``--env`` names it where the command has
 none, adding a baseline to a table with ``--add``): the row the learned methods are
 measured against, deterministic (one trial, no training cost).  A baseline row is evaluated with
-the static search for the goals each MuJoCo rung can reach at all (`control.reachability`, the
-point-reach tasks'), and the table has that share as its last row: where no method reaches a
-goal, it tells the rung's reach from the methods' control.
+the static search for the goals each MuJoCo rung can reach at all (`control.reachability`: the
+point and pose goals', the obstacle task's without its obstacles; tracking has none), and the table
+has that share as its last row: where no method reaches a goal, it tells the rung's reach from the
+methods' control.
 
 ``--add`` keeps the rows of the table already in ``--out`` and adds the named methods to it (one
 of the same name is replaced in place), for a table whose older rows' runs are not on this
@@ -245,7 +246,9 @@ def markdown_table(table: dict[str, Any]) -> str:
     reach = table.get("goals_reachable")
     if reach:  # the gap report's column, as a row: "100% (exact)" on the kinematic model, which drew the goals
         cells = [f"{reach[column]:.1%}" if column in reach else "100% (exact)" for column in columns]
-        lines.append("| goals reachable at all (static search, with a baseline row) | — | " + " | ".join(cells)
+        note = TASKS[table["task"]].static_reach_note if table.get("task") in TASKS else ""
+        lines.append(f"| goals reachable at all (static search{', ' + note if note else ''}, with a baseline row) "
+                     "| — | " + " | ".join(cells)
                      + " | — | — | — |")
     return "\n".join(lines) + "\n" + _task_metric_table(methods, columns)
 

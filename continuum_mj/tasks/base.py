@@ -21,7 +21,8 @@ What a task defines (see `Task` for the signatures):
 * ``goal_options``: the reset options that give a goal (name -> width) and
   ``goals_from_option``, which checks one and returns goal rows;
 * ``protocol_options(goal_unit)``: the reset options the evaluation protocol
-  passes for its held-out episodes (goals that need no search);
+  passes for its held-out episodes (goals that need no search), and ``static_goals``:
+  what the static search for the goals a physical robot can reach looks for in them;
 * ``observation_size``, ``observation_bounds``, ``readout`` (observation,
   reward and ``info`` from readouts), ``reward_terms``;
 * ``record``: the ``info`` keys the evaluation keeps per step, beyond the
@@ -119,6 +120,8 @@ class Task:
     costly_episodes: ClassVar[bool] = False
     # The robot the task is for: "planar" or "spatial" (`RobotSpec.spatial`).
     robot: ClassVar[str] = "planar"
+    # What the static search for the goals a physical robot can reach (`static_goals`) leaves out, in words.
+    static_reach_note: ClassVar[str] = ""
 
     @classmethod
     def default_robot(cls) -> RobotSpec:
@@ -200,6 +203,14 @@ class Task:
         """The reset options that set the evaluation protocol's goals (drawn from ``goal_unit`` as
         ``goals``) without a search: by default the witness shapes (``goal_kappa``)."""
         return {"goal_kappa": self.kappa_from_unit(goal_unit)}
+
+    def static_goals(self, goals: np.ndarray, options: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray] | None:
+        """What the static search for the goals a physical robot can reach at all
+        (`continuum_mj.control.reachability`) looks for in the protocol's episodes (``goals`` and
+        ``options`` as `protocol_options` gives them): (targets (G, D), start shapes (G, N)), a target
+        the tip's point or, on the pose, (x, y, theta).  By default the goal rows and their witness
+        shapes; None where the protocol gives no witnesses (a moving target's paths: no goal to hold)."""
+        return (goals, options["goal_kappa"]) if "goal_kappa" in options else None
 
     def check_witnesses(self, values: np.ndarray) -> np.ndarray:
         """Curvature rows (B, N), each checked against the limits (reset option ``goal_kappa``)."""

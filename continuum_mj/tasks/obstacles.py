@@ -129,6 +129,7 @@ class ObstaclesTask(Task):
     needs_backbone: ClassVar[bool] = True
     costly_episodes: ClassVar[bool] = True  # a layout costs ~30 ms
     success_rule: ClassVar[str] = "final distance < {cm:g} cm and no collision on any step"
+    static_reach_note: ClassVar[str] = "the obstacles ignored"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -281,6 +282,15 @@ class ObstaclesTask(Task):
     def protocol_options(self, goal_unit, goals):
         """The protocol's layouts, given whole (drawn for its start shapes)."""
         return {"goal": goals}
+
+    def static_goals(self, goals, options):
+        """The goal points, each from the kinematic shape nearest it (`kinematics.inverse`): whether
+        the physical robot can hold its tip there at all, the obstacles left out (their bodies too:
+        `reachability.static_config`), an upper bound on the goals it can reach without touching one."""
+        spec, points = self.spec, np.asarray(goals)[:, :2]
+        witnesses, _ = kinematics.inverse(points, spec.lengths_array, spec.kappa_min, spec.kappa_max,
+                                          model=kinematics.model_of(spec))
+        return points, witnesses
 
     def servo(self, observation):
         """The reach task's error and Jacobian (the obstacles are not in it: a controller that

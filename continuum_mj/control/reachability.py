@@ -101,9 +101,9 @@ def _batch(robot: RobotSpec, physics, size: int, threads: int | None):
 def _search(robot, physics, goals, kappa, within, threads) -> ReachResult:
     lengths = robot.lengths_array
     low, high = robot.kappa_min, robot.kappa_max
-    pose = goals.shape[1] > robot.dims           # (x, y, theta): the angle counted as L theta
-    scale = np.r_[np.ones(robot.dims), robot.total_length][:goals.shape[1]]
-    goals = goals * scale
+    pose = goals.shape[1] > robot.dims           # (x, y, theta): the angle counted as L theta, as the IK counts it
+    if pose:
+        goals = goals * np.r_[1.0, 1.0, robot.total_length]
     batch = _batch(robot, physics, len(goals), threads)
     try:
         batch.reset(np.arange(len(goals)), kappa)
@@ -117,10 +117,7 @@ def _search(robot, physics, goals, kappa, within, threads) -> ReachResult:
             return batch.tip_position
 
         tip = settle(SETTLE_PERIODS)
-        jac = kinematics.model_of(robot).jacobian(kappa, lengths)     # (G, D, N)
-        if pose:  # theta = sum of kappa_i l_i
-            turn = np.broadcast_to(robot.total_length * lengths, (len(goals), 1, robot.n_curvatures))
-            jac = np.concatenate([jac, turn], axis=1)
+        jac = kinematics.model_of(robot).goal_jacobian(kappa, lengths, goals.shape[1])   # (G, D, N)
         active = np.ones(len(goals), dtype=bool)
         for _ in range(MAX_ITERATIONS):
             error = goals - tip
